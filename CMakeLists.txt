@@ -1,0 +1,61 @@
+cmake_minimum_required(VERSION 3.25)
+project(seabed VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(SEABED_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
+option(SEABED_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SEABED_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SEABED_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+# Warnings apply to our targets only (through this interface target), never to
+# the third-party headers, which are included as system headers.
+add_library(seabed_warnings INTERFACE)
+target_compile_options(seabed_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+  -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Wunused -Woverloaded-virtual
+  -Wconversion -Wno-sign-conversion -Wdouble-promotion -Wformat=2)
+if(SEABED_WERROR)
+  target_compile_options(seabed_warnings INTERFACE -Werror)
+endif()
+
+if(SEABED_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(PkgConfig REQUIRED)
+# Bullet in double precision: the float64 build, with its BT_USE_DOUBLE_PRECISION define.
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
+pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
+pkg_check_modules(KDL REQUIRED IMPORTED_TARGET orocos-kdl)
+pkg_check_modules(ASSIMP REQUIRED IMPORTED_TARGET assimp)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(Threads REQUIRED)
+
+# Where the shipped assets live, for the executables and tests that load them.
+set(SEABED_SOURCE_ROOT "${CMAKE_CURRENT_SOURCE_DIR}")
+
+add_subdirectory(description)
+add_subdirectory(engine)
+add_subdirectory(control)
+add_subdirectory(safety)
+add_subdirectory(web)
+add_subdirectory(app)
+add_subdirectory(tools)
+
+if(SEABED_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SEABED_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,1 @@
+# Contact-mode supervisor, limits and safety metrics (issue: controllers).

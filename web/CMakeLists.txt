@@ -1,0 +1,1 @@
+# HTTP/WebSocket server and viewer (issue: browser viewer).
