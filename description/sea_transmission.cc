@@ -1,0 +1,42 @@
+#include "description/sea_transmission.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <numbers>
+
+namespace seabed {
+
+double deflection_for_torque(double stiffness_Nm_per_rad, double tau_el_Nm) {
+  assert(stiffness_Nm_per_rad > 0.0);
+  const double ratio = std::clamp(tau_el_Nm / stiffness_Nm_per_rad, -1.0, 1.0);
+  return -std::asin(ratio);
+}
+
+void joint_side_motor_position(const JointVector& reduction, const JointMatrix& coupling,
+                               const JointVector& theta_motor, const JointVector& q,
+                               JointVector* theta_j) {
+  assert(theta_j != nullptr);
+  const Eigen::Index n = q.size();
+  theta_j->resize(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double carried = 0.0;  // what proximal joints take up of tendon i
+    for (Eigen::Index k = 0; k < i; ++k) carried += coupling(i, k) * q(k);
+    (*theta_j)(i) = theta_motor(i) / reduction(i) - carried;
+  }
+}
+
+void motor_position_for(const JointVector& reduction, const JointMatrix& coupling,
+                        const JointVector& theta_j, const JointVector& q,
+                        JointVector* theta_motor) {
+  assert(theta_motor != nullptr);
+  const Eigen::Index n = q.size();
+  theta_motor->resize(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double carried = 0.0;
+    for (Eigen::Index k = 0; k < i; ++k) carried += coupling(i, k) * q(k);
+    (*theta_motor)(i) = reduction(i) * (theta_j(i) + carried);
+  }
+}
+
+}  // namespace seabed

@@ -1,0 +1,204 @@
+#include "description/robot_description.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "description/input_error.h"
+
+namespace seabed {
+namespace {
+
+const std::filesystem::path kRobotDir =
+    std::filesystem::path(SEABED_SOURCE_ROOT) / "assets/robots/biorob_x5";
+const std::filesystem::path kUrdf = kRobotDir / "biorob_x5.urdf";
+
+std::string read(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+void write(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream(path) << text;
+}
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << "test setup: '" << from << "' not in the text";
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+// A copy of the shipped description in a temporary folder, with edits.
+class BrokenDescription : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("seabed_broken_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+            "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+    std::filesystem::copy(kRobotDir / "meshes", dir_ / "meshes");
+    urdf_ = read(kUrdf);
+    drives_ = read(kRobotDir / "biorob_x5.drives.json");
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  // Loads the edited copy and returns the error message (empty if it loaded).
+  std::string load_error() {
+    write(dir_ / "robot.urdf", urdf_);
+    write(dir_ / "robot.drives.json", drives_);
+    try {
+      load_robot_description(dir_ / "robot.urdf");
+    } catch (const InputError& error) {
+      return error.what();
+    }
+    return "";
+  }
+
+  std::filesystem::path dir_;
+  std::string urdf_;
+  std::string drives_;
+};
+
+TEST(RobotDescription, ShippedBioRobLoadsWithTheLinkTableOfTheDesign) {
+  const RobotDescription robot = load_robot_description(kUrdf);
+  ASSERT_EQ(robot.dof(), 4);
+  const double masses[] = {2.58, 1.42, 0.66, 0.18};
+  const double lengths[] = {0.28, 0.31, 0.31, 0.17};
+  const double izz_e5[] = {1419.69, 184.56, 51.88, 5.67};
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_DOUBLE_EQ(robot.links[i].mass_kg, masses[i]);
+    EXPECT_NEAR(robot.links[i].inertia_kgm2(2, 2), izz_e5[i] * 1e-5, 1e-12);
+    // The next joint (or the tool point) sits at (0, 0, l) in the link frame.
+    const Eigen::Vector3d next = i + 1 < 4 ? robot.joints[i + 1].origin.translation()
+                                           : robot.tool_in_last_link.translation();
+    EXPECT_LT((next - Eigen::Vector3d(0, 0, lengths[i])).norm(), 1e-12) << "link " << i + 1;
+    // Every centre of mass lies along the link, between its joints.
+    EXPECT_GT(robot.links[i].com_m.z(), 0.0);
+    EXPECT_LT(robot.links[i].com_m.z(), lengths[i]);
+  }
+  EXPECT_EQ(robot.joints[0].axis, Eigen::Vector3d::UnitZ());
+  for (int i = 1; i < 4; ++i) EXPECT_EQ(robot.joints[i].axis, Eigen::Vector3d::UnitY());
+  EXPECT_EQ(robot.tool_frame, "tcp");
+}
+
+TEST(RobotDescription, JointStiffnessFromPulleySpringsEqualsTheIdentifiedValues) {
+  // k_e = R_s^2 (k1 + k2) (paper eq. 3) must give DESIGN.md's 45, 40, 25, 15 Nm/rad.
+  const RobotDescription robot = load_robot_description(kUrdf);
+  const double expected[] = {45.0, 40.0, 25.0, 15.0};
+  const double damping[] = {0.22, 0.18, 0.12, 0.14};
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_NEAR(robot.drives[i].stiffness_Nm_per_rad, expected[i], 1e-9);
+    EXPECT_DOUBLE_EQ(robot.drives[i].damping_Nms_per_rad, damping[i]);
+    EXPECT_DOUBLE_EQ(robot.drives[i].tendon_ratio, 2.0);
+  }
+  EXPECT_DOUBLE_EQ(robot.tendon_coupling(2, 1), 0.5);
+  EXPECT_DOUBLE_EQ(robot.tendon_coupling(1, 2), 0.0);
+}
+
+TEST(RobotDescription, ShippedUrdfPassesUrdfdomsCheckUrdfTool) {
+  const std::string command = "check_urdf '" + kUrdf.string() + "' > /dev/null 2>&1";
+  EXPECT_EQ(std::system(command.c_str()), 0) << command;
+}
+
+TEST_F(BrokenDescription, UnmodifiedCopyLoads) { EXPECT_EQ(load_error(), ""); }
+
+TEST_F(BrokenDescription, JointNamingAMissingLinkIsRefused) {
+  urdf_ = replaced(urdf_, "<child link=\"link3\"/>", "<child link=\"link3x\"/>");
+  const std::string error = load_error();
+  EXPECT_NE(error.find("robot.urdf"), std::string::npos) << error;
+  EXPECT_NE(error.find("could not parse"), std::string::npos) << error;
+}
+
+TEST_F(BrokenDescription, NegativeMassIsRefusedNamingTheLink) {
+  urdf_ = replaced(urdf_, "<mass value=\"0.66\"/>", "<mass value=\"-0.66\"/>");
+  const std::string error = load_error();
+  EXPECT_NE(error.find("robot.urdf: link 'link3'/inertial/mass"), std::string::npos) << error;
+}
+
+TEST_F(BrokenDescription, NonPositiveDefiniteInertiaIsRefused) {
+  urdf_ = replaced(urdf_, "ixx=\"0.0084127\"", "ixx=\"-0.0084127\"");
+  const std::string error = load_error();
+  EXPECT_NE(error.find("link 'link3'/inertial/inertia"), std::string::npos) << error;
+  EXPECT_NE(error.find("positive definite"), std::string::npos) << error;
+}
+
+TEST_F(BrokenDescription, InertiaNoRigidBodyCanHaveIsRefused) {
+  urdf_ = replaced(urdf_, "izz=\"0.0018456\"", "izz=\"0.05\"");
+  const std::string error = load_error();
+  EXPECT_NE(error.find("link 'link2'"), std::string::npos) << error;
+  EXPECT_NE(error.find("triangle inequality"), std::string::npos) << error;
+}
+
+TEST_F(BrokenDescription, DriveDataForAnUnknownJointIsRefused) {
+  drives_ = replaced(drives_, "\"joint\": \"joint4\"", "\"joint\": \"wrist\"");
+  const std::string error = load_error();
+  EXPECT_NE(error.find("robot.drives.json: /drives/3/joint"), std::string::npos) << error;
+  EXPECT_NE(error.find("'wrist'"), std::string::npos) << error;
+}
+
+TEST_F(BrokenDescription, JointWithoutDriveDataIsRefused) {
+  drives_ = replaced(drives_, "\"joint\": \"joint4\"", "\"joint\": \"joint3\"");
+  const std::string error = load_error();
+  EXPECT_NE(error.find("joint 'joint3' has two drives"), std::string::npos) << error;
+}
+
+TEST_F(BrokenDescription, MalformedXmlIsRefused) {
+  urdf_ = replaced(urdf_, "</robot>", "");
+  EXPECT_NE(load_error().find("robot.urdf"), std::string::npos);
+}
+
+TEST_F(BrokenDescription, MalformedDriveJsonIsRefused) {
+  drives_ = replaced(drives_, "\"gear_ratio\": 50.0,", "\"gear_ratio\": 50.0,,");
+  const std::string error = load_error();
+  EXPECT_NE(error.find("robot.drives.json"), std::string::npos) << error;
+  EXPECT_NE(error.find("malformed JSON"), std::string::npos) << error;
+}
+
+TEST_F(BrokenDescription, UnknownDriveKeyIsRefusedAsATypo) {
+  drives_ = replaced(drives_, "\"gear_ratio\": 50.0,", "\"gear_ration\": 50.0,");
+  const std::string error = load_error();
+  EXPECT_NE(error.find("/drives/0/gear_ration: unknown key"), std::string::npos) << error;
+}
+
+TEST_F(BrokenDescription, UrdfEffortThatDisagreesWithTheDriveLimitIsRefused) {
+  urdf_ = replaced(urdf_, "effort=\"3.0\"", "effort=\"30.0\"");
+  const std::string error = load_error();
+  EXPECT_NE(error.find("joint 'joint4'/limit/effort"), std::string::npos) << error;
+}
+
+TEST_F(BrokenDescription, CouplingThatIsNotUnitLowerTriangularIsRefused) {
+  drives_ = replaced(drives_, "[0.0, 1.0, 0.0, 0.0]", "[0.0, 1.0, 0.3, 0.0]");
+  EXPECT_NE(load_error().find("/tendon_coupling"), std::string::npos);
+}
+
+TEST_F(BrokenDescription, MissingMeshFileIsRefused) {
+  urdf_ = replaced(urdf_, "meshes/link2.obj", "meshes/nothing.obj");
+  const std::string error = load_error();
+  EXPECT_NE(error.find("link 'link2'/visual[0]/mesh"), std::string::npos) << error;
+}
+
+TEST_F(BrokenDescription, MissingDriveFileIsRefused) {
+  write(dir_ / "robot.urdf", urdf_);
+  try {
+    load_robot_description(dir_ / "robot.urdf");
+    FAIL() << "loaded without a drives file";
+  } catch (const InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("robot.drives.json"), std::string::npos);
+  }
+}
+
+TEST_F(BrokenDescription, NegativeFrictionIsRefused) {
+  drives_ = replaced(drives_, "\"coulomb_Nm\": 0.2", "\"coulomb_Nm\": -0.2");
+  const std::string error = load_error();
+  EXPECT_NE(error.find("/drives/2/friction/coulomb_Nm"), std::string::npos) << error;
+}
+
+}  // namespace
+}  // namespace seabed
