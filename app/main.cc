@@ -1,0 +1,110 @@
+// seabed: the command line. For now one subcommand, `hold`: steps the plant
+// headless with the motors holding a fixed torque (or braked) and prints a
+// summary. The scenario runner, sweeps, the server and the bench come with
+// their issues.
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cstdio>
+#include <numbers>
+
+#include "description/input_error.h"
+#include "engine/plant.h"
+
+namespace {
+
+struct HoldOptions {
+  std::string robot = std::string(SEABED_SOURCE_ROOT) + "/assets/robots/biorob_x5/biorob_x5.urdf";
+  double duration_s = 5.0;
+  int substeps = seabed::PlantConfig{}.substeps;
+  std::vector<double> q_deg = {0.0, 45.0, 60.0, 30.0};
+  bool brake = false;
+  bool table = true;
+};
+
+int run_hold(const HoldOptions& options) {
+  using namespace seabed;
+  const RobotDescription robot = load_robot_description(options.robot);
+  if (static_cast<int>(options.q_deg.size()) != robot.dof())
+    throw InputError("", "--q-deg", "expected " + std::to_string(robot.dof()) + " joint angles");
+  PlantConfig config;
+  config.substeps = options.substeps;
+  config.initial_q_rad.resize(robot.dof());
+  for (int i = 0; i < robot.dof(); ++i)
+    config.initial_q_rad(i) = options.q_deg[i] * std::numbers::pi / 180.0;
+  config.drive_mode = options.brake ? DriveMode::kLocked : DriveMode::kTorque;
+  if (options.table) {
+    ObstacleSpec table;
+    table.name = "table";
+    table.box_size_m = Eigen::Vector3d(0.8, 1.2, 0.05);
+    table.pose.translation() = Eigen::Vector3d(0.65, 0.0, -0.025);
+    config.obstacles.push_back(table);
+  }
+  Plant plant(robot, config);
+  // Hold: each motor delivers the torque that balances its spring at the start.
+  MotorCommand command;
+  command.motor_torque_Nm = plant.truth().tau_el_Nm.cwiseQuotient(robot.reduction());
+  const Eigen::Vector3d tool_start = plant.truth().tool_pose.translation();
+  const int periods = static_cast<int>(options.duration_s / config.control_period_s + 0.5);
+  const auto wall_start = std::chrono::steady_clock::now();
+  double max_contact_N = 0.0;
+  for (int k = 0; k < periods && plant.step(command); ++k) {
+    double total = 0.0;
+    for (const ContactPoint& c : plant.truth().contacts) total += c.normal_force_N;
+    max_contact_N = std::max(max_contact_N, total);
+  }
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  const GroundTruth& truth = plant.truth();
+  std::printf("seabed hold: %s, %d substeps of %.0f us, %s\n", robot.name.c_str(), config.substeps,
+              1e6 * config.control_period_s / config.substeps,
+              options.brake ? "motors braked" : "motors holding their start torque");
+  std::printf("  %-8s %12s %12s %14s %12s\n", "joint", "q [deg]", "theta_j [deg]",
+              "deflection[deg]", "tau_el [Nm]");
+  for (int i = 0; i < robot.dof(); ++i) {
+    const double to_deg = 180.0 / std::numbers::pi;
+    std::printf("  %-8s %12.3f %12.3f %14.3f %12.3f\n", robot.joints[i].name.c_str(),
+                truth.q_rad(i) * to_deg, truth.theta_j_rad(i) * to_deg,
+                (truth.q_rad(i) - truth.theta_j_rad(i)) * to_deg, truth.tau_el_Nm(i));
+  }
+  const Eigen::Vector3d tool = truth.tool_pose.translation();
+  std::printf("  tool at (%.4f, %.4f, %.4f) m, moved %.2f mm; max contact force %.2f N\n", tool.x(),
+              tool.y(), tool.z(), 1e3 * (tool - tool_start).norm(), max_contact_N);
+  std::printf("  simulated %.3f s in %.3f s wall time: %.1fx real time\n", truth.time_s, wall_s,
+              truth.time_s / wall_s);
+  if (plant.status().diverged) {
+    std::printf("  %s\n", plant.status().reason.c_str());
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"seabed: a series-elastic arm testbed (Bullet, BioRob X5)"};
+  app.require_subcommand(1);
+  HoldOptions hold;
+  CLI::App* hold_cmd = app.add_subcommand("hold", "Step the arm headless holding its start torque and print a summary");
+  hold_cmd->add_option("--robot", hold.robot, "URDF of the robot (drive data beside it)")->check(CLI::ExistingFile);
+  hold_cmd->add_option("--duration", hold.duration_s, "Simulated time [s]")->check(CLI::Range(0.0, 3600.0));
+  hold_cmd->add_option("--substeps", hold.substeps, "Physics steps per 1 ms control period")->check(CLI::Range(1, 64));
+  hold_cmd->add_option("--q-deg", hold.q_deg, "Start pose, one angle per joint [deg]")->expected(1, 8);
+  hold_cmd->add_flag("--brake", hold.brake, "Brake the motors instead of holding torque");
+  hold_cmd->add_flag("!--no-table", hold.table, "No table under the arm");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& error) {
+    const int code = app.exit(error);
+    return code == 0 ? 0 : 2;
+  }
+  try {
+    if (*hold_cmd) return run_hold(hold);
+  } catch (const seabed::InputError& error) {
+    spdlog::error("{}", error.what());
+    return 2;
+  }
+  return 0;
+}

@@ -1,0 +1,143 @@
+#include "engine/plant.h"
+
+#include <cassert>
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "description/sea_transmission.h"
+
+namespace seabed {
+
+Plant::Plant(const RobotDescription& description, const PlantConfig& config)
+    : Plant(description, config, DriveParams::from(description)) {}
+
+Plant::Plant(const RobotDescription& description, const PlantConfig& config, DriveParams drives)
+    : config_(config),
+      world_(description, config.world),
+      drives_(std::move(drives)),
+      sensors_(description, config.sensors) {
+  assert(config_.substeps >= 1 && config_.control_period_s > 0.0);
+  for (const ObstacleSpec& obstacle : config_.obstacles) world_.add_obstacle(obstacle);
+  initialise();
+}
+
+void Plant::initialise() {
+  const int n = dof();
+  q_ = config_.initial_q_rad.size() == n ? config_.initial_q_rad : JointVector(JointVector::Zero(n));
+  q_dot_.setZero(n);
+  tau_m_reflected_.setZero(n);
+  motor_torque_.setZero(n);
+  world_.set_arm_state(q_, q_dot_);
+  JointVector g;
+  if (config_.start_in_equilibrium)
+    world_.gravity_torques(&g);
+  else
+    g.setZero(n);
+  drives_.reset(drives_.equilibrium_rotor_positions(q_, g));
+  drives_.set_mode(config_.drive_mode);
+  drives_.update_springs(q_, q_dot_);
+  truth_.contacts.reserve(256);
+  truth_.peak_normal_force_N.assign(world_.bodies().size(), 0.0);
+  summed_force_.assign(world_.bodies().size(), 0.0);
+  publish();
+}
+
+bool Plant::step(const MotorCommand& command) {
+  if (status_.diverged) return false;
+  const int n = dof();
+  assert(command.motor_torque_Nm.size() == n);
+  const JointVector& reduction = drives_.params().reduction;
+  for (int i = 0; i < n; ++i) tau_m_reflected_(i) = command.motor_torque_Nm(i) * reduction(i);
+  const double dt = config_.control_period_s / config_.substeps;
+  std::fill(truth_.peak_normal_force_N.begin(), truth_.peak_normal_force_N.end(), 0.0);
+  for (int s = 0; s < config_.substeps; ++s) {
+    world_.arm_state(&q_, &q_dot_);
+    world_.add_joint_torques(drives_.update_springs(q_, q_dot_));
+    if (push_.body >= 0) world_.add_body_force(push_.body, push_.force_N, push_.point_m);
+    drives_.step_rotors(dt, tau_m_reflected_);
+    world_.step(dt);
+    track_peak_forces();
+    time_s_ += dt;
+    check_state();
+    if (status_.diverged) break;
+  }
+  world_.arm_state(&q_, &q_dot_);
+  drives_.update_springs(q_, q_dot_);
+  publish();
+  return !status_.diverged;
+}
+
+void Plant::check_state() {
+  world_.arm_state(&q_, &q_dot_);
+  const DriveState& d = drives_.state();
+  const double limit = config_.divergence_velocity_rad_per_s;
+  for (int i = 0; i < dof(); ++i) {
+    const char* what = nullptr;
+    if (!std::isfinite(q_(i)) || !std::isfinite(q_dot_(i)))
+      what = "non-finite joint state";
+    else if (!std::isfinite(d.phi_rad(i)) || !std::isfinite(d.phi_dot_rad_per_s(i)))
+      what = "non-finite rotor state";
+    else if (std::abs(q_dot_(i)) > limit)
+      what = "joint velocity beyond the divergence limit";
+    else if (std::abs(d.phi_dot_rad_per_s(i)) > limit)
+      what = "rotor velocity beyond the divergence limit";
+    if (what != nullptr) {
+      status_.diverged = true;
+      status_.time_s = time_s_;
+      status_.joint = i;
+      std::ostringstream reason;
+      reason.precision(4);
+      reason << std::fixed << "diverged at t = " << time_s_ << " s in joint " << i + 1 << ": "
+             << what;
+      status_.reason = reason.str();
+      return;
+    }
+  }
+}
+
+void Plant::publish() {
+  const DriveState& d = drives_.state();
+  const JointVector& reduction = drives_.params().reduction;
+  for (int i = 0; i < dof(); ++i) motor_torque_(i) = d.tau_m_Nm(i) / reduction(i);
+  truth_.time_s = time_s_;
+  truth_.q_rad = q_;
+  truth_.q_dot_rad_per_s = q_dot_;
+  truth_.phi_rad = d.phi_rad;
+  truth_.phi_dot_rad_per_s = d.phi_dot_rad_per_s;
+  truth_.theta_motor_rad = d.phi_rad.cwiseProduct(reduction);
+  joint_side_motor_position(reduction, drives_.params().coupling, truth_.theta_motor_rad, q_,
+                            &truth_.theta_j_rad);
+  truth_.tau_el_Nm = d.tau_el_Nm;
+  truth_.tau_joint_Nm = d.tau_joint_Nm;
+  truth_.tau_f_Nm = d.tau_f_Nm;
+  truth_.tau_m_Nm = d.tau_m_Nm;
+  truth_.contacts.clear();
+  for (const ContactPoint& c : world_.contacts())
+    if (truth_.contacts.size() < truth_.contacts.capacity()) truth_.contacts.push_back(c);
+  truth_.tool_pose = world_.tool_pose();
+  sensors_.read(time_s_, truth_.theta_motor_rad, q_, motor_torque_, &readings_);
+}
+
+void Plant::track_peak_forces() {
+  if (summed_force_.size() != world_.bodies().size()) {  // an obstacle was added since
+    summed_force_.resize(world_.bodies().size(), 0.0);
+    truth_.peak_normal_force_N.resize(world_.bodies().size(), 0.0);
+  }
+  std::fill(summed_force_.begin(), summed_force_.end(), 0.0);
+  for (const ContactPoint& c : world_.contacts()) {
+    summed_force_[c.body_a] += std::abs(c.normal_force_N);
+    summed_force_[c.body_b] += std::abs(c.normal_force_N);
+  }
+  for (std::size_t b = 0; b < summed_force_.size(); ++b)
+    truth_.peak_normal_force_N[b] = std::max(truth_.peak_normal_force_N[b], summed_force_[b]);
+}
+
+void Plant::set_push(BodyId body, const Eigen::Vector3d& force_world_N,
+                     const Eigen::Vector3d& point_in_body_m) {
+  push_ = Push{body, force_world_N, point_in_body_m};
+}
+
+void Plant::clear_push() { push_ = Push{}; }
+
+}  // namespace seabed

@@ -1,0 +1,118 @@
+#pragma once
+// The plant: the Bullet world with the arm, its series-elastic drives and its
+// sensors, stepped together. Once per control period it takes a MotorCommand,
+// runs `substeps` physics steps (drives and Bullet in lockstep, see
+// sea_drive.h), and hands out SensorReadings for the controller and, apart,
+// the GroundTruth for metrics, recorder, viewer and tests.
+//
+// Faults: a non-finite or runaway state (a joint or rotor faster than
+// `divergence_velocity_rad_per_s`) stops the plant; status() says when and in
+// which joint, and step() refuses to go on. Nothing throws on the control path.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "description/robot_description.h"
+#include "description/signals.h"
+#include "engine/sea_drive.h"
+#include "engine/sensors.h"
+#include "engine/world.h"
+
+namespace seabed {
+
+struct PlantConfig {
+  double control_period_s = 1.0e-3;
+  // Physics steps per control period. Default from the convergence test
+  // (tests/engine/plant_convergence_test.cc): at 8, halving the step changes
+  // the peak force of an arm-on-table impact by less than 5 %.
+  int substeps = 8;
+  WorldConfig world;
+  SensorConfig sensors;
+  std::vector<ObstacleSpec> obstacles;
+  JointVector initial_q_rad;          // empty: all zero
+  // Start with the rotors where the springs hold the arm still at initial_q
+  // (else with the rotors at zero deflection).
+  bool start_in_equilibrium = true;
+  DriveMode drive_mode = DriveMode::kTorque;
+  double divergence_velocity_rad_per_s = 500.0;
+};
+
+struct GroundTruth {
+  double time_s = 0.0;
+  JointVector q_rad;
+  JointVector q_dot_rad_per_s;
+  JointVector theta_motor_rad;        // motor shaft angles
+  JointVector phi_rad;                // rotor angles reflected through n_g n_t
+  JointVector phi_dot_rad_per_s;
+  JointVector theta_j_rad;            // joint-side motor positions (through J_t)
+  JointVector tau_el_Nm;              // spring torques per pulley
+  JointVector tau_joint_Nm;           // J_t^T tau_el on the link joints
+  JointVector tau_f_Nm;               // rotor friction
+  JointVector tau_m_Nm;               // applied motor torques, reflected
+  std::vector<ContactPoint> contacts; // of the last physics step
+  // Per body (by BodyId): the largest summed normal contact force on it over
+  // the physics steps of the last control period [N]; catches impact peaks
+  // shorter than a control period.
+  std::vector<double> peak_normal_force_N;
+  Eigen::Isometry3d tool_pose = Eigen::Isometry3d::Identity();
+};
+
+struct PlantStatus {
+  bool diverged = false;
+  double time_s = 0.0;
+  int joint = -1;                     // 0-based joint index
+  std::string reason;
+};
+
+class Plant {
+ public:
+  Plant(const RobotDescription& description, const PlantConfig& config);
+  // Same, with drive parameters other than the description's (analytic tests).
+  Plant(const RobotDescription& description, const PlantConfig& config, DriveParams drives);
+
+  // One control period. Returns false (and does nothing) once diverged.
+  bool step(const MotorCommand& command);
+
+  const SensorReadings& readings() const { return readings_; }
+  const GroundTruth& truth() const { return truth_; }
+  const PlantStatus& status() const { return status_; }
+  double time_s() const { return time_s_; }
+  const PlantConfig& config() const { return config_; }
+  int dof() const { return world_.dof(); }
+
+  World& world() { return world_; }
+  const World& world() const { return world_; }
+  SeaDrives& drives() { return drives_; }
+  const SeaDrives& drives() const { return drives_; }
+
+  // A force on a body held over the following control periods until cleared
+  // (the scripted or mouse push). Point in the body's frame.
+  void set_push(BodyId body, const Eigen::Vector3d& force_world_N,
+                const Eigen::Vector3d& point_in_body_m);
+  void clear_push();
+
+ private:
+  void initialise();
+  void check_state();
+  void publish();
+  void track_peak_forces();
+
+  PlantConfig config_;
+  World world_;
+  SeaDrives drives_;
+  Sensors sensors_;
+  SensorReadings readings_;
+  GroundTruth truth_;
+  PlantStatus status_;
+  double time_s_ = 0.0;
+  JointVector q_, q_dot_, tau_m_reflected_, motor_torque_;
+  std::vector<double> summed_force_;  // scratch of track_peak_forces, per body
+  struct Push {
+    BodyId body = -1;
+    Eigen::Vector3d force_N = Eigen::Vector3d::Zero();
+    Eigen::Vector3d point_m = Eigen::Vector3d::Zero();
+  } push_;
+};
+
+}  // namespace seabed
