@@ -1,3 +1,3 @@
 seabed_test(control_tests
-  SOURCES robot_model_test.cc
+  SOURCES robot_model_test.cc clamping_force_test.cc
   LIBS seabed_control)

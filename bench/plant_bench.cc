@@ -1,0 +1,69 @@
+// Cost of one 1 ms control period of the arm-on-table world, same substeps:
+//   BareBullet  - Bullet alone: the joint torques frozen, world.step() per substep;
+//   Plant       - the plant: drives (springs, rotors, friction), Bullet, sensors,
+//                 divergence checks and ground truth.
+// The ratio Plant / BareBullet is what the drives and sensors cost on top.
+// Run: build/bench/plant_bench  (figures in the closing notes and docs/performance.md)
+
+#include <benchmark/benchmark.h>
+
+#include "control/robot_model.h"
+#include "engine/plant.h"
+
+namespace seabed {
+namespace {
+
+// The gripper pressing on a table with braked rotors, settled for 1 s.
+std::unique_ptr<Plant> pressing_plant() {
+  static const RobotDescription robot = load_robot_description(
+      std::string(SEABED_SOURCE_ROOT) + "/assets/robots/biorob_x5/biorob_x5.urdf");
+  const JointVector q = (JointVector(4) << 0.0, 0.9, 1.2, 0.9).finished();
+  RobotModel model(robot);
+  const double top = model.tool_pose(q).translation().z() + 0.01;
+  PlantConfig config;
+  config.initial_q_rad = q;
+  config.drive_mode = DriveMode::kLocked;
+  ObstacleSpec table;
+  table.name = "table";
+  table.box_size_m = Eigen::Vector3d(0.6, 0.8, 0.04);
+  table.pose.translation() = Eigen::Vector3d(0.55, 0.0, top - 0.02);
+  config.obstacles.push_back(table);
+  auto plant = std::make_unique<Plant>(robot, config);
+  const MotorCommand none{JointVector::Zero(4)};
+  for (int k = 0; k < 1000; ++k) plant->step(none);
+  return plant;
+}
+
+void BareBullet(benchmark::State& state) {
+  auto plant = pressing_plant();
+  const JointVector tau = plant->truth().tau_joint_Nm;
+  const double dt = plant->config().control_period_s / plant->config().substeps;
+  for (auto _ : state) {
+    for (int s = 0; s < plant->config().substeps; ++s) {
+      plant->world().add_joint_torques(tau);
+      plant->world().step(dt);
+    }
+    benchmark::DoNotOptimize(plant->world().contacts().data());
+  }
+  state.counters["contacts"] = static_cast<double>(plant->world().contacts().size());
+  state.counters["substeps"] = plant->config().substeps;
+}
+
+void FullPlant(benchmark::State& state) {
+  auto plant = pressing_plant();
+  const MotorCommand none{JointVector::Zero(4)};
+  for (auto _ : state) {
+    plant->step(none);
+    benchmark::DoNotOptimize(plant->readings().joint_position_rad.data());
+  }
+  state.counters["contacts"] = static_cast<double>(plant->truth().contacts.size());
+  state.counters["substeps"] = plant->config().substeps;
+}
+
+BENCHMARK(BareBullet)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK(FullPlant)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+
+}  // namespace
+}  // namespace seabed
+
+BENCHMARK_MAIN();
