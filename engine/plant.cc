@@ -116,6 +116,9 @@ void Plant::publish() {
   for (const ContactPoint& c : world_.contacts())
     if (truth_.contacts.size() < truth_.contacts.capacity()) truth_.contacts.push_back(c);
   truth_.tool_pose = world_.tool_pose();
+  truth_.body_poses.resize(world_.bodies().size());  // allocates only when a body was added
+  for (std::size_t b = 0; b < truth_.body_poses.size(); ++b)
+    truth_.body_poses[b] = world_.body_pose(static_cast<BodyId>(b));
   sensors_.read(time_s_, truth_.theta_motor_rad, q_, motor_torque_, &readings_);
 }
 

@@ -56,6 +56,8 @@ struct GroundTruth {
   // shorter than a control period.
   std::vector<double> peak_normal_force_N;
   Eigen::Isometry3d tool_pose = Eigen::Isometry3d::Identity();
+  // Pose of every body (by BodyId: base, links as URDF frames, obstacles).
+  std::vector<Eigen::Isometry3d> body_poses;
 };
 
 struct PlantStatus {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "control/robot_model.h"
 #include "description/sea_transmission.h"
@@ -86,6 +87,8 @@ EnergyRun run_conserving(Plant* plant, int periods) {
     run.max_deviation_J = std::max(run.max_deviation_J, std::abs(e - e0));
   }
   run.drift_J = std::abs(last - first);
+  std::printf("energy: drift %.2e J, largest excursion %.2e J, largest kinetic energy %.3f J\n",
+              run.drift_J, run.max_deviation_J, run.max_kinetic_J);
   return run;
 }
 
@@ -244,6 +247,8 @@ TEST_F(PlantTest, GraspAndReleaseOfThePayloadChangeTheGravityLoadByItsWeight) {
             0.01 * expected.cwiseAbs().maxCoeff());
   EXPECT_LT(plant.world().body_pose(id).translation().z(), tool.translation().z() - 0.5)
       << "the released payload did not fall";
+  // The ground truth carries the same pose.
+  EXPECT_TRUE(plant.truth().body_poses[id].isApprox(plant.world().body_pose(id)));
 }
 
 TEST_F(PlantTest, NonFiniteCommandStopsThePlantNamingTheTimeAndJoint) {
