@@ -1,0 +1,24 @@
+// The default gains of both controllers, tuned on the plant in the paper's
+// order: motor side first, then joint side (see docs/controllers.md).
+
+#include "control/controller.h"
+
+namespace seabed {
+
+ControllerGains ControllerGains::defaults(int dof) {
+  ControllerGains g;
+  const auto per_joint = [dof](double j1, double j2, double j3, double j4) {
+    JointVector v(dof);
+    const double values[] = {j1, j2, j3, j4};
+    for (int i = 0; i < dof; ++i) v(i) = values[i < 4 ? i : 3];
+    return v;
+  };
+  g.k_theta_Nm_per_rad = per_joint(100.0, 100.0, 40.0, 20.0);
+  g.d_theta_Nms_per_rad = per_joint(3.0, 3.0, 1.2, 0.6);
+  g.k_q_Nm_per_rad = per_joint(60.0, 60.0, 24.0, 12.0);
+  g.d_q_Nms_per_rad = per_joint(3.0, 3.0, 1.2, 0.6);
+  g.k_i_Nm_per_rad_s = per_joint(30.0, 30.0, 12.0, 6.0);
+  return g;
+}
+
+}  // namespace seabed

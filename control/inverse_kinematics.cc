@@ -1,0 +1,73 @@
+#include "control/inverse_kinematics.h"
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "description/input_error.h"
+
+namespace seabed {
+
+ArmInverseKinematics::ArmInverseKinematics(const RobotModel& model,
+                                           const RobotDescription& description) {
+  const auto bad = [&](const std::string& why) {
+    throw InputError(description.urdf_path.string(), "inverse kinematics", why);
+  };
+  if (description.dof() != 4) bad("needs a 4-joint arm");
+  if (!description.joints[0].axis.isApprox(Eigen::Vector3d::UnitZ()))
+    bad("joint 1 must turn about z");
+  for (int i = 1; i < 4; ++i)
+    if (!description.joints[i].axis.isApprox(Eigen::Vector3d::UnitY()))
+      bad("joints 2 to 4 must turn about y");
+  const JointVector zero = JointVector::Zero(4);
+  const Eigen::Vector3d shoulder = model.link_pose(zero, 1).translation();
+  const Eigen::Vector3d elbow = model.link_pose(zero, 2).translation();
+  const Eigen::Vector3d wrist = model.link_pose(zero, 3).translation();
+  const Eigen::Vector3d tool = model.tool_pose(zero).translation();
+  for (const Eigen::Vector3d& p : {shoulder, elbow, wrist, tool})
+    if (std::hypot(p.x(), p.y()) > 1e-9) bad("joints and tool must lie on the z axis at q = 0");
+  shoulder_height_m_ = shoulder.z();
+  upper_m_ = elbow.z() - shoulder.z();
+  fore_m_ = wrist.z() - elbow.z();
+  hand_m_ = tool.z() - wrist.z();
+}
+
+bool ArmInverseKinematics::solve(const Eigen::Vector3d& tool_position_m, double pitch_rad,
+                                 const JointVector& hint, JointVector* q) const {
+  q->resize(4);
+  const double yaw = std::atan2(tool_position_m.y(), tool_position_m.x());
+  const double radius = std::hypot(tool_position_m.x(), tool_position_m.y());
+  double best = std::numeric_limits<double>::infinity();
+  // Facing the target, or turned away from it with the arm leaning back over
+  // the base; each with the elbow either way.
+  for (const double facing : {1.0, -1.0}) {
+    const double q1 = facing > 0.0 ? yaw : (yaw > 0.0 ? yaw - std::numbers::pi : yaw + std::numbers::pi);
+    const double r = facing * radius;
+    // In the arm's plane: r out, h up from the shoulder; the wrist sits a hand
+    // length back along the tool axis.
+    const double wr = r - hand_m_ * std::sin(pitch_rad);
+    const double wh = tool_position_m.z() - shoulder_height_m_ - hand_m_ * std::cos(pitch_rad);
+    const double cos_elbow =
+        (wr * wr + wh * wh - upper_m_ * upper_m_ - fore_m_ * fore_m_) / (2.0 * upper_m_ * fore_m_);
+    if (!(std::abs(cos_elbow) <= 1.0)) continue;
+    const double alpha = std::atan2(wr, wh);  // angle of the wrist from the vertical
+    for (const double elbow : {1.0, -1.0}) {
+      const double q3 = elbow * std::acos(cos_elbow);
+      const double q2 = alpha - std::atan2(fore_m_ * std::sin(q3), upper_m_ + fore_m_ * std::cos(q3));
+      const double q4 = pitch_rad - q2 - q3;
+      JointVector candidate(4);
+      candidate << q1, q2, q3, q4;
+      // Without a hint: facing the target, elbow bent forward.
+      const double distance = hint.size() == 4 ? (candidate - hint).squaredNorm()
+                                               : (facing > 0.0 ? 0.0 : 2.0) + (elbow > 0.0 ? 0.0 : 1.0);
+      if (distance < best) {
+        best = distance;
+        *q = candidate;
+      }
+    }
+  }
+  if (!std::isfinite(best)) return false;
+  return true;
+}
+
+}  // namespace seabed

@@ -1,0 +1,14 @@
+#include "control/model_errors.h"
+
+#include <cassert>
+#include <numbers>
+
+namespace seabed {
+
+double ModelErrors::motor_offset_rad(int joint) const {
+  assert(motor_offset_deg.size() >= 1);
+  const double deg = motor_offset_deg.size() == 1 ? motor_offset_deg(0) : motor_offset_deg(joint);
+  return deg * std::numbers::pi / 180.0;
+}
+
+}  // namespace seabed

@@ -1,0 +1,78 @@
+#include "safety/contact_supervisor.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <sstream>
+
+namespace seabed {
+
+std::string SupervisorParams::validate() const {
+  std::ostringstream why;
+  if (!std::isfinite(contact_threshold_N) || contact_threshold_N <= 0.0 ||
+      contact_threshold_N > 1000.0)
+    why << "contact_threshold_N: expected a force in (0, 1000] N, got " << contact_threshold_N;
+  else if (!std::isfinite(hysteresis_N) || hysteresis_N < 0.0 ||
+           hysteresis_N >= contact_threshold_N)
+    why << "contact_hysteresis_N: expected a force in [0, contact_threshold_N), got "
+        << hysteresis_N;
+  else if (!std::isfinite(min_dwell_s) || min_dwell_s < 0.0 || min_dwell_s > 60.0)
+    why << "contact_min_dwell_s: expected a time in [0, 60] s, got " << min_dwell_s;
+  else if (!std::isfinite(release_distance_m) || release_distance_m <= 0.0 ||
+           release_distance_m > 1.0)
+    why << "contact_release_distance_m: expected a distance in (0, 1] m, got "
+        << release_distance_m;
+  return why.str();
+}
+
+ContactSupervisor::ContactSupervisor(const SupervisorParams& params,
+                                     const JointVector& torque_limits_Nm)
+    : params_(params), limits_(torque_limits_Nm) {
+  assert(params_.validate().empty());
+  state_.held_tau_c_Nm.setZero(limits_.size());
+  state_.tau_m_Nm.setZero(limits_.size());
+}
+
+std::string ContactSupervisor::set_params(const SupervisorParams& params) {
+  std::string why = params.validate();
+  if (why.empty()) params_ = params;
+  return why;
+}
+
+const SupervisorState& ContactSupervisor::apply(double time_s, const ControlOutput& control,
+                                                const Reference& reference) {
+  const double force = control.f_ext_hat_N.norm();
+  if (!params_.enabled) {
+    state_.contact_mode = false;
+  } else if (!state_.contact_mode) {
+    if (force > params_.contact_threshold_N) {
+      state_.contact_mode = true;
+      state_.entered_s = time_s;
+      ++state_.entries;
+      state_.held_tau_c_Nm = control.tau_c_Nm;
+    }
+  } else if (time_s - state_.entered_s >= params_.min_dwell_s) {
+    const bool force_gone = force < params_.contact_threshold_N - params_.hysteresis_N;
+    // The estimated force points from the obstacle into the arm: a reference
+    // that lies that way, off the tool, has been moved away from the contact.
+    bool moved_away = false;
+    if (force > 1e-9) {
+      const Eigen::Vector3d away = control.f_ext_hat_N / force;
+      moved_away = (reference.x_d_m - control.tool_position_m).dot(away) >
+                   params_.release_distance_m;
+    }
+    if (force_gone || moved_away) state_.contact_mode = false;
+  }
+  const Eigen::Index n = limits_.size();
+  state_.saturated = false;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double tau_c = state_.contact_mode ? state_.held_tau_c_Nm(i) : control.tau_c_Nm(i);
+    const double wanted = tau_c + control.tau_damping_Nm(i) + control.tau_friction_Nm(i);
+    const double limited = std::clamp(wanted, -limits_(i), limits_(i));
+    state_.saturated = state_.saturated || limited != wanted;
+    state_.tau_m_Nm(i) = limited;
+  }
+  return state_;
+}
+
+}  // namespace seabed

@@ -1,0 +1,60 @@
+#pragma once
+// The contact-mode supervisor (paper section IV.F, DESIGN.md section 4): the
+// last stage before the drives. When the estimated external force at the tool
+// exceeds the threshold, it holds the state-feedback and gravity part of the
+// controller's torque (tau_c) at its value on entry, so the arm neither drills
+// into a table nor crushes a hand; friction compensation goes on. It leaves
+// contact mode after the minimum dwell when the force estimate falls below
+// threshold - hysteresis, or when the reference has moved away from the
+// contact (further than release_distance_m along the estimated force, which
+// points from the obstacle into the arm). Torque limits are applied last.
+//
+// Invariant: while in contact mode the held torque is constant.
+
+#include <string>
+
+#include "control/controller.h"
+#include "description/joint_vector.h"
+
+namespace seabed {
+
+struct SupervisorParams {
+  bool enabled = true;               // the basic controller of the paper runs without
+  double contact_threshold_N = 10.0;
+  double hysteresis_N = 3.0;         // release level = threshold - hysteresis
+  double min_dwell_s = 0.05;
+  double release_distance_m = 0.005;
+
+  // Empty when valid, else what is wrong (field named).
+  std::string validate() const;
+};
+
+struct SupervisorState {
+  bool contact_mode = false;
+  double entered_s = -1.0;           // last entry time; -1: never
+  int entries = 0;
+  JointVector held_tau_c_Nm;         // valid in contact mode
+  JointVector tau_m_Nm;              // the command after hold and limits (reflected)
+  bool saturated = false;            // a limit cut the command this period
+};
+
+class ContactSupervisor {
+ public:
+  ContactSupervisor(const SupervisorParams& params, const JointVector& torque_limits_Nm);
+
+  const SupervisorParams& params() const { return params_; }
+  // Replaces the parameters if they validate; else leaves them and returns why.
+  std::string set_params(const SupervisorParams& params);
+
+  // One control period; no allocation.
+  const SupervisorState& apply(double time_s, const ControlOutput& control,
+                               const Reference& reference);
+  const SupervisorState& state() const { return state_; }
+
+ private:
+  SupervisorParams params_;
+  JointVector limits_;
+  SupervisorState state_;
+};
+
+}  // namespace seabed

@@ -1,0 +1,94 @@
+#include "control/trajectory.h"
+
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+namespace seabed {
+namespace {
+
+const std::filesystem::path kUrdf =
+    std::filesystem::path(SEABED_SOURCE_ROOT) / "assets/robots/biorob_x5/biorob_x5.urdf";
+
+class TrajectoryTest : public ::testing::Test {
+ protected:
+  RobotDescription robot_ = load_robot_description(kUrdf);
+  RobotModel model_{robot_};
+  JointVector start_ = (JointVector(4) << 0.0, 0.3, 1.6, 1.24).finished();
+};
+
+TEST_F(TrajectoryTest, QuinticJointSegmentStartsAndEndsAtRestOnItsTargets) {
+  TrajectorySpec spec;
+  spec.start_q_rad = start_;
+  Waypoint w;
+  w.q_rad = (JointVector(4) << 0.5, 0.6, 1.2, 1.0).finished();
+  w.duration_s = 2.0;
+  spec.waypoints = {w};
+  Trajectory trajectory(spec, model_, robot_);
+  const Eigen::Vector3d far(9, 9, 9);
+  Reference r = trajectory.update(0.0, far);
+  EXPECT_LT((r.q_d_rad - start_).norm(), 1e-15);
+  EXPECT_LT(r.q_dot_d_rad_per_s.norm(), 1e-15);
+  r = trajectory.update(1.0, far);  // midway: half the way, at peak speed 15/8 delta/T
+  EXPECT_LT((r.q_d_rad - 0.5 * (start_ + w.q_rad)).norm(), 1e-12);
+  EXPECT_LT((r.q_dot_d_rad_per_s - (15.0 / 16.0) * (w.q_rad - start_)).norm(), 1e-12);
+  r = trajectory.update(2.0, far);
+  EXPECT_LT((r.q_d_rad - w.q_rad).norm(), 1e-12);
+  trajectory.update(2.001, far);
+  EXPECT_DOUBLE_EQ(trajectory.finished_at_s(), 2.0);
+}
+
+TEST_F(TrajectoryTest, CartesianSegmentKeepsTheToolOnTheStraightLine) {
+  TrajectorySpec spec;
+  spec.start_q_rad = start_;
+  Waypoint w;
+  w.kind = Waypoint::Kind::kCartesian;
+  w.position_m = Eigen::Vector3d(0.45, 0.1, 0.1);
+  w.pitch_rad = std::numbers::pi;
+  w.duration_s = 1.0;
+  spec.waypoints = {w};
+  Trajectory trajectory(spec, model_, robot_);
+  const Eigen::Vector3d a = model_.tool_pose(start_).translation(), b = w.position_m;
+  for (double t = 0.0; t <= 1.0; t += 0.05) {
+    const Eigen::Vector3d x = trajectory.update(t, Eigen::Vector3d::Zero()).x_d_m;
+    const Eigen::Vector3d off = (x - a) - (x - a).dot((b - a).normalized()) * (b - a).normalized();
+    EXPECT_LT(off.norm(), 1e-9) << "t = " << t;  // on the line through a and b
+  }
+  EXPECT_LT((trajectory.update(1.0, b).x_d_m - b).norm(), 1e-9);
+}
+
+TEST_F(TrajectoryTest, StopPointWaitsForTheToolAndRecordsWhenItArrived) {
+  TrajectorySpec spec;
+  spec.start_q_rad = start_;
+  Waypoint p1;
+  p1.name = "P1";
+  p1.q_rad = (JointVector(4) << 0.2, 0.5, 1.4, 1.1).finished();
+  p1.duration_s = 1.0;
+  p1.stop = true;
+  p1.tolerance_m = 1e-3;
+  Waypoint p2 = p1;
+  p2.name = "P2";
+  p2.q_rad(0) = 0.4;
+  spec.waypoints = {p1, p2};
+  Trajectory trajectory(spec, model_, robot_);
+  const Eigen::Vector3d target = model_.tool_pose(p1.q_rad).translation();
+  const Eigen::Vector3d off = target + Eigen::Vector3d(0.002, 0, 0);  // 2 mm away
+  for (double t = 0.0; t < 1.5; t += 0.001) trajectory.update(t, off);
+  const Reference& held = trajectory.update(1.5, off);
+  EXPECT_TRUE(held.waiting);
+  EXPECT_LT((held.q_d_rad - p1.q_rad).norm(), 1e-12);
+  EXPECT_LT(trajectory.stop_points()[0].reached_s, 0.0);
+  trajectory.update(1.6, target + Eigen::Vector3d(0.0005, 0, 0));  // within 1 mm
+  EXPECT_DOUBLE_EQ(trajectory.stop_points()[0].reached_s, 1.6);
+  EXPECT_DOUBLE_EQ(trajectory.stop_points()[0].planned_s, 1.0);
+  // The next segment starts from there: 1 s later it ends.
+  const Eigen::Vector3d p2x = model_.tool_pose(p2.q_rad).translation();
+  for (double t = 1.601; t < 2.6; t += 0.001) trajectory.update(t, p2x);
+  trajectory.update(2.6, p2x);
+  trajectory.update(2.601, p2x);
+  EXPECT_NEAR(trajectory.stop_points()[1].reached_s, 2.6, 1e-9);
+  EXPECT_DOUBLE_EQ(trajectory.planned_duration_s(), 2.0);
+}
+
+}  // namespace
+}  // namespace seabed
