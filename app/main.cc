@@ -1,15 +1,18 @@
-// seabed: the command line. For now one subcommand, `hold`: steps the plant
+// seabed: the command line (DESIGN.md section 6). `hold` steps the plant
 // headless with the motors holding a fixed torque (or braked) and prints a
-// summary. The scenario runner, sweeps, the server and the bench come with
-// their issues.
+// summary; `validate` checks a scenario file without running it. The scenario
+// runner, sweeps, the server and the bench come with their issues.
+//
+// Exit codes: 0 success, 1 a run failed, 2 bad input (the message, naming the
+// file, the field and what was wrong, on stderr).
 
 #include <CLI/CLI.hpp>
-#include <spdlog/spdlog.h>
 
 #include <chrono>
 #include <cstdio>
 #include <numbers>
 
+#include "app/scenario_loader.h"
 #include "description/input_error.h"
 #include "engine/plant.h"
 
@@ -81,6 +84,17 @@ int run_hold(const HoldOptions& options) {
   return 0;
 }
 
+struct ValidateOptions {
+  std::string file;
+  std::vector<std::string> overrides;
+};
+
+int run_validate(const ValidateOptions& options) {
+  const seabed::Scenario scenario = seabed::load_scenario(options.file, options.overrides);
+  std::printf("%s: valid scenario '%s'\n", options.file.c_str(), scenario.name.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -94,6 +108,13 @@ int main(int argc, char** argv) {
   hold_cmd->add_option("--q-deg", hold.q_deg, "Start pose, one angle per joint [deg]")->expected(1, 8);
   hold_cmd->add_flag("--brake", hold.brake, "Brake the motors instead of holding torque");
   hold_cmd->add_flag("!--no-table", hold.table, "No table under the arm");
+  ValidateOptions validate;
+  CLI::App* validate_cmd =
+      app.add_subcommand("validate", "Check a scenario file without running it");
+  validate_cmd->add_option("file", validate.file, "Scenario file (docs/scenarios.md)")->required();
+  validate_cmd->add_option("--set", validate.overrides, "Override a scenario value: path=value")
+      ->take_all()
+      ->expected(1);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
@@ -102,8 +123,9 @@ int main(int argc, char** argv) {
   }
   try {
     if (*hold_cmd) return run_hold(hold);
+    if (*validate_cmd) return run_validate(validate);
   } catch (const seabed::InputError& error) {
-    spdlog::error("{}", error.what());
+    std::fprintf(stderr, "%s\n", error.what());
     return 2;
   }
   return 0;

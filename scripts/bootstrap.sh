@@ -8,6 +8,7 @@ packages=(
   libbullet-dev libeigen3-dev liburdfdom-dev liburdfdom-tools libassimp-dev
   libcpp-httplib-dev nlohmann-json3-dev libwebsocketpp-dev libasio-dev
   liborocos-kdl-dev libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libspdlog-dev
+  python3-jsonschema
 )
 
 missing=()

@@ -1,0 +1,63 @@
+#pragma once
+// A scenario: everything one run needs, as loaded from a scenario file
+// (JSON with comments; format in docs/scenarios.md, schema in
+// assets/scenarios/scenario.schema.json). Field names are the scenario keys.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "control/controller.h"
+#include "control/trajectory.h"
+#include "engine/plant.h"
+#include "safety/contact_supervisor.h"
+
+namespace seabed {
+
+// A timed world event: grasp or release a (dynamic) body by name.
+struct GraspEvent {
+  enum class Kind { kGrasp, kRelease };
+  Kind kind = Kind::kGrasp;
+  double time_s = 0.0;
+  std::string body;
+};
+
+// A force on a body (link name or obstacle name) over a time window: the scripted push.
+struct Disturbance {
+  std::string body;
+  Eigen::Vector3d force_N = Eigen::Vector3d::Zero();       // world frame
+  Eigen::Vector3d point_m = Eigen::Vector3d::Zero();       // in the body's frame
+  double start_s = 0.0;
+  double end_s = 0.0;
+};
+
+// An expectation on a metric: `metric` is a dotted path into metrics.json
+// (e.g. "contact.max_true_force_N", "joint_error_rms_rad.1"), compared with
+// one of lt, le, gt, ge against `value`.
+struct Expectation {
+  std::string metric;
+  std::string op;       // "lt", "le", "gt", "ge"
+  double value = 0.0;
+  std::string text;     // as written, for reports: "contact.max_true_force_N < 40"
+};
+
+struct Scenario {
+  std::string name;
+  std::string description;
+  std::filesystem::path file;          // where it was loaded from (empty if built in code)
+  std::filesystem::path robot;         // URDF, resolved
+  double duration_s = 5.0;
+  double control_period_s = 1.0e-3;
+  int substeps = PlantConfig{}.substeps;
+  Eigen::Vector3d gravity_m_per_s2 = Eigen::Vector3d(0.0, 0.0, -9.81);
+  std::vector<ObstacleSpec> obstacles; // world.obstacles (tables, payloads, phantoms later)
+  std::vector<GraspEvent> grasps;      // world.events
+  TrajectorySpec trajectory;
+  ControllerConfig controller;         // control.controller, control.gains, model_errors
+  SupervisorParams supervisor;         // control.contact_threshold_N, ...
+  SensorConfig sensors;                // sensors.joint_noise_std_rad, sensors.seed, ...
+  std::vector<Disturbance> disturbances;
+  std::vector<Expectation> expect;
+};
+
+}  // namespace seabed

@@ -1,0 +1,1141 @@
+#include "app/scenario_loader.h"
+
+#include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <numbers>
+#include <set>
+#include <sstream>
+#include <utility>
+
+#include "description/input_error.h"
+#include "description/robot_description.h"
+#include "engine/mesh_loader.h"
+
+namespace seabed {
+namespace {
+
+// Ordered, so that expectations keep the order they were written in.
+using Json = nlohmann::ordered_json;
+namespace fs = std::filesystem;
+
+constexpr double kRadPerDeg = std::numbers::pi / 180.0;
+constexpr const char* kDefaultRobot = "assets/robots/biorob_x5/biorob_x5.urdf";
+
+// The shape of the format, for the unknown-key check and for `--set`: objects
+// list their keys, arrays hold their element, "*" stands for any key (metric
+// paths), strings are leaves. Leaves that `--set` may index into: "vector3",
+// "joint_angles" (one per joint) and "per_joint" (one number for all joints or
+// one per joint). docs/scenarios.md and scenario.schema.json say the same.
+constexpr const char* kFormat = R"({
+  "name": "string", "description": "string", "robot": "string", "duration_s": "number",
+  "physics": {"control_period_s": "number", "substeps": "integer", "gravity_m_per_s2": "vector3"},
+  "world": {
+    "obstacles": [{
+      "name": "string", "shape": "string", "size_m": "vector3", "radius_m": "number",
+      "length_m": "number", "mesh": "string", "scale": "vector3", "position_m": "vector3",
+      "rpy_deg": "vector3", "mass_kg": "number",
+      "material": {"friction": "number", "restitution": "number",
+                   "stiffness_N_per_m": "number", "damping_Ns_per_m": "number"}}],
+    "events": [{"time_s": "number", "grasp": "string", "release": "string"}]
+  },
+  "trajectory": {
+    "start_q_deg": "joint_angles",
+    "waypoints": [{"name": "string", "duration_s": "number", "q_deg": "joint_angles",
+                   "position_m": "vector3", "pitch_deg": "number", "stop": "bool",
+                   "tolerance_m": "number", "dwell_s": "number"}]
+  },
+  "control": {
+    "controller": "string", "contact_mode": "bool", "contact_threshold_N": "number",
+    "contact_hysteresis_N": "number", "contact_min_dwell_s": "number",
+    "contact_release_distance_m": "number",
+    "gains": {
+      "k_theta_Nm_per_rad": "per_joint", "d_theta_Nms_per_rad": "per_joint",
+      "k_q_Nm_per_rad": "per_joint", "d_q_Nms_per_rad": "per_joint",
+      "k_i_Nm_per_rad_s": "per_joint", "integral_zone_m": "number",
+      "integral_limit_Nm": "number", "velocity_filter_s": "number", "tau_el_filter_s": "number",
+      "equilibrium_filter_s": "number",
+      "theta_d_dot_filter_s": "number", "friction_observer_L_per_s": "number",
+      "momentum_observer_gain_per_s": "number", "friction_ff_velocity_rad_per_s": "number"}
+  },
+  "model_errors": {"motor_offset_deg": "per_joint", "gravity_scale": "number",
+                   "stiffness_scale": "number", "transmission_scale": "number",
+                   "friction_scale": "number"},
+  "sensors": {"joint_noise_std_rad": "number", "motor_offset_rad": "per_joint",
+              "quantize": "bool", "seed": "integer"},
+  "disturbances": [{"body": "string", "force_N": "vector3", "point_m": "vector3",
+                    "start_s": "number", "end_s": "number"}],
+  "expect": {"*": {"lt": "number", "le": "number", "gt": "number", "ge": "number"}}
+})";
+
+const Json& format() {
+  static const Json parsed = Json::parse(kFormat);
+  return parsed;
+}
+
+const std::map<std::string, std::string>& comparison_symbols() {
+  static const std::map<std::string, std::string> symbols = {
+      {"lt", "<"}, {"le", "<="}, {"gt", ">"}, {"ge", ">="}};
+  return symbols;
+}
+
+// JSON pointers (RFC 6901).
+std::string child(const std::string& pointer, const std::string& key) {
+  std::string escaped;
+  for (const char c : key) {
+    if (c == '~')
+      escaped += "~0";
+    else if (c == '/')
+      escaped += "~1";
+    else
+      escaped += c;
+  }
+  return pointer + "/" + escaped;
+}
+
+std::string child(const std::string& pointer, std::size_t index) {
+  return pointer + "/" + std::to_string(index);
+}
+
+std::string where(const std::string& pointer) {
+  return pointer.empty() ? "at the top level" : "in " + pointer;
+}
+
+// A number as people write it: 0.001, 3600, 1e5.
+std::string format_number(double x) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", x);
+  std::string s = text;
+  const auto e = s.find('e');
+  if (e != std::string::npos) {
+    std::string mantissa = s.substr(0, e);
+    std::string exponent = s.substr(e + 1);
+    const bool negative = exponent[0] == '-';
+    exponent.erase(0, exponent.find_first_not_of("+-0"));
+    s = mantissa + "e" + (negative ? "-" : "") + (exponent.empty() ? "0" : exponent);
+  }
+  return s;
+}
+
+std::string describe(const Json& value) {
+  std::string text = value.dump();
+  if (text.size() > 60) text = text.substr(0, 57) + "...";
+  switch (value.type()) {
+    case Json::value_t::string:
+      return "the string " + text;
+    case Json::value_t::array:
+      return "an array " + text;
+    case Json::value_t::object:
+      return "an object " + text;
+    default:
+      return text;  // numbers, true/false, null: as written
+  }
+}
+
+std::string join(const std::vector<std::string>& parts, const std::string& separator) {
+  std::string out;
+  for (std::size_t i = 0; i < parts.size(); ++i) out += (i ? separator : "") + parts[i];
+  return out;
+}
+
+std::vector<std::string> split(const std::string& text, char separator) {
+  std::vector<std::string> parts(1);
+  for (const char c : text) {
+    if (c == separator)
+      parts.emplace_back();
+    else
+      parts.back() += c;
+  }
+  return parts;
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1] ? 1 : 0)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+// "unknown key "substepz" in /physics (did you mean "substeps"?); keys: ..."
+std::string unknown_key(const std::string& key, const Json& object_format,
+                        const std::string& pointer) {
+  std::vector<std::string> keys;
+  std::string nearest;
+  // Close enough to be a typo: a third of the letters wrong, at least one.
+  std::size_t nearest_distance = std::max<std::size_t>(1, key.size() / 3) + 1;
+  for (auto it = object_format.begin(); it != object_format.end(); ++it) {
+    keys.push_back(it.key());
+    const std::size_t d = edit_distance(key, it.key());
+    if (d < nearest_distance) {
+      nearest = it.key();
+      nearest_distance = d;
+    }
+  }
+  std::string message = "unknown key \"" + key + "\" " + where(pointer);
+  if (!nearest.empty()) message += " (did you mean \"" + nearest + "\"?)";
+  return message + "; keys: " + join(keys, ", ");
+}
+
+// Line and column (both from 1) of the character nlohmann stopped at: its
+// `byte` counts the characters read, the offending one included.
+std::string line_and_column(const std::string& text, std::size_t byte) {
+  const std::size_t index = std::min(byte > 0 ? byte - 1 : 0, text.size());
+  const std::size_t line = 1 + static_cast<std::size_t>(std::count(
+                                   text.begin(), text.begin() + static_cast<long>(index), '\n'));
+  const std::size_t line_start = index == 0 ? 0 : text.rfind('\n', index - 1);
+  const std::size_t column =
+      line_start == std::string::npos || index == 0 ? index + 1 : index - line_start;
+  return "line " + std::to_string(line) + ", column " + std::to_string(column);
+}
+
+// nlohmann's message without its "[json.exception...] parse error at ...:"
+// prefix, whose position we compute ourselves (its column is off with comments).
+std::string parse_problem(const std::string& what) {
+  const auto at = what.find("parse error");
+  if (at == std::string::npos) return what;
+  const auto colon = what.find(": ", at);
+  return colon == std::string::npos ? what : what.substr(colon + 2);
+}
+
+// A closed or open interval with what it measures, for checks and messages.
+struct Range {
+  double lo = 0.0;
+  double hi = 0.0;
+  bool lo_open = false;
+  bool hi_open = false;
+  std::string what;  // "a duration"
+  std::string unit;  // "s"
+
+  bool contains(double x) const {
+    return std::isfinite(x) && (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
+  }
+  std::string expected() const {
+    return what + " in " + (lo_open ? "(" : "[") + format_number(lo) + ", " + format_number(hi) +
+           (hi_open ? ")" : "]") + (unit.empty() ? "" : " " + unit);
+  }
+};
+
+Range closed(double lo, double hi, std::string what, std::string unit) {
+  return {lo, hi, false, false, std::move(what), std::move(unit)};
+}
+Range left_open(double lo, double hi, std::string what, std::string unit) {
+  return {lo, hi, true, false, std::move(what), std::move(unit)};
+}
+
+// What the loader knows while it works: the file (for messages and relative
+// paths) and what the overrides set (for messages, and the per-joint elements
+// that can only be placed once the robot's joint count is known).
+class Context {
+ public:
+  struct ElementOverride {
+    std::size_t index = 0;
+    Json value;
+    std::string text;
+  };
+
+  explicit Context(fs::path file) : file_(std::move(file)) {}
+
+  const fs::path& file() const { return file_; }
+
+  [[noreturn]] void fail(const std::string& pointer, const std::string& problem) const {
+    std::string why = problem;
+    for (auto it = overridden_.rbegin(); it != overridden_.rend(); ++it) {
+      if (pointer == it->first || pointer.starts_with(it->first + "/")) {
+        why += " (set by --set " + it->second + ")";
+        break;
+      }
+    }
+    throw InputError(file_.string(), pointer, why);
+  }
+
+  [[noreturn]] void fail_override(const std::string& text, const std::string& problem) const {
+    throw InputError(file_.string(), "--set " + text, problem);
+  }
+
+  void note_override(const std::string& pointer, const std::string& text) {
+    overridden_.emplace_back(pointer, text);
+  }
+  void defer_element(const std::string& pointer, ElementOverride element) {
+    element_overrides_[pointer].push_back(std::move(element));
+  }
+  const std::vector<ElementOverride>& deferred_elements(const std::string& pointer) const {
+    static const std::vector<ElementOverride> none;
+    const auto it = element_overrides_.find(pointer);
+    return it == element_overrides_.end() ? none : it->second;
+  }
+
+ private:
+  fs::path file_;
+  std::vector<std::pair<std::string, std::string>> overridden_;  // pointer, override
+  std::map<std::string, std::vector<ElementOverride>> element_overrides_;
+};
+
+// A place in the document: a value (or the absence of one) and its pointer.
+class Node {
+ public:
+  Node(const Context& context, const Json* value, std::string pointer, std::string key)
+      : context_(&context), value_(value), pointer_(std::move(pointer)), key_(std::move(key)) {}
+
+  bool present() const { return value_ != nullptr; }
+  const Json& value() const {
+    assert(value_ != nullptr);
+    return *value_;
+  }
+  const std::string& pointer() const { return pointer_; }
+  const std::string& key() const { return key_; }
+  const Context& context() const { return *context_; }
+
+  Node operator[](const std::string& key) const {
+    const Json* found = nullptr;
+    if (value_ != nullptr && value_->is_object()) {
+      const auto it = value_->find(key);
+      if (it != value_->end()) found = &*it;
+    }
+    return Node(*context_, found, child(pointer_, key), key);
+  }
+
+  [[noreturn]] void fail(const std::string& problem) const { context_->fail(pointer_, problem); }
+  [[noreturn]] void fail_expected(const std::string& expected) const {
+    fail("expected " + expected + ", got " + describe(*value_));
+  }
+  void require(const std::string& expected) const {
+    if (!present()) fail("missing required key \"" + key_ + "\" (" + expected + ")");
+  }
+
+  // Absent, or an object.
+  void expect_object(const std::string& expected) const {
+    if (present() && !value_->is_object()) fail_expected(expected);
+  }
+
+  std::vector<Node> elements(const std::string& expected) const {
+    std::vector<Node> out;
+    if (!present()) return out;
+    if (!value_->is_array()) fail_expected(expected);
+    for (std::size_t i = 0; i < value_->size(); ++i)
+      out.emplace_back(*context_, &(*value_)[i], child(pointer_, i), std::to_string(i));
+    return out;
+  }
+
+  double number(const Range& range) const {
+    require(range.expected());
+    if (!value_->is_number() || !range.contains(value_->get<double>()))
+      fail_expected(range.expected());
+    return value_->get<double>();
+  }
+  double number_or(double fallback, const Range& range) const {
+    return present() ? number(range) : fallback;
+  }
+  // Type only; the range is checked elsewhere (SupervisorParams::validate).
+  double any_number_or(double fallback, const std::string& expected) const {
+    if (!present()) return fallback;
+    if (!value_->is_number()) fail_expected(expected);
+    return value_->get<double>();
+  }
+
+  // An integer (JSON Schema counts 8.0 as one too) within [lo, hi].
+  double integer_or(double fallback, double lo, double hi, const std::string& expected) const {
+    if (!present()) return fallback;
+    if (!value_->is_number()) fail_expected(expected);
+    const double x = value_->get<double>();
+    if (value_->is_number_float() && x != std::floor(x)) fail_expected(expected);
+    if (x < lo || x > hi) fail_expected(expected);
+    return x;
+  }
+
+  bool boolean_or(bool fallback) const {
+    if (!present()) return fallback;
+    if (!value_->is_boolean()) fail_expected("true or false");
+    return value_->get<bool>();
+  }
+
+  std::string string_or(const std::string& fallback, const std::string& expected) const {
+    if (!present()) return fallback;
+    if (!value_->is_string()) fail_expected(expected);
+    return value_->get<std::string>();
+  }
+  std::string nonempty_string(const std::string& expected) const {
+    require(expected);
+    if (!value_->is_string() || value_->get_ref<const std::string&>().empty())
+      fail_expected(expected);
+    return value_->get<std::string>();
+  }
+
+  Eigen::Vector3d vector3(const Range& component) const {
+    const std::string expected = "an array of 3 numbers, each " + component.expected();
+    require(expected);
+    if (!value_->is_array() || value_->size() != 3) fail_expected(expected);
+    Eigen::Vector3d v;
+    for (int i = 0; i < 3; ++i) v(i) = element(static_cast<std::size_t>(i)).number(component);
+    return v;
+  }
+  Eigen::Vector3d vector3_or(const Eigen::Vector3d& fallback, const Range& component) const {
+    return present() ? vector3(component) : fallback;
+  }
+
+  // One number for all joints or an array of one per joint, each within
+  // ranges[joint]; absent: `fallback`. `keep_single`: a single number stays a
+  // vector of size 1 (the ModelErrors convention). Element overrides from
+  // `--set ...k_q_Nm_per_rad.2=5` land here, where the joint count is known.
+  JointVector per_joint(const JointVector& fallback, const std::vector<Range>& ranges,
+                        bool keep_single = false) const {
+    const int dof = static_cast<int>(ranges.size());
+    const std::string expected =
+        ranges[0].expected() + ", one number for all joints or an array of " + std::to_string(dof);
+    JointVector v = fallback;
+    if (present()) {
+      if (value_->is_number()) {
+        for (std::size_t i = 0; i < ranges.size(); ++i) {
+          const bool same = ranges[i].lo == ranges[0].lo && ranges[i].hi == ranges[0].hi;
+          if (!ranges[i].contains(value_->get<double>()))
+            fail_expected(ranges[i].expected() +
+                          (same ? "" : " for joint " + std::to_string(i + 1)));
+        }
+        v = JointVector::Constant(keep_single ? 1 : dof, value_->get<double>());
+      } else if (value_->is_array()) {
+        if (static_cast<int>(value_->size()) != dof)
+          fail("expected one value per joint (" + std::to_string(dof) +
+               ") or one number for all joints, got " + std::to_string(value_->size()) + " values");
+        v.resize(dof);
+        for (int i = 0; i < dof; ++i)
+          v(i) = element(static_cast<std::size_t>(i)).number(ranges[static_cast<std::size_t>(i)]);
+      } else {
+        fail_expected(expected);
+      }
+    }
+    for (const Context::ElementOverride& e : context_->deferred_elements(pointer_)) {
+      if (static_cast<int>(e.index) >= dof)
+        context_->fail_override(e.text, "index " + std::to_string(e.index) +
+                                            " out of range: the robot has " + std::to_string(dof) +
+                                            " joints");
+      if (v.size() != dof) v = JointVector::Constant(dof, v.size() > 0 ? v(0) : 0.0);
+      const Range& range = ranges[e.index];
+      if (!e.value.is_number() || !range.contains(e.value.get<double>()))
+        context_->fail(child(pointer_, e.index),
+                       "expected " + range.expected() + ", got " + describe(e.value));
+      v(static_cast<Eigen::Index>(e.index)) = e.value.get<double>();
+    }
+    return v;
+  }
+  JointVector per_joint(const JointVector& fallback, const Range& range, int dof,
+                        bool keep_single = false) const {
+    return per_joint(fallback, std::vector<Range>(static_cast<std::size_t>(dof), range),
+                     keep_single);
+  }
+
+ private:
+  Node element(std::size_t i) const {
+    return Node(*context_, &(*value_)[i], child(pointer_, i), std::to_string(i));
+  }
+
+  const Context* context_;
+  const Json* value_;
+  std::string pointer_;
+  std::string key_;
+};
+
+// Unknown keys anywhere, before any value is looked at: a typo is the likeliest
+// mistake and the most confusing one to see reported as something else.
+void check_keys(const Context& context, const Json& value, const Json& shape,
+                const std::string& pointer) {
+  if (shape.is_object()) {
+    if (!value.is_object()) return;  // the conversion reports the type
+    const auto any = shape.find("*");
+    for (auto it = value.begin(); it != value.end(); ++it) {
+      const std::string at = child(pointer, it.key());
+      if (any != shape.end()) {
+        check_keys(context, it.value(), *any, at);
+        continue;
+      }
+      const auto known = shape.find(it.key());
+      if (known == shape.end()) context.fail(at, unknown_key(it.key(), shape, pointer));
+      check_keys(context, it.value(), *known, at);
+    }
+  } else if (shape.is_array() && value.is_array()) {
+    for (std::size_t i = 0; i < value.size(); ++i)
+      check_keys(context, value[i], shape[0], child(pointer, i));
+  }
+}
+
+bool parse_index(const std::string& text, std::size_t* index) {
+  if (text.empty() || text.size() > 6 ||
+      !std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; }))
+    return false;
+  *index = std::stoul(text);
+  return true;
+}
+
+// Leaves of the format that hold an array `--set` may index into.
+bool is_array_leaf(const Json& shape) {
+  return shape == "vector3" || shape == "joint_angles" || shape == "per_joint";
+}
+
+// `--set path=value` on the parsed document; see docs/scenarios.md.
+void apply_override(Context* context, Json* document, const std::string& text) {
+  const auto equals = text.find('=');
+  if (equals == std::string::npos)
+    context->fail_override(text, "expected path=value, e.g. control.contact_threshold_N=12");
+  const std::string path = text.substr(0, equals);
+  const std::string value_text = text.substr(equals + 1);
+  const std::vector<std::string> segments = split(path, '.');
+  if (std::any_of(segments.begin(), segments.end(), [](const std::string& s) { return s.empty(); }))
+    context->fail_override(
+        text, "expected a dotted path before '=', e.g. physics.substeps, got \"" + path + "\"");
+  Json value;
+  try {
+    value = Json::parse(value_text);
+  } catch (const Json::exception&) {
+    value = value_text;  // a bare word: the string itself
+  }
+
+  Json* node = document;
+  const Json* shape = &format();
+  std::string pointer;
+  for (std::size_t i = 0; i < segments.size(); ++i) {
+    const std::string& segment = segments[i];
+    const bool last = i + 1 == segments.size();
+    if (shape->is_object() && shape->contains("*")) {
+      // Metric paths contain dots: everything up to a final comparison is the metric.
+      std::vector<std::string> rest(segments.begin() + static_cast<long>(i), segments.end());
+      std::string op;
+      if (rest.size() >= 2 && comparison_symbols().contains(rest.back())) {
+        op = rest.back();
+        rest.pop_back();
+      }
+      const std::string metric = join(rest, ".");
+      if (!node->is_object())
+        context->fail_override(text, pointer + " is " + describe(*node) + ", not an object");
+      Json& entry = (*node)[metric];
+      pointer = child(pointer, metric);
+      if (op.empty()) {
+        entry = value;
+      } else {
+        if (entry.is_null()) entry = Json::object();
+        if (!entry.is_object())
+          context->fail_override(
+              text, pointer + " is " + describe(entry) + ", not an object of comparisons");
+        entry[op] = value;
+        pointer = child(pointer, op);
+      }
+      context->note_override(pointer, text);
+      return;
+    }
+    if (shape->is_object()) {
+      if (!node->is_object())
+        context->fail_override(text, (pointer.empty() ? "the document" : pointer) + " is " +
+                                         describe(*node) + ", not an object");
+      const auto known = shape->find(segment);
+      if (known == shape->end())
+        context->fail_override(text, unknown_key(segment, *shape, pointer));
+      const std::string next_pointer = child(pointer, segment);
+      if (last) {
+        (*node)[segment] = value;
+        context->note_override(next_pointer, text);
+        return;
+      }
+      if (!node->contains(segment)) {
+        const std::string& next = segments[i + 1];
+        std::size_t index = 0;
+        if (known->is_object()) {
+          (*node)[segment] = Json::object();
+        } else if (*known == "per_joint" && i + 2 == segments.size() && parse_index(next, &index)) {
+          context->defer_element(next_pointer, {index, value, text});
+          context->note_override(child(next_pointer, index), text);
+          return;
+        } else if (known->is_array() || is_array_leaf(*known)) {
+          const std::vector<std::string> whole(segments.begin(),
+                                               segments.begin() + static_cast<long>(i) + 1);
+          context->fail_override(
+              text, next_pointer + " is not in the file, so it has no element \"" + next +
+                        "\" (set it whole: --set " + join(whole, ".") + "=[...])");
+        } else {
+          context->fail_override(text,
+                                 next_pointer + " is a value; it has no key \"" + next + "\"");
+        }
+      }
+      node = &(*node)[segment];
+      shape = &*known;
+      pointer = next_pointer;
+      continue;
+    }
+    // An array of the format, or a leaf that holds an array.
+    const bool array_leaf = is_array_leaf(*shape);
+    if (!shape->is_array() && !array_leaf)
+      context->fail_override(text, pointer + " is a value; it has no key \"" + segment + "\"");
+    std::size_t index = 0;
+    if (!parse_index(segment, &index))
+      context->fail_override(
+          text, "expected an array index after " + pointer + ", got \"" + segment + "\"");
+    if (array_leaf && !last)
+      context->fail_override(
+          text, child(pointer, index) + " is a number; it has no key \"" + segments[i + 1] + "\"");
+    if (*shape == "per_joint" && node->is_number()) {
+      context->defer_element(pointer, {index, value, text});
+      context->note_override(child(pointer, index), text);
+      return;
+    }
+    if (!node->is_array())
+      context->fail_override(text, pointer + " is " + describe(*node) + ", not an array");
+    if (index >= node->size())
+      context->fail_override(text, "index " + segment + " out of range: " + pointer + " has " +
+                                       std::to_string(node->size()) + " elements");
+    const std::string next_pointer = child(pointer, index);
+    if (last) {
+      (*node)[index] = value;
+      context->note_override(next_pointer, text);
+      return;
+    }
+    node = &(*node)[index];
+    shape = &(*shape)[0];
+    pointer = next_pointer;
+  }
+}
+
+// nlohmann keeps the last of two equal keys without a word; in a scenario the
+// first one would be silently ignored. Tracks where the parser is (a JSON
+// pointer) to name the repeated key.
+class DuplicateKeyCheck {
+ public:
+  struct Found {
+    std::string pointer;
+    std::string key;
+  };
+
+  bool operator()(int /*depth*/, Json::parse_event_t event, Json& parsed) {
+    switch (event) {
+      case Json::parse_event_t::object_start:
+        frames_.push_back({true, {}, {}, 0});
+        break;
+      case Json::parse_event_t::array_start:
+        frames_.push_back({false, {}, {}, 0});
+        break;
+      case Json::parse_event_t::key: {
+        Frame& frame = frames_.back();
+        frame.key = parsed.get<std::string>();
+        if (!frame.keys.insert(frame.key).second) throw Found{pointer(), frame.key};
+        break;
+      }
+      case Json::parse_event_t::object_end:
+      case Json::parse_event_t::array_end:
+        frames_.pop_back();
+        element_done();
+        break;
+      case Json::parse_event_t::value:
+        element_done();
+        break;
+    }
+    return true;
+  }
+
+ private:
+  struct Frame {
+    bool object;
+    std::set<std::string> keys;
+    std::string key;    // object: the current key
+    std::size_t index;  // array: the current element
+  };
+
+  void element_done() {
+    if (!frames_.empty() && !frames_.back().object) ++frames_.back().index;
+  }
+  std::string pointer() const {
+    std::string p;
+    for (const Frame& frame : frames_)
+      p = frame.object ? child(p, frame.key) : child(p, frame.index);
+    return p;
+  }
+
+  std::vector<Frame> frames_;
+};
+
+Json parse_document(const Context& context, const std::string& text) {
+  try {
+    return Json::parse(text, DuplicateKeyCheck(), /*allow_exceptions=*/true,
+                       /*ignore_comments=*/true);
+  } catch (const DuplicateKeyCheck::Found& found) {
+    context.fail(found.pointer, "duplicate key \"" + found.key + "\" (each key may appear once)");
+  } catch (const Json::parse_error& error) {
+    context.fail(line_and_column(text, error.byte), parse_problem(error.what()));
+  } catch (const Json::out_of_range& error) {
+    // A number too large for a double: "number overflow parsing '1e400'".
+    std::string problem = error.what();
+    problem = problem.substr(problem.find(']') + 2);
+    std::string field;
+    const auto open = problem.find('\'');
+    const auto close = problem.rfind('\'');
+    if (open != std::string::npos && close > open) {
+      const auto at = text.find(problem.substr(open + 1, close - open - 1));
+      if (at != std::string::npos) field = line_and_column(text, at + 1);
+    }
+    context.fail(field, problem);
+  }
+}
+
+// Relative paths: beside the scenario first, then the project root.
+fs::path resolve_path(const Node& node, const std::string& path, const std::string& what) {
+  if (path.empty()) node.fail("expected the path of " + what + ", got an empty string");
+  const fs::path given(path);
+  const auto usable = [](const fs::path& p) {
+    std::error_code ignored;
+    return fs::is_regular_file(p, ignored);
+  };
+  const auto normal = [](const fs::path& p) { return fs::absolute(p).lexically_normal(); };
+  if (given.is_absolute()) {
+    if (!usable(given)) node.fail(what + " not found: " + given.string());
+    return given.lexically_normal();
+  }
+  const fs::path folder = node.context().file().parent_path();
+  const fs::path beside = normal((folder.empty() ? fs::path(".") : folder) / given);
+  const fs::path in_root = normal(fs::path(SEABED_SOURCE_ROOT) / given);
+  if (usable(beside)) return beside;
+  if (usable(in_root)) return in_root;
+  node.fail(what + " \"" + path + "\" not found: tried " + beside.string() +
+            " (beside the scenario) and " + in_root.string() + " (the project root)");
+}
+
+std::string list_or_none(const std::vector<std::string>& names) {
+  return names.empty() ? "none" : join(names, ", ");
+}
+
+// Joint angles in degrees, one per joint, within the joint limits; to radians.
+JointVector joint_angles(const Node& node, const RobotDescription& robot) {
+  const int dof = robot.dof();
+  const std::string expected = "an array of " + std::to_string(dof) +
+                               " joint angles in deg (one per joint of " + robot.name + ")";
+  node.require(expected);
+  if (!node.value().is_array()) node.fail_expected(expected);
+  if (static_cast<int>(node.value().size()) != dof)
+    node.fail("expected " + std::to_string(dof) + " joint angles in deg (one per joint of " +
+              robot.name + "), got " + std::to_string(node.value().size()));
+  JointVector q(dof);
+  const std::vector<Node> elements = node.elements(expected);
+  for (int i = 0; i < dof; ++i) {
+    const JointDescription& joint = robot.joints[static_cast<std::size_t>(i)];
+    const Range limits = closed(joint.lower_rad / kRadPerDeg, joint.upper_rad / kRadPerDeg,
+                                "an angle within the limits of " + joint.name, "deg");
+    q(i) = elements[static_cast<std::size_t>(i)].number(limits) * kRadPerDeg;
+  }
+  return q;
+}
+
+struct ShapeKeys {
+  ObstacleSpec::Shape shape;
+  std::vector<std::string> keys;
+};
+
+const std::map<std::string, ShapeKeys>& shapes() {
+  static const std::map<std::string, ShapeKeys> table = {
+      {"box", {ObstacleSpec::Shape::kBox, {"size_m"}}},
+      {"sphere", {ObstacleSpec::Shape::kSphere, {"radius_m"}}},
+      {"cylinder", {ObstacleSpec::Shape::kCylinder, {"radius_m", "length_m"}}},
+      {"mesh", {ObstacleSpec::Shape::kMesh, {"mesh", "scale"}}}};
+  return table;
+}
+
+ObstacleSpec obstacle(const Node& node) {
+  node.expect_object("an obstacle: an object with name, shape, its dimensions and position_m");
+  ObstacleSpec o;
+  o.name = node["name"].nonempty_string("a non-empty obstacle name");
+  const Node shape_node = node["shape"];
+  const std::string shape = shape_node.string_or("box", "box, sphere, cylinder or mesh");
+  const auto found = shapes().find(shape);
+  if (found == shapes().end()) shape_node.fail_expected("box, sphere, cylinder or mesh");
+  o.shape = found->second.shape;
+  const std::vector<std::string>& own = found->second.keys;
+  for (const char* key : {"size_m", "radius_m", "length_m", "mesh", "scale"}) {
+    if (node[key].present() && std::find(own.begin(), own.end(), key) == own.end())
+      node[key].fail(std::string("\"") + key + "\" is not a key of a " + shape + " obstacle (a " +
+                     shape + " takes " + join(own, ", ") + ")");
+  }
+  const Range size = left_open(0.0, 100.0, "a length", "m");
+  switch (o.shape) {
+    case ObstacleSpec::Shape::kBox:
+      o.box_size_m = node["size_m"].vector3(left_open(0.0, 100.0, "an edge length", "m"));
+      break;
+    case ObstacleSpec::Shape::kSphere:
+      o.radius_m = node["radius_m"].number(left_open(0.0, 100.0, "a radius", "m"));
+      break;
+    case ObstacleSpec::Shape::kCylinder:
+      o.radius_m = node["radius_m"].number(left_open(0.0, 100.0, "a radius", "m"));
+      o.length_m = node["length_m"].number(size);
+      break;
+    case ObstacleSpec::Shape::kMesh: {
+      const Node mesh = node["mesh"];
+      o.mesh_path = resolve_path(
+          mesh, mesh.nonempty_string("the path of a mesh file (OBJ, STL, ...)"), "mesh file");
+      o.mesh_scale = node["scale"].vector3_or(Eigen::Vector3d::Ones(),
+                                              left_open(0.0, 1000.0, "a scale factor", ""));
+      try {
+        load_triangle_mesh(o.mesh_path, o.mesh_scale);
+      } catch (const InputError& error) {
+        mesh.fail(std::string("cannot use the mesh: ") + error.what());
+      }
+      break;
+    }
+  }
+  const Eigen::Vector3d position = node["position_m"].vector3_or(
+      Eigen::Vector3d::Zero(), closed(-100.0, 100.0, "a coordinate", "m"));
+  const Eigen::Vector3d rpy = node["rpy_deg"].vector3_or(Eigen::Vector3d::Zero(),
+                                                         closed(-360.0, 360.0, "an angle", "deg")) *
+                              kRadPerDeg;
+  // URDF convention: roll, pitch, yaw about the fixed x, y, z axes.
+  o.pose = Eigen::Isometry3d::Identity();
+  o.pose.translation() = position;
+  o.pose.linear() = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
+                     Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+                     Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
+                        .toRotationMatrix();
+  o.mass_kg =
+      node["mass_kg"].number_or(0.0, closed(0.0, 1000.0, "a mass (0: fixed in the world)", "kg"));
+  const Node material = node["material"];
+  material.expect_object(
+      "an object with friction, restitution, stiffness_N_per_m, damping_Ns_per_m");
+  const ContactMaterial d;
+  o.material.friction =
+      material["friction"].number_or(d.friction, closed(0.0, 10.0, "a friction coefficient", ""));
+  o.material.restitution = material["restitution"].number_or(
+      d.restitution, closed(0.0, 1.0, "a restitution coefficient", ""));
+  o.material.stiffness_N_per_m = material["stiffness_N_per_m"].number_or(
+      d.stiffness_N_per_m, closed(0.0, 1e9, "a contact stiffness (0: rigid)", "N/m"));
+  o.material.damping_Ns_per_m = material["damping_Ns_per_m"].number_or(
+      d.damping_Ns_per_m, closed(0.0, 1e7, "a contact damping", "Ns/m"));
+  return o;
+}
+
+void read_world(const Node& world, const RobotDescription& robot, Scenario* s) {
+  world.expect_object("an object with obstacles and events");
+  std::set<std::string> robot_bodies = {robot.base.name};
+  for (const LinkDescription& link : robot.links) robot_bodies.insert(link.name);
+  for (const Node& node : world["obstacles"].elements("an array of obstacles")) {
+    ObstacleSpec o = obstacle(node);
+    if (robot_bodies.contains(o.name))
+      node["name"].fail("\"" + o.name +
+                        "\" is a link of the robot; obstacles need names of their own");
+    for (const ObstacleSpec& other : s->obstacles)
+      if (other.name == o.name)
+        node["name"].fail("an obstacle named \"" + o.name + "\" exists already");
+    s->obstacles.push_back(std::move(o));
+  }
+  std::vector<std::string> dynamic;
+  for (const ObstacleSpec& o : s->obstacles)
+    if (o.mass_kg > 0.0) dynamic.push_back(o.name);
+  std::map<std::string, double> grasped;  // body -> since when
+  double previous_s = 0.0;
+  for (const Node& node : world["events"].elements("an array of events")) {
+    node.expect_object(
+        "an event: {\"time_s\": t, \"grasp\": body} or {\"time_s\": t, \"release\": body}");
+    GraspEvent e;
+    e.time_s = node["time_s"].number(closed(0.0, s->duration_s, "a time within the run", "s"));
+    if (e.time_s < previous_s)
+      node["time_s"].fail(
+          "events must be in time order: expected a time >= " + format_number(previous_s) +
+          " s (the event before), got " + format_number(e.time_s));
+    previous_s = e.time_s;
+    const bool grasp = node["grasp"].present();
+    if (grasp == node["release"].present())
+      node.fail(grasp ? "expected one of grasp or release, got both"
+                      : "missing key \"grasp\" or \"release\" (the name of a dynamic obstacle)");
+    e.kind = grasp ? GraspEvent::Kind::kGrasp : GraspEvent::Kind::kRelease;
+    const Node body = node[grasp ? "grasp" : "release"];
+    e.body = body.nonempty_string("the name of a dynamic obstacle");
+    const auto it = std::find_if(s->obstacles.begin(), s->obstacles.end(),
+                                 [&](const ObstacleSpec& o) { return o.name == e.body; });
+    if (it == s->obstacles.end())
+      body.fail("no obstacle named \"" + e.body +
+                "\"; dynamic obstacles: " + list_or_none(dynamic));
+    if (it->mass_kg <= 0.0)
+      body.fail("\"" + e.body +
+                "\" is fixed (mass_kg 0); only a dynamic obstacle (mass_kg > 0) can be " +
+                (grasp ? "grasped" : "released") + "; dynamic obstacles: " + list_or_none(dynamic));
+    if (grasp && grasped.contains(e.body))
+      body.fail("\"" + e.body + "\" is grasped already (since " + format_number(grasped[e.body]) +
+                " s)");
+    if (!grasp && !grasped.contains(e.body))
+      body.fail("\"" + e.body + "\" is not grasped at " + format_number(e.time_s) +
+                " s: a release needs an earlier grasp");
+    if (grasp)
+      grasped[e.body] = e.time_s;
+    else
+      grasped.erase(e.body);
+    s->grasps.push_back(std::move(e));
+  }
+}
+
+Waypoint waypoint(const Node& node, const RobotDescription& robot) {
+  node.expect_object("a waypoint: an object with duration_s and q_deg or position_m + pitch_deg");
+  Waypoint w;
+  w.name = node["name"].string_or("", "a waypoint name");
+  w.duration_s =
+      node["duration_s"].number_or(w.duration_s, left_open(0.0, 3600.0, "a duration", "s"));
+  const bool joint = node["q_deg"].present();
+  const bool cartesian = node["position_m"].present();
+  if (joint && cartesian)
+    node.fail(
+        "expected one of q_deg (a joint-space waypoint) or position_m (a Cartesian one), got both");
+  if (!joint && !cartesian)
+    node.fail(
+        "missing key \"q_deg\" (joint angles) or \"position_m\" (a tool position, with pitch_deg)");
+  if (joint) {
+    if (node["pitch_deg"].present())
+      node["pitch_deg"].fail(
+          "pitch_deg belongs to a Cartesian waypoint (with position_m), not to one with q_deg");
+    w.kind = Waypoint::Kind::kJoint;
+    w.q_rad = joint_angles(node["q_deg"], robot);
+  } else {
+    w.kind = Waypoint::Kind::kCartesian;
+    w.position_m = node["position_m"].vector3(closed(-10.0, 10.0, "a coordinate", "m"));
+    w.pitch_rad =
+        node["pitch_deg"].number(closed(-360.0, 360.0, "a tool pitch (q2 + q3 + q4)", "deg")) *
+        kRadPerDeg;
+  }
+  w.stop = node["stop"].boolean_or(w.stop);
+  w.tolerance_m =
+      node["tolerance_m"].number_or(w.tolerance_m, left_open(0.0, 1.0, "a tolerance", "m"));
+  w.dwell_s = node["dwell_s"].number_or(w.dwell_s, closed(0.0, 3600.0, "a dwell time", "s"));
+  return w;
+}
+
+void read_trajectory(const Node& node, const RobotDescription& robot, Scenario* s) {
+  node.require("an object with start_q_deg and waypoints");
+  node.expect_object("an object with start_q_deg and waypoints");
+  s->trajectory.start_q_rad = joint_angles(node["start_q_deg"], robot);
+  const Node waypoints = node["waypoints"];
+  waypoints.require("an array of at least one waypoint");
+  const std::vector<Node> elements = waypoints.elements("an array of at least one waypoint");
+  if (elements.empty()) waypoints.fail("expected at least one waypoint, got none");
+  for (const Node& w : elements) s->trajectory.waypoints.push_back(waypoint(w, robot));
+}
+
+void read_control(const Node& node, int dof, Scenario* s) {
+  node.expect_object("an object with controller, contact_mode, the contact_* thresholds and gains");
+  ControllerConfig& c = s->controller;
+  const Node kind = node["controller"];
+  const std::string name = kind.string_or("extended", "\"basic\" or \"extended\"");
+  if (name == "basic")
+    c.kind = ControllerKind::kBasic;
+  else if (name == "extended")
+    c.kind = ControllerKind::kExtended;
+  else
+    kind.fail_expected("\"basic\" or \"extended\"");
+
+  SupervisorParams& p = s->supervisor;
+  p.enabled = node["contact_mode"].boolean_or(p.enabled);
+  p.contact_threshold_N =
+      node["contact_threshold_N"].any_number_or(p.contact_threshold_N, "a force in N");
+  p.hysteresis_N = node["contact_hysteresis_N"].any_number_or(p.hysteresis_N, "a force in N");
+  p.min_dwell_s = node["contact_min_dwell_s"].any_number_or(p.min_dwell_s, "a time in s");
+  p.release_distance_m =
+      node["contact_release_distance_m"].any_number_or(p.release_distance_m, "a distance in m");
+  // validate() names the scenario key first: "contact_hysteresis_N: expected ...".
+  const std::string why = p.validate();
+  if (!why.empty()) {
+    const auto colon = why.find(": ");
+    if (colon == std::string::npos) node.fail(why);
+    node[why.substr(0, colon)].fail(why.substr(colon + 2));
+  }
+
+  const Node gains = node["gains"];
+  gains.expect_object("an object of controller gains");
+  ControllerGains& g = c.gains;
+  g = ControllerGains::defaults(dof);
+  const auto gain = [&](const char* key, JointVector* v, const char* unit) {
+    *v = gains[key].per_joint(*v, closed(0.0, 1e6, "a gain", unit), dof);
+  };
+  gain("k_theta_Nm_per_rad", &g.k_theta_Nm_per_rad, "Nm/rad");
+  gain("d_theta_Nms_per_rad", &g.d_theta_Nms_per_rad, "Nms/rad");
+  gain("k_q_Nm_per_rad", &g.k_q_Nm_per_rad, "Nm/rad");
+  gain("d_q_Nms_per_rad", &g.d_q_Nms_per_rad, "Nms/rad");
+  gain("k_i_Nm_per_rad_s", &g.k_i_Nm_per_rad_s, "Nm/(rad s)");
+  const auto scalar = [&](const char* key, double* x, const Range& range) {
+    *x = gains[key].number_or(*x, range);
+  };
+  const Range filter = closed(0.0, 10.0, "a filter time constant", "s");
+  const Range rate = left_open(0.0, 1e4, "an observer gain", "1/s");
+  scalar("integral_zone_m", &g.integral_zone_m, closed(0.0, 1.0, "a distance", "m"));
+  scalar("integral_limit_Nm", &g.integral_limit_Nm, closed(0.0, 1000.0, "a torque", "Nm"));
+  scalar("velocity_filter_s", &g.velocity_filter_s, filter);
+  scalar("tau_el_filter_s", &g.tau_el_filter_s, filter);
+  scalar("equilibrium_filter_s", &g.equilibrium_filter_s, filter);
+  scalar("theta_d_dot_filter_s", &g.theta_d_dot_filter_s, filter);
+  scalar("friction_observer_L_per_s", &g.friction_observer_L_per_s, rate);
+  scalar("momentum_observer_gain_per_s", &g.momentum_observer_gain_per_s, rate);
+  scalar("friction_ff_velocity_rad_per_s", &g.friction_ff_velocity_rad_per_s,
+         left_open(0.0, 10.0, "a smoothing velocity", "rad/s"));
+}
+
+void read_model_errors(const Node& node, int dof, Scenario* s) {
+  node.expect_object("an object of model errors");
+  ModelErrors& m = s->controller.model_errors;
+  m.motor_offset_deg = node["motor_offset_deg"].per_joint(
+      m.motor_offset_deg, closed(-180.0, 180.0, "an offset", "deg"), dof, /*keep_single=*/true);
+  const Range scale = left_open(0.0, 10.0, "a scale factor", "");
+  m.gravity_scale = node["gravity_scale"].number_or(m.gravity_scale, scale);
+  m.stiffness_scale = node["stiffness_scale"].number_or(m.stiffness_scale, scale);
+  m.transmission_scale = node["transmission_scale"].number_or(m.transmission_scale, scale);
+  m.friction_scale = node["friction_scale"].number_or(m.friction_scale, scale);
+}
+
+void read_sensors(const Node& node, const RobotDescription& robot, Scenario* s) {
+  node.expect_object("an object with joint_noise_std_rad, motor_offset_rad, quantize, seed");
+  SensorConfig& c = s->sensors;
+  c.joint_noise_std_rad = node["joint_noise_std_rad"].number_or(
+      c.joint_noise_std_rad, closed(0.0, 0.1, "a standard deviation", "rad"));
+  // At the motor shaft: half a joint turn is pi n_g n_t there.
+  std::vector<Range> offsets;
+  for (const DriveDescription& drive : robot.drives) {
+    const double limit = std::numbers::pi * drive.reduction();
+    offsets.push_back(
+        closed(-limit, limit, "a motor shaft offset (half a joint turn: pi n_g n_t)", "rad"));
+  }
+  const Node offset = node["motor_offset_rad"];
+  c.motor_offset_rad = offset.per_joint(JointVector::Zero(robot.dof()), offsets);
+  if (!offset.present() && c.motor_offset_rad.isZero(0.0)) c.motor_offset_rad.resize(0);
+  c.quantize = node["quantize"].boolean_or(c.quantize);
+  c.seed = static_cast<std::uint64_t>(
+      node["seed"].integer_or(static_cast<double>(c.seed), 0.0, 9007199254740992.0,
+                              "a non-negative integer seed (at most 2^53)"));
+}
+
+void read_disturbances(const Node& node, const RobotDescription& robot, Scenario* s) {
+  std::vector<std::string> bodies;
+  for (const LinkDescription& link : robot.links) bodies.push_back(link.name);
+  for (const ObstacleSpec& o : s->obstacles) bodies.push_back(o.name);
+  for (const Node& d : node.elements("an array of disturbances")) {
+    d.expect_object("a disturbance: an object with body, force_N, point_m, start_s, end_s");
+    Disturbance out;
+    const Node body = d["body"];
+    out.body = body.nonempty_string("the name of a link or an obstacle");
+    if (std::find(bodies.begin(), bodies.end(), out.body) == bodies.end())
+      body.fail("no link or obstacle named \"" + out.body + "\"; bodies: " + join(bodies, ", "));
+    out.force_N = d["force_N"].vector3(closed(-1e4, 1e4, "a force component (world frame)", "N"));
+    out.point_m = d["point_m"].vector3_or(
+        Eigen::Vector3d::Zero(), closed(-10.0, 10.0, "a coordinate in the body frame", "m"));
+    out.start_s = d["start_s"].number_or(
+        0.0, {0.0, s->duration_s, false, true, "a start time within the run", "s"});
+    const Node end = d["end_s"];
+    end.require("the time the force stops, after start_s");
+    if (!end.value().is_number()) end.fail_expected("a time in s after start_s");
+    out.end_s = end.value().get<double>();
+    if (!(out.end_s > out.start_s))
+      end.fail("expected an end after start_s = " + format_number(out.start_s) + " s, got " +
+               describe(end.value()));
+    s->disturbances.push_back(std::move(out));
+  }
+}
+
+bool is_metric_path(const std::string& metric) {
+  for (const std::string& segment : split(metric, '.')) {
+    if (segment.empty()) return false;
+    for (const char c : segment)
+      if (!((c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_'))
+        return false;
+  }
+  return true;
+}
+
+void read_expectations(const Node& node, Scenario* s) {
+  const std::string expected =
+      "an object of metric paths, each {\"lt\"|\"le\"|\"gt\"|\"ge\": number}";
+  node.expect_object(expected);
+  if (!node.present()) return;
+  for (auto it = node.value().begin(); it != node.value().end(); ++it) {
+    const Node entry = node[it.key()];
+    if (!is_metric_path(it.key()))
+      entry.fail(
+          "expected a metric path such as contact.max_true_force_N (dot-separated names of "
+          "letters, digits and _), got \"" +
+          it.key() + "\"");
+    const std::string comparisons =
+        "an object of comparisons such as {\"lt\": 40} (lt, le, gt, ge)";
+    if (!it.value().is_object() || it.value().empty()) entry.fail_expected(comparisons);
+    for (auto op = it.value().begin(); op != it.value().end(); ++op) {
+      const Node bound = entry[op.key()];
+      if (!op.value().is_number()) bound.fail_expected("a number to compare " + it.key() + " with");
+      Expectation e;
+      e.metric = it.key();
+      e.op = op.key();
+      e.value = op.value().get<double>();
+      e.text = e.metric + " " + comparison_symbols().at(e.op) + " " + op.value().dump();
+      s->expect.push_back(std::move(e));
+    }
+  }
+}
+
+Scenario convert(const Context& context, const Json& document) {
+  const Node root(context, &document, "", "");
+  check_keys(context, document, format(), "");
+  Scenario s;
+  s.file = context.file();
+  s.name = root["name"].nonempty_string("a non-empty scenario name");
+  s.description = root["description"].string_or("", "a description");
+  const Node robot_node = root["robot"];
+  s.robot = resolve_path(robot_node, robot_node.string_or(kDefaultRobot, "the path of a URDF"),
+                         "robot description");
+  RobotDescription robot;
+  try {
+    robot = load_robot_description(s.robot);
+  } catch (const InputError& error) {
+    robot_node.fail(std::string("cannot load the robot description: ") + error.what());
+  }
+  const int dof = robot.dof();
+  s.duration_s = root["duration_s"].number(left_open(0.0, 3600.0, "a duration", "s"));
+
+  const Node physics = root["physics"];
+  physics.expect_object("an object with control_period_s, substeps, gravity_m_per_s2");
+  s.control_period_s = physics["control_period_s"].number_or(s.control_period_s,
+                                                             closed(1e-4, 0.01, "a period", "s"));
+  s.substeps =
+      static_cast<int>(physics["substeps"].integer_or(s.substeps, 1, 64, "an integer in [1, 64]"));
+  s.gravity_m_per_s2 = physics["gravity_m_per_s2"].vector3_or(
+      s.gravity_m_per_s2, closed(-100.0, 100.0, "an acceleration", "m/s^2"));
+
+  read_world(root["world"], robot, &s);
+  read_trajectory(root["trajectory"], robot, &s);
+  read_control(root["control"], dof, &s);
+  s.controller.period_s = s.control_period_s;
+  read_model_errors(root["model_errors"], dof, &s);
+  read_sensors(root["sensors"], robot, &s);
+  read_disturbances(root["disturbances"], robot, &s);
+  read_expectations(root["expect"], &s);
+  return s;
+}
+
+}  // namespace
+
+Scenario parse_scenario(const std::string& text, const fs::path& file,
+                        const std::vector<std::string>& overrides) {
+  Context context(file);
+  Json document = parse_document(context, text);
+  if (!document.is_object())
+    context.fail("", "expected a JSON object at the top level, got " + describe(document));
+  for (const std::string& text_of_override : overrides)
+    apply_override(&context, &document, text_of_override);
+  return convert(context, document);
+}
+
+Scenario load_scenario(const fs::path& file, const std::vector<std::string>& overrides) {
+  std::error_code error;
+  if (!fs::exists(file, error)) throw InputError(file.string(), "", "no such file");
+  if (!fs::is_regular_file(file, error)) throw InputError(file.string(), "", "not a regular file");
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (!in) throw InputError(file.string(), "", "cannot read the file");
+  return parse_scenario(text.str(), file, overrides);
+}
+
+}  // namespace seabed

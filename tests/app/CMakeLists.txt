@@ -1,0 +1,11 @@
+seabed_test(app_tests
+  SOURCES scenario_loader_test.cc
+  LIBS seabed_app)
+add_dependencies(app_tests seabed)  # the malformed-scenario tests run the built CLI
+
+# The JSON Schema against the scenario files and the malformed corpus
+# (validate_schema.py says what it checks); needs python3-jsonschema.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME scenario_schema
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/validate_schema.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(scenario_schema PROPERTIES TIMEOUT 60)
