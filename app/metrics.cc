@@ -1,0 +1,167 @@
+#include "app/metrics.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "app/session.h"
+
+namespace seabed {
+namespace {
+
+// Least-squares slope of y over t.
+double slope(const std::vector<double>& t, const std::vector<double>& y) {
+  const std::size_t n = t.size();
+  if (n < 2) return 0.0;
+  double mt = 0.0, my = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    mt += t[i];
+    my += y[i];
+  }
+  mt /= static_cast<double>(n);
+  my /= static_cast<double>(n);
+  double num = 0.0, den = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    num += (t[i] - mt) * (y[i] - my);
+    den += (t[i] - mt) * (t[i] - mt);
+  }
+  return den > 0.0 ? num / den : 0.0;
+}
+
+double mean(const std::vector<double>& y) {
+  double s = 0.0;
+  for (double v : y) s += v;
+  return y.empty() ? 0.0 : s / static_cast<double>(y.size());
+}
+
+}  // namespace
+
+void compute_sample_metrics(const std::vector<Sample>& samples, double period_s, Metrics* m) {
+  if (samples.empty()) return;
+  const Eigen::Index n = samples.front().q_rad.size();
+  m->joint_error_rms_rad.assign(n, 0.0);
+  m->joint_error_max_rad.assign(n, 0.0);
+  m->joint_error_final_rad.assign(n, 0.0);
+  for (const Sample& s : samples) {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double e = s.q_d_rad(i) - s.q_rad(i);
+      m->joint_error_rms_rad[i] += e * e;
+      m->joint_error_max_rad[i] = std::max(m->joint_error_max_rad[i], std::abs(e));
+    }
+    m->cartesian_error_max_m = std::max(m->cartesian_error_max_m, (s.tool_d_m - s.tool_m).norm());
+    m->contact.max_true_force_N = std::max(m->contact.max_true_force_N, s.f_contact_true_N.norm());
+    m->contact.max_estimated_force_N = std::max(m->contact.max_estimated_force_N, s.f_ext_hat_N.norm());
+    if (s.contact_mode) {
+      m->contact.time_in_contact_mode_s += period_s;
+      if (m->contact.mode_entered_s < 0.0) m->contact.mode_entered_s = s.t_s;
+    }
+    if (s.in_contact && m->contact.first_true_contact_s < 0.0) m->contact.first_true_contact_s = s.t_s;
+  }
+  const Sample& last = samples.back();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    m->joint_error_rms_rad[i] = std::sqrt(m->joint_error_rms_rad[i] / static_cast<double>(samples.size()));
+    m->joint_error_final_rad[i] = std::abs(last.q_d_rad(i) - last.q_rad(i));
+  }
+  m->cartesian_error_final_m = (last.tool_d_m - last.tool_m).norm();
+
+  // Drift over the first contact episode, from 0.3 s after it began.
+  if (m->contact.first_true_contact_s >= 0.0) {
+    std::vector<double> t, torque, force;
+    const double from = m->contact.first_true_contact_s + 0.3;
+    for (const Sample& s : samples) {
+      if (s.t_s < from) continue;
+      if (!s.in_contact) {
+        if (!t.empty()) break;  // the episode ended
+        continue;
+      }
+      t.push_back(s.t_s);
+      torque.push_back(s.tau_m_Nm.norm());
+      force.push_back(s.f_contact_true_N.norm());
+    }
+    ContactMetrics& c = m->contact;
+    c.control_torque_drift_Nm_per_s = slope(t, torque);
+    c.contact_force_drift_N_per_s = slope(t, force);
+    const double mean_torque = mean(torque);
+    c.mean_contact_force_N = mean(force);
+    c.control_torque_drift_per_s = mean_torque > 0.0 ? c.control_torque_drift_Nm_per_s / mean_torque : 0.0;
+    c.contact_force_drift_per_s =
+        c.mean_contact_force_N > 0.0 ? c.contact_force_drift_N_per_s / c.mean_contact_force_N : 0.0;
+  }
+}
+
+nlohmann::json Metrics::to_json() const {
+  using nlohmann::json;
+  json stops = json::array();
+  for (const StopPointRecord& s : stop_points)
+    stops.push_back({{"name", s.name}, {"planned_s", s.planned_s}, {"reached_s", s.reached_s},
+                     {"error_m", s.error_m}});
+  json j = {
+      {"scenario", scenario},
+      {"controller", controller},
+      {"complete", complete},
+      {"diverged", diverged},
+      {"sim_time_s", sim_time_s},
+      {"wall_time_s", wall_time_s},
+      {"real_time_factor", real_time_factor},
+      {"joint_error_rms_rad", joint_error_rms_rad},
+      {"joint_error_max_rad", joint_error_max_rad},
+      {"joint_error_final_rad", joint_error_final_rad},
+      {"cartesian_error_max_m", cartesian_error_max_m},
+      {"cartesian_error_final_m", cartesian_error_final_m},
+      {"planned_time_s", planned_time_s},
+      {"execution_time_s", execution_time_s},
+      {"stop_points", stops},
+      {"contact",
+       {{"mode_entered_s", contact.mode_entered_s},
+        {"time_in_contact_mode_s", contact.time_in_contact_mode_s},
+        {"first_true_contact_s", contact.first_true_contact_s},
+        {"max_true_force_N", contact.max_true_force_N},
+        {"max_estimated_force_N", contact.max_estimated_force_N},
+        {"control_torque_drift_Nm_per_s", contact.control_torque_drift_Nm_per_s},
+        {"control_torque_drift_per_s", contact.control_torque_drift_per_s},
+        {"contact_force_drift_N_per_s", contact.contact_force_drift_N_per_s},
+        {"contact_force_drift_per_s", contact.contact_force_drift_per_s},
+        {"mean_contact_force_N", contact.mean_contact_force_N}}},
+      {"safety", json::array()},
+      {"verdict", pass ? "pass" : "fail"},
+      {"failed_expectations", failed_expectations},
+  };
+  return j;
+}
+
+void check_expectations(const std::vector<Expectation>& expectations, Metrics* m) {
+  const nlohmann::json j = m->to_json();
+  m->pass = true;
+  m->failed_expectations.clear();
+  for (const Expectation& e : expectations) {
+    // Walk the dotted path; numeric segments index arrays.
+    const nlohmann::json* node = &j;
+    std::istringstream path(e.metric);
+    std::string part;
+    bool found = true;
+    while (found && std::getline(path, part, '.')) {
+      if (node->is_object() && node->contains(part)) {
+        node = &(*node)[part];
+      } else if (node->is_array() && !part.empty() &&
+                 part.find_first_not_of("0123456789") == std::string::npos &&
+                 std::stoul(part) < node->size()) {
+        node = &(*node)[std::stoul(part)];
+      } else {
+        found = false;
+      }
+    }
+    std::ostringstream why;
+    if (!found || !node->is_number()) {
+      why << e.text << ": no numeric metric '" << e.metric << "'";
+    } else {
+      const double v = node->get<double>();
+      const bool ok = (e.op == "lt" && v < e.value) || (e.op == "le" && v <= e.value) ||
+                      (e.op == "gt" && v > e.value) || (e.op == "ge" && v >= e.value);
+      if (ok) continue;
+      why << e.text << ": measured " << v;
+    }
+    m->pass = false;
+    m->failed_expectations.push_back(why.str());
+  }
+}
+
+}  // namespace seabed

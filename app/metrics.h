@@ -1,0 +1,61 @@
+#pragma once
+// The metrics of a run (DESIGN.md section 6, metrics.json), computed from the
+// recorded samples and the ground truth, and the expectations checked on them.
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "app/scenario.h"
+#include "control/trajectory.h"
+
+namespace seabed {
+
+struct Sample;
+
+struct ContactMetrics {
+  double mode_entered_s = -1.0;           // first entry into contact mode; -1: never
+  double time_in_contact_mode_s = 0.0;
+  double first_true_contact_s = -1.0;     // first contact of the arm with an obstacle
+  double max_true_force_N = 0.0;          // largest summed contact force on the arm
+  double max_estimated_force_N = 0.0;     // largest |F_ext_hat|
+  // Least-squares slope of |tau_m| (applied motor torques, joint side) over the
+  // held contact, from 0.3 s after the contact began to its end [Nm/s], and
+  // relative to the mean over that window [1/s]; 0 when there was no contact.
+  double control_torque_drift_Nm_per_s = 0.0;
+  double control_torque_drift_per_s = 0.0;
+  double contact_force_drift_N_per_s = 0.0;     // the same for the true contact force
+  double contact_force_drift_per_s = 0.0;
+  double mean_contact_force_N = 0.0;            // over that window
+};
+
+struct Metrics {
+  std::string scenario;
+  std::string controller;
+  bool complete = true;
+  std::string diverged;                   // the reason; empty: did not diverge
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;
+  double real_time_factor = 0.0;
+  std::vector<double> joint_error_rms_rad, joint_error_max_rad, joint_error_final_rad;
+  double cartesian_error_max_m = 0.0;
+  double cartesian_error_final_m = 0.0;
+  double planned_time_s = 0.0;
+  double execution_time_s = -1.0;         // when the trajectory's last segment ended; -1: never
+  std::vector<StopPointRecord> stop_points;
+  ContactMetrics contact;
+  bool pass = true;
+  std::vector<std::string> failed_expectations;
+
+  nlohmann::json to_json() const;
+};
+
+// Fills the metrics that come from the samples.
+void compute_sample_metrics(const std::vector<Sample>& samples, double period_s, Metrics* metrics);
+
+// Checks the expectations against the metrics' JSON; fills pass and failed_expectations.
+// An expectation naming a metric that does not exist fails with that reason.
+void check_expectations(const std::vector<Expectation>& expectations, Metrics* metrics);
+
+}  // namespace seabed

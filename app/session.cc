@@ -1,0 +1,151 @@
+#include "app/session.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "description/input_error.h"
+
+namespace seabed {
+namespace {
+
+BodyId find_named_body(const World& world, const std::string& name, const std::string& field) {
+  const BodyId id = world.find_body(name);
+  if (id < 0) throw InputError("", field, "no body named '" + name + "' in the world");
+  return id;
+}
+
+}  // namespace
+
+Session::Session(const Scenario& scenario)
+    : scenario_(scenario), robot_(load_robot_description(scenario.robot)) {
+  const int n = robot_.dof();
+  PlantConfig plant_config;
+  plant_config.control_period_s = scenario_.control_period_s;
+  plant_config.substeps = scenario_.substeps;
+  plant_config.world.gravity_m_per_s2 = scenario_.gravity_m_per_s2;
+  plant_config.sensors = scenario_.sensors;
+  plant_config.obstacles = scenario_.obstacles;
+  plant_config.initial_q_rad = scenario_.trajectory.start_q_rad;
+  plant_ = std::make_unique<Plant>(robot_, plant_config);
+
+  ControllerConfig controller_config = scenario_.controller;
+  controller_config.period_s = scenario_.control_period_s;
+  controller_ = std::make_unique<Controller>(robot_, controller_config);
+  controller_->reset(plant_->readings());
+  SupervisorParams supervision = scenario_.supervisor;
+  const std::string why = supervision.validate();
+  if (!why.empty()) throw InputError(scenario_.file.string(), "/control", why);
+  supervisor_ = std::make_unique<ContactSupervisor>(supervision, robot_.torque_limits());
+  trajectory_ = std::make_unique<Trajectory>(scenario_.trajectory, controller_->model(), robot_);
+
+  std::sort(scenario_.grasps.begin(), scenario_.grasps.end(),
+            [](const GraspEvent& a, const GraspEvent& b) { return a.time_s < b.time_s; });
+  for (const GraspEvent& e : scenario_.grasps)
+    event_bodies_.push_back(find_named_body(plant_->world(), e.body, "/world/events"));
+  for (const Disturbance& d : scenario_.disturbances)
+    disturbance_bodies_.push_back(find_named_body(plant_->world(), d.body, "/disturbances"));
+
+  command_.motor_torque_Nm.setZero(n);
+  periods_total_ = static_cast<int>(std::llround(scenario_.duration_s / scenario_.control_period_s));
+  samples_.reserve(periods_total_ + 1);
+  wall_start_ = std::chrono::steady_clock::now();
+}
+
+Session::~Session() = default;
+
+bool Session::over() const {
+  return periods_done_ >= periods_total_ || plant_->status().diverged;
+}
+
+bool Session::step() {
+  if (over()) return false;
+  const double t = plant_->time_s();
+  // World events and the scripted pushes due now.
+  while (next_event_ < scenario_.grasps.size() && scenario_.grasps[next_event_].time_s <= t + 1e-12) {
+    const BodyId body = event_bodies_[next_event_];
+    if (scenario_.grasps[next_event_].kind == GraspEvent::Kind::kGrasp)
+      plant_->world().grasp(body);
+    else
+      plant_->world().release(body);
+    ++next_event_;
+  }
+  plant_->clear_push();
+  for (std::size_t k = 0; k < scenario_.disturbances.size(); ++k) {
+    const Disturbance& d = scenario_.disturbances[k];
+    if (t >= d.start_s && t < d.end_s) plant_->set_push(disturbance_bodies_[k], d.force_N, d.point_m);
+  }
+
+  const SensorReadings& readings = plant_->readings();
+  const Eigen::Vector3d tool_estimate = controller_->model().tool_pose(readings.joint_position_rad).translation();
+  const Reference& reference = trajectory_->update(t, tool_estimate);
+  const ControlOutput& control = controller_->update(readings, reference);
+  const SupervisorState& supervision = supervisor_->apply(t, control, reference);
+  controller_->to_motor_command(supervision.tau_m_Nm, &command_);
+  plant_->step(command_);
+  ++periods_done_;
+  record(control, supervision, reference);
+  return !over();
+}
+
+void Session::record(const ControlOutput& control, const SupervisorState& supervision,
+                     const Reference& reference) {
+  const GroundTruth& truth = plant_->truth();
+  Sample s;
+  s.t_s = truth.time_s;
+  s.q_rad = truth.q_rad;
+  s.q_d_rad = reference.q_d_rad;
+  s.theta_j_rad = truth.theta_j_rad;
+  s.tau_m_Nm = supervision.tau_m_Nm;
+  s.tau_c_Nm = supervision.contact_mode ? supervision.held_tau_c_Nm : control.tau_c_Nm;
+  s.tau_el_true_Nm = truth.tau_el_Nm;
+  s.tau_el_hat_Nm = control.tau_el_hat_Nm;
+  s.tau_ext_hat_Nm = control.tau_ext_hat_Nm;
+  s.f_ext_hat_N = control.f_ext_hat_N;
+  s.contact_mode = supervision.contact_mode;
+  s.tool_m = truth.tool_pose.translation();
+  s.tool_d_m = reference.x_d_m;
+  // True contact force on the arm from obstacles (not arm-payload contacts of a grasp).
+  const std::vector<BodyInfo>& bodies = plant_->world().bodies();
+  for (const ContactPoint& c : truth.contacts) {
+    const bool a_arm = bodies[c.body_a].kind == BodyInfo::Kind::kLink;
+    const bool b_arm = bodies[c.body_b].kind == BodyInfo::Kind::kLink;
+    if (a_arm == b_arm) continue;
+    s.f_contact_true_N += a_arm ? c.force_on_a_N : Eigen::Vector3d(-c.force_on_a_N);
+    s.in_contact = true;
+  }
+  samples_.push_back(s);
+}
+
+const Metrics& Session::run() {
+  while (step()) {
+  }
+  return finish();
+}
+
+const Metrics& Session::finish() {
+  Metrics& m = metrics_;
+  m = Metrics{};
+  m.scenario = scenario_.name;
+  m.controller = scenario_.controller.kind == ControllerKind::kBasic ? "basic" : "extended";
+  m.complete = periods_done_ >= periods_total_;
+  if (plant_->status().diverged) {
+    m.diverged = plant_->status().reason;
+    m.complete = false;
+  }
+  m.sim_time_s = plant_->time_s();
+  m.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
+  m.real_time_factor = m.wall_time_s > 0.0 ? m.sim_time_s / m.wall_time_s : 0.0;
+  m.planned_time_s = trajectory_->planned_duration_s();
+  m.execution_time_s = trajectory_->finished_at_s();
+  m.stop_points = trajectory_->stop_points();
+  compute_sample_metrics(samples_, scenario_.control_period_s, &m);
+  check_expectations(scenario_.expect, &m);
+  if (!m.diverged.empty()) {
+    m.pass = false;
+    m.failed_expectations.insert(m.failed_expectations.begin(), m.diverged);
+  }
+  return m;
+}
+
+}  // namespace seabed
