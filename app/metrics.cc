@@ -65,8 +65,8 @@ void compute_sample_metrics(const std::vector<Sample>& samples, double period_s,
 
   // Drift over the first contact episode, from 0.3 s after it began.
   if (m->contact.first_true_contact_s >= 0.0) {
-    std::vector<double> t, torque, force;
-    const double from = m->contact.first_true_contact_s + 0.3;
+    std::vector<double> t, torque, joint, force;
+    const double from = m->contact.first_true_contact_s + 1.0;
     for (const Sample& s : samples) {
       if (s.t_s < from) continue;
       if (!s.in_contact) {
@@ -74,13 +74,16 @@ void compute_sample_metrics(const std::vector<Sample>& samples, double period_s,
         continue;
       }
       t.push_back(s.t_s);
-      torque.push_back(s.tau_m_Nm.norm());
+      torque.push_back(s.tau_c_Nm.norm());
+      joint.push_back(s.tau_el_true_Nm.norm());
       force.push_back(s.f_contact_true_N.norm());
     }
     ContactMetrics& c = m->contact;
     c.control_torque_drift_Nm_per_s = slope(t, torque);
     c.contact_force_drift_N_per_s = slope(t, force);
-    const double mean_torque = mean(torque);
+    const double mean_torque = mean(torque), mean_joint = mean(joint);
+    c.joint_torque_drift_Nm_per_s = slope(t, joint);
+    c.joint_torque_drift_per_s = mean_joint > 0.0 ? c.joint_torque_drift_Nm_per_s / mean_joint : 0.0;
     c.mean_contact_force_N = mean(force);
     c.control_torque_drift_per_s = mean_torque > 0.0 ? c.control_torque_drift_Nm_per_s / mean_torque : 0.0;
     c.contact_force_drift_per_s =
@@ -118,6 +121,8 @@ nlohmann::json Metrics::to_json() const {
         {"max_estimated_force_N", contact.max_estimated_force_N},
         {"control_torque_drift_Nm_per_s", contact.control_torque_drift_Nm_per_s},
         {"control_torque_drift_per_s", contact.control_torque_drift_per_s},
+        {"joint_torque_drift_Nm_per_s", contact.joint_torque_drift_Nm_per_s},
+        {"joint_torque_drift_per_s", contact.joint_torque_drift_per_s},
         {"contact_force_drift_N_per_s", contact.contact_force_drift_N_per_s},
         {"contact_force_drift_per_s", contact.contact_force_drift_per_s},
         {"mean_contact_force_N", contact.mean_contact_force_N}}},

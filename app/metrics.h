@@ -20,11 +20,15 @@ struct ContactMetrics {
   double first_true_contact_s = -1.0;     // first contact of the arm with an obstacle
   double max_true_force_N = 0.0;          // largest summed contact force on the arm
   double max_estimated_force_N = 0.0;     // largest |F_ext_hat|
-  // Least-squares slope of |tau_m| (applied motor torques, joint side) over the
-  // held contact, from 0.3 s after the contact began to its end [Nm/s], and
-  // relative to the mean over that window [1/s]; 0 when there was no contact.
+  // Least-squares slopes over the first contact episode, from 1 s after it
+  // began (past the impact) to its end, absolute and relative to the mean over
+  // that window; 0 when there was no contact. Control torque: |tau_c| as the
+  // supervisor passed it on (held in contact mode); joint torque: the true
+  // spring torques |tau_el|; force: the true contact force.
   double control_torque_drift_Nm_per_s = 0.0;
   double control_torque_drift_per_s = 0.0;
+  double joint_torque_drift_Nm_per_s = 0.0;
+  double joint_torque_drift_per_s = 0.0;
   double contact_force_drift_N_per_s = 0.0;     // the same for the true contact force
   double contact_force_drift_per_s = 0.0;
   double mean_contact_force_N = 0.0;            // over that window

@@ -1,0 +1,78 @@
+// Paper section V.A, Fig. 6: the pick with its lowest point 1 cm inside the
+// table (claim 3 of docs/paper-reproduction.md), and the momentum observer's
+// force estimate against Bullet's true contact force.
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "scenario_support.h"
+
+namespace seabed {
+namespace {
+
+using testing::run_scenario;
+
+testing::Run table(const std::string& controller, bool contact_mode) {
+  testing::Run run = run_scenario(
+      "table_contact", {"control.controller=\"" + controller + "\"",
+                        std::string("control.contact_mode=") + (contact_mode ? "true" : "false")});
+  const ContactMetrics& c = run.metrics.contact;
+  std::printf("%-8s contact mode %-3s: first contact %.3f s, mode %.3f s, mean force %.2f N, "
+              "drift: force %+.2f %%/s, tau_c %+.2f %%/s, joint torque %+.2f %%/s\n",
+              controller.c_str(), contact_mode ? "on" : "off", c.first_true_contact_s,
+              c.mode_entered_s, c.mean_contact_force_N, 100 * c.contact_force_drift_per_s,
+              100 * c.control_torque_drift_per_s, 100 * c.joint_torque_drift_per_s);
+  return run;
+}
+
+TEST(TableContactReproduction, BasicControllerKeepsPressingHarder) {
+  // The paper's basic controller has no contact mode; its integral winds up.
+  const ContactMetrics c = table("basic", false).metrics.contact;
+  ASSERT_GE(c.first_true_contact_s, 0.0) << "the gripper never touched the table";
+  EXPECT_GT(c.contact_force_drift_per_s, 0.05);   // the force grows by over 5 % a second
+  EXPECT_GT(c.control_torque_drift_Nm_per_s, 0.0);
+}
+
+TEST(TableContactReproduction, ExtendedControllerWithoutContactModeAlsoPressesHarder) {
+  // Equilibrium-controlled stiffness and the friction observer integrate the
+  // error too: the reason for contact mode (paper section IV.F).
+  const ContactMetrics c = table("extended", false).metrics.contact;
+  EXPECT_GT(c.contact_force_drift_per_s, 0.05);
+}
+
+TEST(TableContactReproduction, ContactModeHoldsTorqueAndForceNearlyConstant) {
+  const testing::Run run = table("extended", true);
+  const ContactMetrics& c = run.metrics.contact;
+  ASSERT_GE(c.mode_entered_s, 0.0) << "contact mode never entered";
+  // Detection within 20 ms of the first true contact (the observer's 1/K_O).
+  EXPECT_LT(c.mode_entered_s - c.first_true_contact_s, 0.020);
+  EXPECT_GT(c.time_in_contact_mode_s, 2.5);
+  // Nearly constant while held: every drift below 2 % of its value per second.
+  EXPECT_LT(std::abs(c.control_torque_drift_per_s), 0.02);
+  EXPECT_LT(std::abs(c.joint_torque_drift_per_s), 0.02);
+  EXPECT_LT(std::abs(c.contact_force_drift_per_s), 0.02);
+}
+
+TEST(TableContactReproduction, ObserverForceEstimateFollowsTheTrueContactForce) {
+  // Once the impact has passed (1 s after the first contact), the momentum
+  // observer's |F_ext_hat| from the encoders and the model must agree with
+  // Bullet's summed contact force on the arm within 15 % on average (9 % measured).
+  const testing::Run run = table("extended", true);
+  const double from = run.metrics.contact.first_true_contact_s + 1.0;
+  double error = 0.0, force = 0.0;
+  int n = 0;
+  for (const Sample& s : run.session->samples()) {
+    if (s.t_s < from || !s.in_contact) continue;
+    error += std::abs(s.f_ext_hat_N.norm() - s.f_contact_true_N.norm());
+    force += s.f_contact_true_N.norm();
+    ++n;
+  }
+  ASSERT_GT(n, 1000);
+  std::printf("observer vs true force: mean |error| %.2f N on a mean force of %.2f N\n", error / n,
+              force / n);
+  EXPECT_LT(error, 0.15 * force);
+}
+
+}  // namespace
+}  // namespace seabed
