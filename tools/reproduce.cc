@@ -1,0 +1,287 @@
+// Regenerates docs/paper-reproduction.md: runs the paper's experiments
+// (section V, DESIGN.md section 5) on the shipped scenarios, writes a table of
+// every claim with the figure measured and pass/fail, and plots like the
+// paper's Figs. 5 and 6 (SVG beside the document).
+//
+//   build/tools/seabed_reproduce [DOCS_DIR]     (default: <source>/docs)
+
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "app/scenario_loader.h"
+#include "app/session.h"
+#include "svg_plot.h"
+
+namespace seabed {
+namespace {
+
+struct Result {
+  Metrics metrics;
+  std::vector<Sample> samples;
+};
+
+Result run(const std::string& scenario, const std::vector<std::string>& overrides) {
+  const std::filesystem::path file =
+      std::filesystem::path(SEABED_SOURCE_ROOT) / "assets/scenarios" / (scenario + ".json");
+  Session session(load_scenario(file, overrides));
+  Result r;
+  r.metrics = session.run();
+  r.samples = session.samples();
+  std::fprintf(stderr, ".");
+  return r;
+}
+
+std::vector<std::string> with(const std::string& controller, bool contact_mode,
+                              std::vector<std::string> more = {}) {
+  more.push_back("control.controller=\"" + controller + "\"");
+  more.push_back(std::string("control.contact_mode=") + (contact_mode ? "true" : "false"));
+  return more;
+}
+
+double rms_norm(const Metrics& m) {
+  double s = 0.0;
+  for (double e : m.joint_error_rms_rad) s += e * e;
+  return std::sqrt(s);
+}
+
+[[gnu::format(printf, 1, 2)]] std::string fmt(const char* format, ...) {
+  char text[256];
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(text, sizeof text, format, args);
+  va_end(args);
+  return text;
+}
+
+struct Claim {
+  std::string claim;
+  std::string measured;
+  bool pass = false;
+};
+
+PlotSeries joint_error(const Result& r, int joint, const std::string& label, const std::string& color) {
+  PlotSeries s{label, color, {}, {}};
+  for (const Sample& x : r.samples) {
+    s.x.push_back(x.t_s);
+    s.y.push_back(1e3 * (x.q_d_rad(joint) - x.q_rad(joint)));
+  }
+  return s;
+}
+
+}  // namespace
+
+int reproduce(const std::filesystem::path& docs) {
+  std::vector<Claim> claims;
+  const char* colors[] = {"#222", "#1f77b4", "#2ca02c", "#d62728", "#9467bd"};
+  const std::vector<std::pair<std::string, std::string>> errors = {
+      {"nominal", ""},
+      {"offset 2 deg", "model_errors.motor_offset_deg=2.0"},
+      {"gravity +20 %", "model_errors.gravity_scale=1.2"},
+      {"stiffness +20 %", "model_errors.stiffness_scale=1.2"},
+      {"n_t +20 %", "model_errors.transmission_scale=1.2"}};
+
+  // Claim 1: the pick with each model error, both controllers (Fig. 5).
+  std::vector<Result> basic, extended;
+  for (const auto& [name, override] : errors) {
+    std::vector<std::string> extra;
+    if (!override.empty()) extra.push_back(override);
+    basic.push_back(run("pick", with("basic", false, extra)));
+    extended.push_back(run("pick", with("extended", false, extra)));
+  }
+  {
+    std::ostringstream figures;
+    bool all = true;
+    for (std::size_t k = 1; k < errors.size(); ++k) {
+      const double ratio = rms_norm(basic[k].metrics) / rms_norm(basic[0].metrics);
+      figures << errors[k].first << " " << fmt("%.1fx", ratio) << "; ";
+      all = all && ratio > 1.5;
+    }
+    claims.push_back({"Pick, basic controller: every model error raises the RMS joint error "
+                      "(here: above 1.5x nominal " +
+                          fmt("%.4f rad", rms_norm(basic[0].metrics)) + ")",
+                      figures.str(), all});
+  }
+  {
+    std::ostringstream figures;
+    bool all = true;
+    for (std::size_t k = 1; k <= 3; ++k) {
+      const double ratio = rms_norm(extended[k].metrics) / rms_norm(extended[0].metrics);
+      const double final_mm = 1e3 * extended[k].metrics.cartesian_error_final_m;
+      figures << errors[k].first << " " << fmt("%+.1f %%, final %.2f mm", 100 * (ratio - 1), final_mm)
+              << "; ";
+      all = all && ratio < 1.10 && final_mm < 2.0;
+    }
+    claims.push_back({"Pick, extended controller: offset, gravity and stiffness errors raise the "
+                      "RMS error by < 10 % and leave no static error (< 2 mm)",
+                      figures.str(), all});
+  }
+  {
+    const Metrics& b = basic[4].metrics;
+    const Metrics& e = extended[4].metrics;
+    claims.push_back({"Pick, n_t +20 %: the extended controller's error peak decays faster",
+                      fmt("peak %.1f vs %.1f mm; final %.2f mm (extended) vs ", 1e3 * e.cartesian_error_max_m,
+                          1e3 * b.cartesian_error_max_m, 1e3 * e.cartesian_error_final_m) +
+                          fmt("%.1f mm (basic)", 1e3 * b.cartesian_error_final_m),
+                      e.cartesian_error_final_m < 0.005 &&
+                          b.cartesian_error_final_m > 10 * e.cartesian_error_final_m});
+  }
+  {
+    double lo = 1e9, hi = 0.0, worst_final = 0.0;
+    for (const char* o :
+         {"model_errors.motor_offset_deg=-20", "model_errors.motor_offset_deg=-10",
+          "model_errors.motor_offset_deg=10", "model_errors.motor_offset_deg=20",
+          "model_errors.gravity_scale=0.5", "model_errors.gravity_scale=2.0",
+          "model_errors.stiffness_scale=0.5", "model_errors.stiffness_scale=2.0"}) {
+      const Metrics m = run("pick", with("extended", false, {o})).metrics;
+      const double ratio = rms_norm(m) / rms_norm(extended[0].metrics);
+      lo = std::min(lo, ratio);
+      hi = std::max(hi, ratio);
+      worst_final = std::max(worst_final, m.cartesian_error_final_m);
+    }
+    claims.push_back({"Pick, extended: offset [-20, 20] deg, gravity and stiffness x[0.5, 2] leave "
+                      "the performance unchanged (here: RMS within 0.8x..1.5x nominal, final < 5 mm)",
+                      fmt("RMS %.2fx .. %.2fx nominal, worst final %.2f mm", lo, hi, 1e3 * worst_final),
+                      lo > 0.8 && hi < 1.5 && worst_final < 0.005});
+  }
+
+  // Claim 3: table contact (Fig. 6).
+  const Result table_basic = run("table_contact", with("basic", false));
+  const Result table_extended = run("table_contact", with("extended", true));
+  const Result table_free = run("table_contact", with("extended", false));
+  {
+    const ContactMetrics& c = table_basic.metrics.contact;
+    claims.push_back({"Table contact, basic: the control torque keeps rising in contact",
+                      fmt("contact force %+.1f %%/s, control torque %+.2f %%/s", 100 * c.contact_force_drift_per_s,
+                          100 * c.control_torque_drift_per_s),
+                      c.contact_force_drift_per_s > 0.05 && c.control_torque_drift_Nm_per_s > 0.0});
+    const ContactMetrics& e = table_extended.metrics.contact;
+    claims.push_back(
+        {"Table contact, extended: contact mode within 20 ms of the first contact, then control "
+         "torque, joint torque and contact force drift < 2 %/s",
+         fmt("mode after %.0f ms; drift: control torque %+.2f %%/s, joint torque %+.2f %%/s, ",
+             1e3 * (e.mode_entered_s - e.first_true_contact_s), 100 * e.control_torque_drift_per_s,
+             100 * e.joint_torque_drift_per_s) +
+             fmt("force %+.2f %%/s (without contact mode: %+.1f %%/s)", 100 * e.contact_force_drift_per_s,
+                 100 * table_free.metrics.contact.contact_force_drift_per_s),
+         e.mode_entered_s >= 0.0 && e.mode_entered_s - e.first_true_contact_s < 0.02 &&
+             std::abs(e.control_torque_drift_per_s) < 0.02 &&
+             std::abs(e.joint_torque_drift_per_s) < 0.02 &&
+             std::abs(e.contact_force_drift_per_s) < 0.02});
+  }
+
+  // Claims 4 and 5: payload lift and inch-foot-inch (Figs. 7 and 8).
+  const auto stops = [](const Metrics& m) {
+    std::ostringstream out;
+    for (const StopPointRecord& s : m.stop_points)
+      out << s.name << " " << (s.reached_s < 0 ? std::string("never") : fmt("%.2f s", s.reached_s))
+          << fmt(" (planned %.2f); ", s.planned_s);
+    return out.str();
+  };
+  const Metrics lift_basic = run("payload_lift", with("basic", false)).metrics;
+  const Metrics lift_extended = run("payload_lift", with("extended", false)).metrics;
+  {
+    const auto reached = [](const Metrics& m, const std::string& name) {
+      for (const StopPointRecord& s : m.stop_points)
+        if (s.name == name) return s;
+      return StopPointRecord{};
+    };
+    const StopPointRecord top = reached(lift_extended, "top");
+    const StopPointRecord release = reached(lift_extended, "release");
+    const StopPointRecord basic_top = reached(lift_basic, "top");
+    claims.push_back({"Payload lift (500 g, unknown to the model): extended reaches the top within "
+                      "1 mm by the planned time + 0.5 s and the release point within 3 mm; basic "
+                      "takes longer",
+                      "extended: " + stops(lift_extended) + "basic: " + stops(lift_basic),
+                      top.reached_s >= 0 && top.reached_s <= top.planned_s + 0.5 &&
+                          release.reached_s >= 0 &&
+                          (basic_top.reached_s < 0 || basic_top.reached_s > top.reached_s)});
+  }
+  const Metrics ifi_basic = run("inch_foot_inch", with("basic", false)).metrics;
+  const Metrics ifi_extended = run("inch_foot_inch", with("extended", false)).metrics;
+  {
+    const double planned = ifi_extended.planned_time_s;
+    const auto late = [&](const Metrics& m) {
+      return m.execution_time_s < 0 ? 1e9 : m.execution_time_s - planned;
+    };
+    claims.push_back({"Inch-foot-inch through P1-P6 at 1 mm: the extended controller's total time "
+                      "is closer to the planned time than the basic one's",
+                      fmt("planned %.2f s; extended %.2f s, basic %.2f s", planned,
+                          ifi_extended.execution_time_s, ifi_basic.execution_time_s),
+                      late(ifi_extended) < late(ifi_basic)});
+  }
+
+  // Plots.
+  std::filesystem::create_directories(docs / "figures");
+  for (const auto& [results, name] : {std::pair{&basic, std::string("basic")}, std::pair{&extended, std::string("extended")}}) {
+    Plot plot;
+    plot.title = "Pick, " + name + " controller: shoulder (joint 2) error with each model error";
+    plot.x_label = "t [s]";
+    plot.y_label = "q_d - q, joint 2 [mrad]";
+    for (std::size_t k = 0; k < errors.size(); ++k)
+      plot.series.push_back(joint_error((*results)[k], 1, errors[k].first, colors[k]));
+    std::ofstream(docs / "figures" / ("fig5_pick_" + name + ".svg")) << plot.svg();
+  }
+  for (const auto& [result, name] : {std::pair{&table_basic, std::string("basic")}, std::pair{&table_extended, std::string("extended")}}) {
+    Plot plot;
+    plot.title = "Table contact, " + name + ": joint 2 torques (contact mode shaded)";
+    plot.x_label = "t [s]";
+    plot.y_label = "torque [Nm]";
+    PlotSeries ext{"tau_ext_hat", "#d62728", {}, {}}, el{"tau_el_hat", "#1f77b4", {}, {}},
+        force{"|F| true / 10 [N]", "#2ca02c", {}, {}};
+    double band_start = -1.0;
+    for (const Sample& s : result->samples) {
+      ext.x.push_back(s.t_s);
+      ext.y.push_back(s.tau_ext_hat_Nm(1));
+      el.x.push_back(s.t_s);
+      el.y.push_back(s.tau_el_hat_Nm(1));
+      force.x.push_back(s.t_s);
+      force.y.push_back(0.1 * s.f_contact_true_N.norm());
+      if (s.contact_mode && band_start < 0) band_start = s.t_s;
+      if (!s.contact_mode && band_start >= 0) {
+        plot.bands.push_back({band_start, s.t_s});
+        band_start = -1.0;
+      }
+    }
+    if (band_start >= 0) plot.bands.push_back({band_start, result->samples.back().t_s});
+    plot.series = {ext, el, force};
+    std::ofstream(docs / "figures" / ("fig6_table_" + name + ".svg")) << plot.svg();
+  }
+
+  std::ofstream doc(docs / "paper-reproduction.md");
+  doc << "# Reproducing the paper's simulation results\n\n"
+         "Generated by `build/tools/seabed_reproduce` (do not edit by hand): the experiments of "
+         "paper section V on the shipped scenarios (`assets/scenarios/`), both controllers, "
+         "default gains (`docs/controllers.md`). Contact mode is off except where the claim is "
+         "about it. The same criteria are asserted in `tests/scenarios/` where the claim "
+         "reproduces.\n\n"
+         "| # | claim | measured | reproduced |\n|---|---|---|---|\n";
+  for (std::size_t k = 0; k < claims.size(); ++k)
+    doc << "| " << k + 1 << " | " << claims[k].claim << " | " << claims[k].measured << " | "
+        << (claims[k].pass ? "yes" : "**no**") << " |\n";
+  doc << "\n## Fig. 5: pick with model errors\n\n"
+         "![basic](figures/fig5_pick_basic.svg)\n\n![extended](figures/fig5_pick_extended.svg)\n\n"
+         "## Fig. 6: table contact\n\n"
+         "![basic](figures/fig6_table_basic.svg)\n\n![extended](figures/fig6_table_extended.svg)\n";
+  std::fprintf(stderr, "\nwrote %s\n", (docs / "paper-reproduction.md").c_str());
+  for (const Claim& c : claims) std::printf("%s  %s\n    %s\n", c.pass ? "yes" : "NO ", c.claim.c_str(), c.measured.c_str());
+  return 0;
+}
+
+}  // namespace seabed
+
+int main(int argc, char** argv) {
+  const std::filesystem::path docs =
+      argc > 1 ? std::filesystem::path(argv[1]) : std::filesystem::path(SEABED_SOURCE_ROOT) / "docs";
+  try {
+    return seabed::reproduce(docs);
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "seabed_reproduce: %s\n", error.what());
+    return 2;
+  }
+}
