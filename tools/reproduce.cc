@@ -216,6 +216,16 @@ int reproduce(const std::filesystem::path& docs) {
                       late(ifi_extended) < late(ifi_basic)});
   }
 
+  // What the momentum observer makes of model errors in free motion.
+  std::vector<std::pair<std::string, double>> false_forces = {
+      {"nominal", extended[0].metrics.contact.max_estimated_force_N},
+      {"n_t +20 %", extended[4].metrics.contact.max_estimated_force_N}};
+  for (const auto& [name, o] : std::vector<std::pair<std::string, std::string>>{
+           {"gravity x2", "model_errors.gravity_scale=2.0"},
+           {"stiffness x2", "model_errors.stiffness_scale=2.0"},
+           {"offset 20 deg", "model_errors.motor_offset_deg=20"}})
+    false_forces.push_back({name, run("pick", with("extended", false, {o})).metrics.contact.max_estimated_force_N});
+
   // Plots.
   std::filesystem::create_directories(docs / "figures");
   for (const auto& [results, name] : {std::pair{&basic, std::string("basic")}, std::pair{&extended, std::string("extended")}}) {
@@ -264,6 +274,30 @@ int reproduce(const std::filesystem::path& docs) {
   for (std::size_t k = 0; k < claims.size(); ++k)
     doc << "| " << k + 1 << " | " << claims[k].claim << " | " << claims[k].measured << " | "
         << (claims[k].pass ? "yes" : "**no**") << " |\n";
+  doc << "\n## The momentum observer in free motion\n\n"
+         "The observer works from the model (gravity) and the elastic torque estimate (stiffness, "
+         "offset, n_t): a model error looks like an external force although nothing touches the "
+         "arm. Largest |F_ext_hat| during the free pick, extended controller:\n\n"
+         "| model error | largest force estimate [N] |\n|---|---|\n";
+  for (const auto& [name, force] : false_forces) doc << "| " << name << " | " << fmt("%.1f", force) << " |\n";
+  doc << "\nA threshold must lie above these for the errors a setup may have: the 10 N default "
+         "copes with the nominal model; gravity x2, stiffness x2 and a 20 % transmission error "
+         "need about 30 N; offsets of 20 deg about 70 N, which is no longer a safety threshold. "
+         "The table-contact scenario uses 4 N because its true contact force is only about 5 N "
+         "(the arm is soft: 1 cm into the table at the joint-side stiffness).\n"
+         "\n## Analysis of what does not reproduce\n\n"
+         "Claims 7 and 8 fail for one reason: the extended controller closes the last millimetre "
+         "slowly. Its elastic-torque estimates are low-pass filtered with 1 s, because faster "
+         "filters make the equilibrium-controlled stiffness unstable on this plant "
+         "(`docs/controllers.md`); after each motion the equilibrium settles with that time "
+         "constant: in the inch-foot-inch run a 1 mm stop gate opens 1.8 to 2.4 s after the end "
+         "of a long segment (0.03 to 0.23 s after the inch moves), where the basic controller's "
+         "integral (active within 1 cm) needs 0.04 to 0.5 s. In the payload lift the extended "
+         "controller is still above the object at the timed grasp (3.0 s), so the fixed "
+         "constraint takes it with the gap. The paper's real-robot runs met the planned times; "
+         "reaching that here needs a faster equilibrium path that stays stable (for instance the "
+         "model's gravity as a feed-forward with tau_el_hat as a slow correction), which is open "
+         "work, not a change of the metric.\n";
   doc << "\n## Fig. 5: pick with model errors\n\n"
          "![basic](figures/fig5_pick_basic.svg)\n\n![extended](figures/fig5_pick_extended.svg)\n\n"
          "## Fig. 6: table contact\n\n"
