@@ -23,56 +23,7 @@
 
 #include "description/robot_description.h"
 
-// Heap allocations are counted by interposing glibc's malloc family (Eigen
-// allocates with malloc, not operator new, so replacing operator new would miss
-// it). The interposers forward to glibc's own allocator, so the heap stays one.
-// Sanitizers interpose malloc themselves: there the allocation test is skipped.
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define SEABED_COUNT_ALLOCATIONS 0
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || \
-    __has_feature(memory_sanitizer)
-#define SEABED_COUNT_ALLOCATIONS 0
-#endif
-#endif
-#if !defined(SEABED_COUNT_ALLOCATIONS) && defined(__GLIBC__)
-#define SEABED_COUNT_ALLOCATIONS 1
-#endif
-#if !defined(SEABED_COUNT_ALLOCATIONS)
-#define SEABED_COUNT_ALLOCATIONS 0
-#endif
-
-#if SEABED_COUNT_ALLOCATIONS
-namespace {
-std::atomic<bool> g_count_allocations{false};
-std::atomic<long> g_allocations{0};
-void note_allocation() {
-  if (g_count_allocations.load(std::memory_order_relaxed))
-    g_allocations.fetch_add(1, std::memory_order_relaxed);
-}
-}  // namespace
-
-extern "C" {
-void* __libc_malloc(std::size_t size);
-void* __libc_calloc(std::size_t count, std::size_t size);
-void* __libc_realloc(void* pointer, std::size_t size);
-void __libc_free(void* pointer);
-
-void* malloc(std::size_t size) noexcept {
-  note_allocation();
-  return __libc_malloc(size);
-}
-void* calloc(std::size_t count, std::size_t size) noexcept {
-  note_allocation();
-  return __libc_calloc(count, size);
-}
-void* realloc(void* pointer, std::size_t size) noexcept {
-  note_allocation();
-  return __libc_realloc(pointer, size);
-}
-void free(void* pointer) noexcept { __libc_free(pointer); }
-}
-#endif
+#include "support/allocation_counter.h"
 
 namespace seabed {
 namespace {
@@ -716,9 +667,8 @@ TEST(BioRobModel, KeepsWorkingAfterAMove) {
 }
 
 TEST(BioRobModel, EvaluatingTheModelDoesNotAllocate) {
-#if !SEABED_COUNT_ALLOCATIONS
-  GTEST_SKIP() << "allocation counting needs glibc and no sanitizer";
-#else
+  if (!testing::AllocationCounter::available())
+    GTEST_SKIP() << "allocation counting needs glibc and no sanitizer";
   const RobotModel model(biorob());
   const JointVector q = joints({0.3, 0.8, -0.5, 0.6});
   const JointVector q_dot = joints({0.5, -1.0, 1.5, 2.0});
@@ -726,8 +676,7 @@ TEST(BioRobModel, EvaluatingTheModelDoesNotAllocate) {
   JointMatrix m;
   ToolJacobian jacobian;
   double sink = 0.0;
-  g_allocations.store(0);
-  g_count_allocations.store(true);
+  testing::AllocationCounter counter;
   for (int repeat = 0; repeat < 3; ++repeat) {
     model.gravity(q, &g);
     model.mass_matrix(q, &m);
@@ -737,19 +686,19 @@ TEST(BioRobModel, EvaluatingTheModelDoesNotAllocate) {
     model.tool_jacobian(q, &jacobian);
     for (int i = 0; i < model.dof(); ++i) sink += model.link_pose(q, i).translation().z();
   }
-  g_count_allocations.store(false);
-  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_EQ(counter.stop(), 0);
   EXPECT_GT(sink, 0.0);  // keeps the calls observable
+}
 
-  // The counter works: it sees a heap allocation when there is one (called
-  // through a volatile pointer, so the compiler cannot elide it).
+TEST(AllocationCounter, SeesAHeapAllocationWhenThereIsOne) {
+  if (!testing::AllocationCounter::available())
+    GTEST_SKIP() << "allocation counting needs glibc and no sanitizer";
+  // Called through a volatile pointer, so the compiler cannot elide it.
   void* (*volatile allocate)(std::size_t) = std::malloc;
-  g_count_allocations.store(true);
+  testing::AllocationCounter counter;
   void* block = allocate(64);
-  g_count_allocations.store(false);
-  EXPECT_GT(g_allocations.load(), 0);
+  EXPECT_GT(counter.stop(), 0);
   std::free(block);
-#endif
 }
 
 }  // namespace

@@ -1,0 +1,112 @@
+#include "control/controller.h"
+
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+#include "description/sea_transmission.h"
+#include "support/allocation_counter.h"
+
+namespace seabed {
+namespace {
+
+const std::filesystem::path kUrdf =
+    std::filesystem::path(SEABED_SOURCE_ROOT) / "assets/robots/biorob_x5/biorob_x5.urdf";
+
+class ControllerTest : public ::testing::Test {
+ protected:
+  // Readings of the arm at rest at q, the springs carrying gravity exactly
+  // (what an exact model predicts), unquantised.
+  SensorReadings at_rest(const JointVector& q) const {
+    RobotModel model(robot_);
+    JointVector g;
+    model.gravity(q, &g);
+    const JointVector tau_el = robot_.tendon_coupling.transpose().triangularView<Eigen::Upper>().solve(g);
+    JointVector theta_j(4), theta_motor;
+    for (int i = 0; i < 4; ++i)
+      theta_j(i) = q(i) - deflection_for_torque(robot_.drives[i].stiffness_Nm_per_rad, tau_el(i));
+    motor_position_for(robot_.reduction(), robot_.tendon_coupling, theta_j, q, &theta_motor);
+    SensorReadings r;
+    r.joint_position_rad = q;
+    r.motor_position_rad = theta_motor;
+    r.motor_torque_Nm = tau_el.cwiseQuotient(robot_.reduction());
+    return r;
+  }
+
+  Reference hold(const JointVector& q) const {
+    Reference ref;
+    ref.q_d_rad = q;
+    ref.q_dot_d_rad_per_s.setZero(4);
+    ref.q_ddot_d_rad_per_s2.setZero(4);
+    ref.x_d_m = RobotModel(robot_).tool_pose(q).translation();
+    return ref;
+  }
+
+  RobotDescription robot_ = load_robot_description(kUrdf);
+  JointVector q_ = (JointVector(4) << 0.2, 0.9, 1.2, 0.9).finished();
+};
+
+TEST_F(ControllerTest, AtRestOnTheReferenceBothControllersCommandJustTheSpringTorques) {
+  // With an exact model and the arm at rest on its reference, no feedback is
+  // needed: tau_c equals the spring torques that hold gravity (1e-9 Nm).
+  for (const ControllerKind kind : {ControllerKind::kBasic, ControllerKind::kExtended}) {
+    ControllerConfig config;
+    config.kind = kind;
+    Controller controller(robot_, config);
+    const SensorReadings r = at_rest(q_);
+    controller.reset(r);
+    const ControlOutput& out = controller.update(r, hold(q_));
+    const JointVector expected = r.motor_torque_Nm.cwiseProduct(robot_.reduction());
+    EXPECT_LT(out.tau_feedback_Nm.cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_LT((out.tau_c_Nm - expected).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_LT(out.f_ext_hat_N.norm(), 1e-9);  // nothing pushes on the arm
+  }
+}
+
+TEST_F(ControllerTest, MotorOffsetErrorShiftsTheEstimatedMotorPositionsByThatAngle) {
+  ControllerConfig config;
+  config.model_errors.motor_offset_deg = JointVector::Constant(1, 2.0);
+  Controller controller(robot_, config);
+  const SensorReadings r = at_rest(q_);
+  controller.reset(r);
+  const ControlOutput& out = controller.update(r, hold(q_));
+  Controller exact(robot_, ControllerConfig{});
+  exact.reset(r);
+  const JointVector shift = out.theta_j_hat_rad - exact.update(r, hold(q_)).theta_j_hat_rad;
+  EXPECT_LT((shift - JointVector::Constant(4, 2.0 * std::numbers::pi / 180.0)).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST_F(ControllerTest, ControlPeriodDoesNotAllocate) {
+  if (!testing::AllocationCounter::available())
+    GTEST_SKIP() << "allocation counting needs glibc and no sanitizer";
+  for (const ControllerKind kind : {ControllerKind::kBasic, ControllerKind::kExtended}) {
+    ControllerConfig config;
+    config.kind = kind;
+    Controller controller(robot_, config);
+    SensorReadings r = at_rest(q_);
+    controller.reset(r);
+    TrajectorySpec spec;
+    spec.start_q_rad = q_;
+    Waypoint w;
+    w.kind = Waypoint::Kind::kCartesian;
+    w.position_m = Eigen::Vector3d(0.4, 0.1, 0.1);
+    w.pitch_rad = std::numbers::pi;
+    w.duration_s = 0.5;
+    spec.waypoints = {w};
+    Trajectory trajectory(spec, controller.model(), robot_);
+    MotorCommand command;
+    command.motor_torque_Nm.setZero(4);
+    controller.update(r, trajectory.update(0.0, Eigen::Vector3d::Zero()));  // warm-up
+    testing::AllocationCounter counter;
+    for (int k = 1; k < 1000; ++k) {
+      r.time_s = k * 1e-3;
+      r.joint_position_rad(1) += 1e-5;  // something to react to
+      const Reference& ref = trajectory.update(r.time_s, Eigen::Vector3d::Zero());
+      controller.to_motor_command(controller.update(r, ref).tau_m_Nm, &command);
+    }
+    EXPECT_EQ(counter.stop(), 0) << (kind == ControllerKind::kBasic ? "basic" : "extended");
+  }
+}
+
+}  // namespace
+}  // namespace seabed
