@@ -146,8 +146,10 @@ const Reference& Trajectory::update(double time_s, const Eigen::Vector3d& tool_p
   double released_s = segment_start_s_ + duration;
   if (seg.stop_index >= 0) {
     StopPointRecord& record = stops_[seg.stop_index];
-    record.error_m = (tool_position_m - seg.x_end).norm();
     if (record.reached_s < 0.0) {
+      // Until the gate opens: the error now; afterwards it keeps the value it
+      // had when the tool arrived.
+      record.error_m = (tool_position_m - seg.x_end).norm();
       if (record.error_m > seg.waypoint.tolerance_m) {
         ref.waiting = true;
         return ref;

@@ -58,7 +58,8 @@ bool Plant::step(const MotorCommand& command) {
     drives_.step_rotors(dt, tau_m_reflected_);
     world_.step(dt);
     track_peak_forces();
-    time_s_ += dt;
+    ++physics_steps_;
+    time_s_ = static_cast<double>(physics_steps_) * dt;
     check_state();
     if (status_.diverged) break;
   }

@@ -108,6 +108,7 @@ class Plant {
   GroundTruth truth_;
   PlantStatus status_;
   double time_s_ = 0.0;
+  long physics_steps_ = 0;            // time is steps x dt, not a running sum
   JointVector q_, q_dot_, tau_m_reflected_, motor_torque_;
   std::vector<double> summed_force_;  // scratch of track_peak_forces, per body
   struct Push {
