@@ -22,6 +22,8 @@ std::string SupervisorParams::validate() const {
            release_distance_m > 1.0)
     why << "contact_release_distance_m: expected a distance in (0, 1] m, got "
         << release_distance_m;
+  else if (!std::isfinite(release_blend_s) || release_blend_s < 0.0 || release_blend_s > 10.0)
+    why << "contact_release_blend_s: expected a time in [0, 10] s, got " << release_blend_s;
   return why.str();
 }
 
@@ -61,12 +63,23 @@ const SupervisorState& ContactSupervisor::apply(double time_s, const ControlOutp
       moved_away = (reference.x_d_m - control.tool_position_m).dot(away) >
                    params_.release_distance_m;
     }
-    if (force_gone || moved_away) state_.contact_mode = false;
+    if (force_gone || moved_away) {
+      state_.contact_mode = false;
+      state_.left_s = time_s;
+    }
+  }
+  // Share of the held torque still in the command after an exit.
+  double held_share = 0.0;
+  if (state_.contact_mode) {
+    held_share = 1.0;
+  } else if (state_.left_s >= 0.0 && params_.release_blend_s > 0.0) {
+    held_share = std::max(0.0, 1.0 - (time_s - state_.left_s) / params_.release_blend_s);
   }
   const Eigen::Index n = limits_.size();
   state_.saturated = false;
   for (Eigen::Index i = 0; i < n; ++i) {
-    const double tau_c = state_.contact_mode ? state_.held_tau_c_Nm(i) : control.tau_c_Nm(i);
+    const double tau_c =
+        held_share * state_.held_tau_c_Nm(i) + (1.0 - held_share) * control.tau_c_Nm(i);
     const double wanted = tau_c + control.tau_damping_Nm(i) + control.tau_friction_Nm(i);
     const double limited = std::clamp(wanted, -limits_(i), limits_(i));
     state_.saturated = state_.saturated || limited != wanted;

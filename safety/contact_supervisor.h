@@ -24,6 +24,9 @@ struct SupervisorParams {
   double hysteresis_N = 3.0;         // release level = threshold - hysteresis
   double min_dwell_s = 0.05;
   double release_distance_m = 0.005;
+  // After leaving contact mode the command goes from the held torque to the
+  // controller's over this time (linearly), not in one step.
+  double release_blend_s = 0.2;
 
   // Empty when valid, else what is wrong (field named).
   std::string validate() const;
@@ -33,7 +36,8 @@ struct SupervisorState {
   bool contact_mode = false;
   double entered_s = -1.0;           // last entry time; -1: never
   int entries = 0;
-  JointVector held_tau_c_Nm;         // valid in contact mode
+  JointVector held_tau_c_Nm;         // valid in contact mode, and while blending out
+  double left_s = -1.0;              // last exit time; -1: never
   JointVector tau_m_Nm;              // the command after hold and limits (reflected)
   bool saturated = false;            // a limit cut the command this period
 };
