@@ -67,12 +67,16 @@ void compute_sample_metrics(const std::vector<Sample>& samples, double period_s,
   if (m->contact.first_true_contact_s >= 0.0) {
     std::vector<double> t, torque, joint, force;
     const double from = m->contact.first_true_contact_s + 1.0;
+    Eigen::Vector3d held_reference = Eigen::Vector3d::Zero();
     for (const Sample& s : samples) {
       if (s.t_s < from) continue;
       if (!s.in_contact) {
         if (!t.empty()) break;  // the episode ended
         continue;
       }
+      // The held contact ends where the reference starts to move away (1 mm).
+      if (t.empty()) held_reference = s.tool_d_m;
+      if ((s.tool_d_m - held_reference).norm() > 1e-3) break;
       t.push_back(s.t_s);
       torque.push_back(s.tau_c_Nm.norm());
       joint.push_back(s.tau_el_true_Nm.norm());
@@ -133,11 +137,21 @@ nlohmann::json Metrics::to_json() const {
   return j;
 }
 
-void check_expectations(const std::vector<Expectation>& expectations, Metrics* m) {
-  const nlohmann::json j = m->to_json();
-  m->pass = true;
-  m->failed_expectations.clear();
+std::string comparison_symbol(const std::string& op) {
+  if (op == "lt") return "<";
+  if (op == "le") return "<=";
+  if (op == "gt") return ">";
+  if (op == "ge") return ">=";
+  return op;
+}
+
+std::vector<ExpectationResult> evaluate_expectations(const std::vector<Expectation>& expectations,
+                                                     const nlohmann::json& j) {
+  std::vector<ExpectationResult> results;
+  results.reserve(expectations.size());
   for (const Expectation& e : expectations) {
+    ExpectationResult r;
+    r.expectation = e;
     // Walk the dotted path; numeric segments index arrays.
     const nlohmann::json* node = &j;
     std::istringstream path(e.metric);
@@ -154,16 +168,28 @@ void check_expectations(const std::vector<Expectation>& expectations, Metrics* m
         found = false;
       }
     }
-    std::ostringstream why;
-    if (!found || !node->is_number()) {
-      why << e.text << ": no numeric metric '" << e.metric << "'";
-    } else {
+    r.found = found && node->is_number();
+    if (r.found) {
       const double v = node->get<double>();
-      const bool ok = (e.op == "lt" && v < e.value) || (e.op == "le" && v <= e.value) ||
-                      (e.op == "gt" && v > e.value) || (e.op == "ge" && v >= e.value);
-      if (ok) continue;
-      why << e.text << ": measured " << v;
+      r.measured = v;
+      r.pass = (e.op == "lt" && v < e.value) || (e.op == "le" && v <= e.value) ||
+               (e.op == "gt" && v > e.value) || (e.op == "ge" && v >= e.value);
     }
+    results.push_back(std::move(r));
+  }
+  return results;
+}
+
+void check_expectations(const std::vector<Expectation>& expectations, Metrics* m) {
+  m->pass = true;
+  m->failed_expectations.clear();
+  for (const ExpectationResult& r : evaluate_expectations(expectations, m->to_json())) {
+    if (r.pass) continue;
+    std::ostringstream why;
+    if (!r.found)
+      why << r.expectation.text << ": no numeric metric '" << r.expectation.metric << "'";
+    else
+      why << r.expectation.text << ": measured " << r.measured;
     m->pass = false;
     m->failed_expectations.push_back(why.str());
   }

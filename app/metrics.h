@@ -21,7 +21,8 @@ struct ContactMetrics {
   double max_true_force_N = 0.0;          // largest summed contact force on the arm
   double max_estimated_force_N = 0.0;     // largest |F_ext_hat|
   // Least-squares slopes over the first contact episode, from 1 s after it
-  // began (past the impact) to its end, absolute and relative to the mean over
+  // began (past the impact) to its end or until the reference moves more than
+  // 1 mm (the release), absolute and relative to the mean over
   // that window; 0 when there was no contact. Control torque: |tau_c| as the
   // supervisor passed it on (held in contact mode); joint torque: the true
   // spring torques |tau_el|; force: the true contact force.
@@ -61,5 +62,21 @@ void compute_sample_metrics(const std::vector<Sample>& samples, double period_s,
 // Checks the expectations against the metrics' JSON; fills pass and failed_expectations.
 // An expectation naming a metric that does not exist fails with that reason.
 void check_expectations(const std::vector<Expectation>& expectations, Metrics* metrics);
+
+// One expectation checked against metrics.json, for reports (JUnit, report.html).
+struct ExpectationResult {
+  Expectation expectation;
+  bool found = false;     // the metric exists and is a number
+  double measured = 0.0;  // its value, when found
+  bool pass = false;
+};
+
+// "<", "<=", ">", ">=" for lt, le, gt, ge.
+std::string comparison_symbol(const std::string& op);
+
+// Each expectation against `metrics_json` (Metrics::to_json()), in order.
+// check_expectations() is this, summarised.
+std::vector<ExpectationResult> evaluate_expectations(const std::vector<Expectation>& expectations,
+                                                     const nlohmann::json& metrics_json);
 
 }  // namespace seabed
