@@ -3,11 +3,17 @@
 add_library(seabed_app STATIC
   scenario_loader.cc
   session.cc
-  metrics.cc)
+  metrics.cc
+  interrupt.cc
+  recorder.cc
+  report.cc
+  run_command.cc
+  sweep.cc
+  text_format.cc)
 target_include_directories(seabed_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seabed_app
   PUBLIC seabed_engine seabed_control seabed_safety nlohmann_json::nlohmann_json
-  PRIVATE seabed_warnings)
+  PRIVATE seabed_web_assets Threads::Threads seabed_warnings)
 # Relative scenario paths fall back to the project root.
 target_compile_definitions(seabed_app PRIVATE SEABED_SOURCE_ROOT="${SEABED_SOURCE_ROOT}")
 

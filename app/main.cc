@@ -1,10 +1,12 @@
 // seabed: the command line (DESIGN.md section 6). `hold` steps the plant
 // headless with the motors holding a fixed torque (or braked) and prints a
-// summary; `validate` checks a scenario file without running it. The scenario
-// runner, sweeps, the server and the bench come with their issues.
+// summary; `validate` checks a scenario file without running it; `run` runs a
+// scenario headless and writes its metrics, time series, JUnit file and report
+// (app/run_command.h). The server and the bench come with their issues.
 //
-// Exit codes: 0 success, 1 a run failed, 2 bad input (the message, naming the
-// file, the field and what was wrong, on stderr).
+// Exit codes: 0 success, 1 a run failed (an expectation, or the run diverged),
+// 2 bad input (the message, naming the file, the field and what was wrong, on
+// stderr), 130 a run stopped by SIGINT or SIGTERM (what it recorded is written).
 
 #include <CLI/CLI.hpp>
 
@@ -12,7 +14,9 @@
 #include <cstdio>
 #include <numbers>
 
+#include "app/run_command.h"
 #include "app/scenario_loader.h"
+#include "app/sweep.h"
 #include "description/input_error.h"
 #include "engine/plant.h"
 
@@ -90,6 +94,15 @@ struct ValidateOptions {
 };
 
 int run_validate(const ValidateOptions& options) {
+  if (seabed::is_sweep_file(options.file)) {
+    if (!options.overrides.empty())
+      throw seabed::InputError(options.file, "--set", "a sweep takes its overrides from the file");
+    const seabed::SweepSpec sweep = seabed::load_sweep(options.file);
+    seabed::check_sweep_runs(sweep);
+    std::printf("%s: valid sweep of %zu runs (%s) over %s\n", options.file.c_str(), sweep.values.size(),
+                sweep.kind.c_str(), sweep.scenario.string().c_str());
+    return 0;
+  }
   const seabed::Scenario scenario = seabed::load_scenario(options.file, options.overrides);
   std::printf("%s: valid scenario '%s'\n", options.file.c_str(), scenario.name.c_str());
   return 0;
@@ -110,11 +123,53 @@ int main(int argc, char** argv) {
   hold_cmd->add_flag("!--no-table", hold.table, "No table under the arm");
   ValidateOptions validate;
   CLI::App* validate_cmd =
-      app.add_subcommand("validate", "Check a scenario file without running it");
-  validate_cmd->add_option("file", validate.file, "Scenario file (docs/scenarios.md)")->required();
+      app.add_subcommand("validate", "Check a scenario or sweep file without running it");
+  validate_cmd->add_option("file", validate.file, "Scenario file (docs/scenarios.md) or sweep file (docs/sweeps.md)")
+      ->required();
   validate_cmd->add_option("--set", validate.overrides, "Override a scenario value: path=value")
       ->take_all()
       ->expected(1);
+  seabed::RunOptions run;
+  std::string run_out;
+  CLI::App* run_cmd = app.add_subcommand(
+      "run", "Run a scenario headless: summary on stdout; metrics.json, timeseries.csv, junit.xml "
+             "and report.html in the output folder. Exit 0: every expectation holds, 1: one fails "
+             "or the run diverged, 2: bad input, 130: stopped by SIGINT/SIGTERM");
+  run_cmd->add_option("scenario", run.scenario, "Scenario file (docs/scenarios.md)")->required();
+  run_cmd->add_option("--controller", run.controller,
+                      "Shorthand for --set control.controller=...; wins over --set. Leaves "
+                      "control.contact_mode as the file has it")
+      ->check(CLI::IsMember({"basic", "extended"}));
+  run_cmd->add_option("--out", run_out, "Output folder [default: out/<scenario name>-<controller>]");
+  run_cmd->add_option("--set", run.overrides, "Override a scenario value: path=value (repeatable)")
+      ->take_all()
+      ->expected(1);
+  run_cmd->add_option("--csv-every", run.csv_every,
+                      "Write every n-th control period to timeseries.csv (1: every period)")
+      ->check(CLI::Range(1, 1000000));
+  seabed::SweepOptions sweep;
+  std::string sweep_file, sweep_out;
+  CLI::App* sweep_cmd = app.add_subcommand(
+      "sweep", "Run a grid or random samples of a scenario's parameters in parallel, one CSV row per "
+               "run (docs/sweeps.md). Exit 0: every run of the shard is in the CSV, 1: a run could "
+               "not be run, 2: bad input, 130: stopped by SIGINT/SIGTERM (run again to resume)");
+  sweep_cmd->add_option("sweep", sweep_file, "Sweep file (docs/sweeps.md)");
+  sweep_cmd->add_option("--jobs,-j", sweep.jobs, "Worker threads")->check(CLI::Range(1, 1024));
+  sweep_cmd->add_option("--shard", sweep.shard,
+                        "Run the K-th of M slices (runs with index % M == K-1), e.g. 2/4 [default: from "
+                        "SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT or JOB_COMPLETION_INDEX, else 1/1]");
+  sweep_cmd->add_option("--shard-count", sweep.shard_count,
+                        "Number of slices M with JOB_COMPLETION_INDEX (a Kubernetes indexed Job)")
+      ->check(CLI::Range(1, 1000000));
+  sweep_cmd->add_option("--out", sweep_out,
+                        "Output folder: sweep.csv (sweep.shard-K-of-M.csv for a shard) and sweep.html "
+                        "[default: out/<sweep file name>]");
+  std::string merge_out;
+  std::vector<std::string> merge_inputs;
+  CLI::App* merge_cmd = sweep_cmd->add_subcommand(
+      "merge", "Join sweep CSVs (the shards of one sweep) into OUT.csv, by run index, and write OUT.html");
+  merge_cmd->add_option("out", merge_out, "The merged CSV")->required();
+  merge_cmd->add_option("inputs", merge_inputs, "The CSVs to merge")->required();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
@@ -124,6 +179,22 @@ int main(int argc, char** argv) {
   try {
     if (*hold_cmd) return run_hold(hold);
     if (*validate_cmd) return run_validate(validate);
+    if (*merge_cmd) {
+      std::vector<std::filesystem::path> inputs(merge_inputs.begin(), merge_inputs.end());
+      return seabed::sweep_merge_command(merge_out, inputs);
+    }
+    if (*sweep_cmd) {
+      if (sweep_file.empty()) throw seabed::InputError("", "SWEEP", "expected a sweep file (seabed sweep --help)");
+      sweep.sweep = sweep_file;
+      sweep.out_dir = sweep_out.empty() ? std::filesystem::path("out") /
+                                              seabed::folder_name(std::filesystem::path(sweep_file).stem().string())
+                                        : std::filesystem::path(sweep_out);
+      return seabed::sweep_command(sweep);
+    }
+    if (*run_cmd) {
+      run.out_dir = run_out;
+      return seabed::run_command(run);
+    }
   } catch (const seabed::InputError& error) {
     std::fprintf(stderr, "%s\n", error.what());
     return 2;

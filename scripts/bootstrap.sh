@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# Installs what a fresh Debian 12 machine lacks to build and test seabed, from
-# Debian's packages only. Idempotent: quick when everything is there.
+# Installs what a fresh Debian 12 machine lacks to build and test seabed:
+# Debian's packages, then the browser packages of web/package.json (uPlot,
+# which the build inlines into the HTML reports) with `npm ci` from the
+# committed package-lock.json. Idempotent: quick when everything is there.
 set -euo pipefail
 
 packages=(
@@ -8,8 +10,12 @@ packages=(
   libbullet-dev libeigen3-dev liburdfdom-dev liburdfdom-tools libassimp-dev
   libcpp-httplib-dev nlohmann-json3-dev libwebsocketpp-dev libasio-dev
   liborocos-kdl-dev libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libspdlog-dev
-  python3-jsonschema
+  libtinyxml-dev python3-jsonschema
 )
+
+# Node.js and npm only if there is no npm yet (a machine may have a newer
+# Node.js of its own, whose npm is not a Debian package).
+command -v npm > /dev/null || packages+=(nodejs npm)
 
 missing=()
 for p in "${packages[@]}"; do
@@ -24,4 +30,16 @@ if ((${#missing[@]})); then
   DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
 else
   echo "bootstrap: all system packages present"
+fi
+
+# web/node_modules from web/package-lock.json, unless it already holds the
+# locked uPlot.
+root="$(cd "$(dirname "$0")/.." && pwd)"
+locked="$(node -p "require('$root/web/package-lock.json').packages['node_modules/uplot'].version")"
+installed="$(node -p "try { require('$root/web/node_modules/uplot/package.json').version } catch (e) { '' }")"
+if [ "$locked" != "$installed" ]; then
+  echo "bootstrap: npm ci in web/ (uplot $locked)"
+  (cd "$root/web" && npm ci --no-audit --no-fund)
+else
+  echo "bootstrap: web/node_modules up to date (uplot $installed)"
 fi

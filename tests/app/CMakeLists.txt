@@ -1,7 +1,11 @@
+# run_test.cc and sweep_test.cc run the built `seabed run` / `seabed sweep`
+# (cli_runner.h) and read their files back; tinyxml (which urdfdom brings)
+# parses the JUnit files.
+pkg_check_modules(TINYXML REQUIRED IMPORTED_TARGET tinyxml)
 seabed_test(app_tests
-  SOURCES scenario_loader_test.cc
-  LIBS seabed_app)
-add_dependencies(app_tests seabed)  # the malformed-scenario tests run the built CLI
+  SOURCES scenario_loader_test.cc recorder_test.cc run_test.cc sweep_test.cc cli_runner.cc
+  LIBS seabed_app PkgConfig::TINYXML)
+add_dependencies(app_tests seabed)  # the malformed-scenario, run and sweep tests run the built CLI
 
 # The JSON Schema against the scenario files and the malformed corpus
 # (validate_schema.py says what it checks); needs python3-jsonschema.

@@ -1,0 +1,198 @@
+#include "app/recorder.h"
+
+#include <cerrno>
+#include <charconv>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "app/report.h"
+#include "description/input_error.h"
+
+namespace seabed {
+namespace fs = std::filesystem;
+namespace {
+
+void append_number(std::string* out, double value) {
+  char buffer[32];
+  const auto [end, error] = std::to_chars(buffer, buffer + sizeof buffer, value);
+  out->append(buffer, error == std::errc() ? end : buffer);
+}
+
+std::string shortest(double value) {
+  std::string text;
+  append_number(&text, value);
+  return text;
+}
+
+void append_joint_names(std::string* out, const char* stem, const char* unit, int dof) {
+  for (int i = 1; i <= dof; ++i) {
+    *out += ',';
+    *out += stem;
+    *out += std::to_string(i);
+    *out += '_';
+    *out += unit;
+  }
+}
+
+void append_axis_names(std::string* out, const char* stem, const char* unit) {
+  for (const char* axis : {"x", "y", "z"}) {
+    *out += ',';
+    *out += stem;
+    *out += axis;
+    *out += '_';
+    *out += unit;
+  }
+}
+
+template <typename Vector>
+void append_values(std::string* out, const Vector& values) {
+  for (Eigen::Index i = 0; i < values.size(); ++i) {
+    *out += ',';
+    append_number(out, values(i));
+  }
+}
+
+void write_file(const fs::path& path, const std::string& text) {
+  const fs::path temporary = path.string() + ".tmp";
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out)
+      throw InputError("", "--out", "cannot write " + temporary.string() + ": " + std::strerror(errno));
+  }
+  std::error_code error;
+  fs::rename(temporary, path, error);
+  if (error) throw InputError("", "--out", "cannot write " + path.string() + ": " + error.message());
+}
+
+}  // namespace
+
+nlohmann::json metrics_document(const Metrics& metrics) {
+  nlohmann::json j = metrics.to_json();
+  j["incomplete"] = !metrics.complete;
+  return j;
+}
+
+std::string timeseries_csv_header(int dof) {
+  std::string h = "t_s";
+  append_joint_names(&h, "q", "rad", dof);
+  append_joint_names(&h, "q_d", "rad", dof);
+  append_joint_names(&h, "theta_j", "rad", dof);
+  append_joint_names(&h, "tau_m", "Nm", dof);
+  append_joint_names(&h, "tau_c", "Nm", dof);
+  append_joint_names(&h, "tau_el_hat", "Nm", dof);
+  append_joint_names(&h, "tau_el_true", "Nm", dof);
+  append_joint_names(&h, "tau_ext_hat", "Nm", dof);
+  append_axis_names(&h, "f_ext_hat_", "N");
+  append_axis_names(&h, "f_contact_", "N");
+  append_axis_names(&h, "tool_", "m");
+  append_axis_names(&h, "tool_d_", "m");
+  h += ",contact_mode,in_contact\n";
+  return h;
+}
+
+void write_timeseries_csv(const std::vector<Sample>& samples, int dof, int every, std::ostream* out) {
+  *out << timeseries_csv_header(dof);
+  std::string row;
+  for (std::size_t k = 0; k < samples.size(); k += static_cast<std::size_t>(every)) {
+    const Sample& s = samples[k];
+    row.clear();
+    append_number(&row, s.t_s);
+    append_values(&row, s.q_rad);
+    append_values(&row, s.q_d_rad);
+    append_values(&row, s.theta_j_rad);
+    append_values(&row, s.tau_m_Nm);
+    append_values(&row, s.tau_c_Nm);
+    append_values(&row, s.tau_el_hat_Nm);
+    append_values(&row, s.tau_el_true_Nm);
+    append_values(&row, s.tau_ext_hat_Nm);
+    append_values(&row, s.f_ext_hat_N);
+    append_values(&row, s.f_contact_true_N);
+    append_values(&row, s.tool_m);
+    append_values(&row, s.tool_d_m);
+    row += s.contact_mode ? ",1" : ",0";
+    row += s.in_contact ? ",1\n" : ",0\n";
+    *out << row;
+  }
+}
+
+std::string escape_markup(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      case '\'': out += "&apos;"; break;
+      default: {
+        const auto byte = static_cast<unsigned char>(c);
+        out += (byte < 0x20 && c != '\t' && c != '\n' && c != '\r') ? '?' : c;
+      }
+    }
+  }
+  return out;
+}
+
+std::string junit_xml(const RunRecord& record) {
+  const Scenario& scenario = *record.scenario;
+  const Metrics& metrics = *record.metrics;
+  const std::vector<ExpectationResult> results =
+      evaluate_expectations(scenario.expect, metrics.to_json());
+  const std::string classname = escape_markup(metrics.scenario + "." + metrics.controller);
+  int failures = record.stop_reason.empty() ? 0 : 1;
+  for (const ExpectationResult& r : results) failures += r.pass ? 0 : 1;
+
+  std::ostringstream x;
+  x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
+  x << "<testsuites tests=\"" << results.size() + 1 << "\" failures=\"" << failures << "\">\n";
+  x << "  <testsuite name=\"" << escape_markup(metrics.scenario) << "\" tests=\""
+    << results.size() + 1 << "\" failures=\"" << failures << "\" errors=\"0\" skipped=\"0\" time=\""
+    << metrics.wall_time_s << "\">\n";
+  x << "    <testcase name=\"run completes\" classname=\"" << classname << "\" time=\""
+    << metrics.wall_time_s << "\"";
+  if (record.stop_reason.empty()) {
+    x << "/>\n";
+  } else {
+    x << ">\n      <failure message=\"" << escape_markup(record.stop_reason) << "\">"
+      << escape_markup(record.stop_reason) << "</failure>\n    </testcase>\n";
+  }
+  for (const ExpectationResult& r : results) {
+    const Expectation& e = r.expectation;
+    x << "    <testcase name=\"" << escape_markup(e.text) << "\" classname=\"" << classname
+      << "\" time=\"0\"";
+    if (r.pass) {
+      x << "/>\n";
+      continue;
+    }
+    const std::string expected = "expected " + comparison_symbol(e.op) + " " + shortest(e.value);
+    const std::string why = r.found ? "measured " + shortest(r.measured) + ", " + expected
+                                    : "no numeric metric '" + e.metric + "' in metrics.json, " + expected;
+    x << ">\n      <failure message=\"" << escape_markup(why) << "\">"
+      << escape_markup(e.text + ": " + why) << "</failure>\n    </testcase>\n";
+  }
+  x << "  </testsuite>\n</testsuites>\n";
+  return x.str();
+}
+
+void write_run_files(const RunRecord& record, const fs::path& dir, int csv_every) {
+  std::error_code error;
+  fs::create_directories(dir, error);
+  if (error || !fs::is_directory(dir))
+    throw InputError("", "--out", "cannot create the folder " + dir.string() +
+                                      (error ? ": " + error.message() : ""));
+  write_file(dir / "metrics.json", metrics_document(*record.metrics).dump(2) + "\n");
+  std::ostringstream csv;
+  // The joint count from the scenario, so that a run stopped before its first
+  // period still gets the full header.
+  const int dof = static_cast<int>(record.scenario->trajectory.start_q_rad.size());
+  write_timeseries_csv(*record.samples, dof, csv_every, &csv);
+  write_file(dir / "timeseries.csv", csv.str());
+  write_file(dir / "junit.xml", junit_xml(record));
+  write_file(dir / "report.html", report_html(record));
+}
+
+}  // namespace seabed

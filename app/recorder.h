@@ -1,0 +1,54 @@
+#pragma once
+// The files of a headless run (DESIGN.md section 6), written after the run
+// from the session's preallocated samples, so the control loop never touches
+// a file: metrics.json, timeseries.csv, junit.xml and report.html.
+// docs/scenarios.md ("seabed run") describes each file.
+
+#include <filesystem>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "app/metrics.h"
+#include "app/scenario.h"
+#include "app/session.h"
+
+namespace seabed {
+
+// What a run leaves behind, for the writers.
+struct RunRecord {
+  const Scenario* scenario = nullptr;
+  const Metrics* metrics = nullptr;
+  const std::vector<Sample>* samples = nullptr;
+  // Why the run stopped before its duration ("diverged at t = ...",
+  // "interrupted by SIGINT at t = ..."); empty when it ran to the end.
+  std::string stop_reason;
+};
+
+// Metrics::to_json() plus "incomplete": true when the run was cut short
+// (diverged or interrupted), false otherwise.
+nlohmann::json metrics_document(const Metrics& metrics);
+
+// timeseries.csv: the header (names with units, 1-based joint numbers), then
+// every `every`-th control period (the first, the (every+1)-th, ...). Numbers
+// in the shortest text that reads back to the same double.
+std::string timeseries_csv_header(int dof);
+void write_timeseries_csv(const std::vector<Sample>& samples, int dof, int every, std::ostream* out);
+
+// junit.xml: one testsuite named after the scenario; a testcase "run completes"
+// (failing with the stop reason when the run was cut short), then one per
+// expectation, failing with "measured X, expected OP Y".
+std::string junit_xml(const RunRecord& record);
+
+// Writes the four files into `dir` (created if needed), each through a
+// temporary file renamed into place. Throws InputError naming --out when the
+// folder or a file cannot be written.
+void write_run_files(const RunRecord& record, const std::filesystem::path& dir, int csv_every);
+
+// Text for XML and HTML: & < > " ' escaped, and characters XML 1.0 cannot
+// hold (control characters other than tab, LF and CR) replaced by '?'.
+std::string escape_markup(const std::string& text);
+
+}  // namespace seabed

@@ -1,0 +1,285 @@
+#include "app/report.h"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "app/text_format.h"
+#include "web/web_assets.h"
+
+namespace seabed {
+namespace {
+
+using nlohmann::json;
+
+// Plot data: 6 significant digits are finer than a pixel; non-finite values
+// (a diverged run) become null, which uPlot draws as a gap.
+// Times need more digits: 3600 s in steps of 0.1 ms.
+void append_plot_number(std::string* out, double value, bool is_time = false) {
+  if (!std::isfinite(value)) {
+    *out += "null";
+    return;
+  }
+  char buffer[32];
+  if (is_time)
+    std::snprintf(buffer, sizeof buffer, "%.10g", value);
+  else
+    std::snprintf(buffer, sizeof buffer, "%.6g", value);
+  *out += buffer;
+}
+
+template <typename Get>
+void append_series(std::string* out, const std::vector<Sample>& samples, std::size_t stride, Get get) {
+  *out += '[';
+  for (std::size_t k = 0; k < samples.size(); k += stride) {
+    if (k > 0) *out += ',';
+    append_plot_number(out, get(samples[k]));
+  }
+  *out += ']';
+}
+
+// {"name": [[joint 1...], [joint 2...], ...]}
+template <typename Get>
+void append_joint_series(std::string* out, const char* name, const std::vector<Sample>& samples,
+                         std::size_t stride, int dof, Get get) {
+  *out += ",\"";
+  *out += name;
+  *out += "\":[";
+  for (int i = 0; i < dof; ++i) {
+    if (i > 0) *out += ',';
+    append_series(out, samples, stride, [&](const Sample& s) { return get(s, i); });
+  }
+  *out += ']';
+}
+
+std::string series_json(const std::vector<Sample>& samples, std::size_t stride) {
+  const int dof = samples.empty() ? 0 : static_cast<int>(samples.front().q_rad.size());
+  std::string out = "{\"t_s\":[";
+  for (std::size_t k = 0; k < samples.size(); k += stride) {
+    if (k > 0) out += ',';
+    append_plot_number(&out, samples[k].t_s, true);
+  }
+  out += ']';
+  append_joint_series(&out, "joint_error_mrad", samples, stride, dof,
+                      [](const Sample& s, int i) { return 1e3 * (s.q_d_rad(i) - s.q_rad(i)); });
+  out += ",\"cartesian_error_mm\":";
+  append_series(&out, samples, stride, [](const Sample& s) { return 1e3 * (s.tool_d_m - s.tool_m).norm(); });
+  append_joint_series(&out, "tau_m_Nm", samples, stride, dof,
+                      [](const Sample& s, int i) { return s.tau_m_Nm(i); });
+  append_joint_series(&out, "tau_c_Nm", samples, stride, dof,
+                      [](const Sample& s, int i) { return s.tau_c_Nm(i); });
+  append_joint_series(&out, "tau_el_hat_Nm", samples, stride, dof,
+                      [](const Sample& s, int i) { return s.tau_el_hat_Nm(i); });
+  append_joint_series(&out, "tau_el_true_Nm", samples, stride, dof,
+                      [](const Sample& s, int i) { return s.tau_el_true_Nm(i); });
+  append_joint_series(&out, "tau_ext_hat_Nm", samples, stride, dof,
+                      [](const Sample& s, int i) { return s.tau_ext_hat_Nm(i); });
+  out += ",\"f_ext_hat_N\":";
+  append_series(&out, samples, stride, [](const Sample& s) { return s.f_ext_hat_N.norm(); });
+  out += ",\"f_contact_N\":";
+  append_series(&out, samples, stride, [](const Sample& s) { return s.f_contact_true_N.norm(); });
+  out += ",\"contact_mode\":";
+  append_series(&out, samples, stride, [](const Sample& s) { return s.contact_mode ? 1.0 : 0.0; });
+  out += ",\"in_contact\":";
+  append_series(&out, samples, stride, [](const Sample& s) { return s.in_contact ? 1.0 : 0.0; });
+  out += '}';
+  return out;
+}
+
+// A value for a table cell with `decimals` after the point; "–" if not finite.
+std::string number(double value, int decimals) {
+  if (!std::isfinite(value)) return "–";
+  return printf_string("%.*f", decimals, value);
+}
+
+// With `digits` significant digits.
+std::string significant(double value, int digits) {
+  if (!std::isfinite(value)) return "–";
+  return printf_string("%.*g", digits, value);
+}
+
+// A time that may be "never" (-1).
+std::string time_or_never(double t_s) { return t_s < 0.0 ? "never" : number(t_s, 3) + " s"; }
+
+std::string verdict_cell(bool pass) {
+  return pass ? "<td class=\"pass\">pass</td>" : "<td class=\"fail\">fail</td>";
+}
+
+void expectations_table(const RunRecord& r, std::ostringstream* h) {
+  const std::vector<ExpectationResult> results =
+      evaluate_expectations(r.scenario->expect, r.metrics->to_json());
+  *h << "<table><thead><tr><th>expectation</th><th>measured</th><th>verdict</th></tr></thead><tbody>\n";
+  *h << "<tr><td>run completes</td><td>"
+     << (r.stop_reason.empty() ? "ran to the end" : escape_markup(r.stop_reason)) << "</td>"
+     << verdict_cell(r.stop_reason.empty()) << "</tr>\n";
+  for (const ExpectationResult& e : results)
+    *h << "<tr><td>" << escape_markup(e.expectation.text) << "</td><td>"
+       << (e.found ? significant(e.measured, 6) : "no such metric") << "</td>" << verdict_cell(e.pass)
+       << "</tr>\n";
+  *h << "</tbody></table>\n";
+}
+
+void metrics_tables(const Metrics& m, std::ostringstream* h) {
+  const std::size_t dof = m.joint_error_rms_rad.size();
+  *h << "<table><thead><tr><th>joint error [mrad]</th>";
+  for (std::size_t i = 0; i < dof; ++i) *h << "<th>q" << i + 1 << "</th>";
+  *h << "</tr></thead><tbody>\n";
+  const std::pair<const char*, const std::vector<double>*> rows[] = {
+      {"RMS", &m.joint_error_rms_rad}, {"max", &m.joint_error_max_rad}, {"final", &m.joint_error_final_rad}};
+  for (const auto& [name, values] : rows) {
+    *h << "<tr><td>" << name << "</td>";
+    for (double v : *values) *h << "<td>" << number(1e3 * v, 3) << "</td>";
+    *h << "</tr>\n";
+  }
+  *h << "</tbody></table>\n";
+
+  const ContactMetrics& c = m.contact;
+  const std::pair<std::string, std::string> scalars[] = {
+      {"Cartesian error, max", number(1e3 * m.cartesian_error_max_m, 3) + " mm"},
+      {"Cartesian error, final", number(1e3 * m.cartesian_error_final_m, 3) + " mm"},
+      {"planned time", number(m.planned_time_s, 3) + " s"},
+      {"execution time", time_or_never(m.execution_time_s)},
+      {"simulated time", number(m.sim_time_s, 3) + " s"},
+      {"wall time", number(m.wall_time_s, 3) + " s (" + number(m.real_time_factor, 1) +
+                        "x real time)"},
+      {"contact mode entered", time_or_never(c.mode_entered_s)},
+      {"time in contact mode", number(c.time_in_contact_mode_s, 3) + " s"},
+      {"first true contact", time_or_never(c.first_true_contact_s)},
+      {"max true contact force", number(c.max_true_force_N, 2) + " N"},
+      {"max estimated contact force", number(c.max_estimated_force_N, 2) + " N"},
+      {"control torque drift", number(c.control_torque_drift_Nm_per_s, 4) + " Nm/s (" +
+                                   number(100.0 * c.control_torque_drift_per_s, 2) + " %/s)"},
+      {"contact force drift", number(c.contact_force_drift_N_per_s, 4) + " N/s"},
+      {"mean contact force (held)", number(c.mean_contact_force_N, 2) + " N"},
+  };
+  *h << "<table><tbody>\n";
+  for (const auto& [name, value] : scalars)
+    *h << "<tr><th>" << name << "</th><td>" << escape_markup(value) << "</td></tr>\n";
+  *h << "</tbody></table>\n";
+
+  if (!m.stop_points.empty()) {
+    *h << "<h3>Stop points</h3><table><thead><tr><th>stop point</th><th>planned</th><th>reached</th>"
+          "<th>error</th></tr></thead><tbody>\n";
+    for (const StopPointRecord& s : m.stop_points)
+      *h << "<tr><td>" << escape_markup(s.name) << "</td><td>" << number(s.planned_s, 3)
+         << " s</td><td>" << time_or_never(s.reached_s) << "</td><td>" << number(1e3 * s.error_m, 3)
+         << " mm</td></tr>\n";
+    *h << "</tbody></table>\n";
+  }
+}
+
+void safety_table(const json& safety, std::ostringstream* h) {
+  if (!safety.is_array() || safety.empty()) {
+    *h << "<p>No safety verdicts in this run's metrics.</p>\n";
+    return;
+  }
+  *h << "<table><thead><tr><th>body region</th><th>kind</th><th>peak force</th><th>limit</th>"
+        "<th>energy</th><th>verdict</th></tr></thead><tbody>\n";
+  for (const json& s : safety) {
+    const auto num = [&](const char* key) {
+      return s.contains(key) && s[key].is_number() ? number(s[key].get<double>(), 2) : "–";
+    };
+    *h << "<tr><td>" << escape_markup(s.value("body_region", "")) << "</td><td>"
+       << escape_markup(s.value("kind", "")) << "</td><td>" << num("peak_force_N") << " N</td><td>"
+       << num("limit_N") << " N</td><td>" << num("energy_J") << " J</td>"
+       << verdict_cell(s.value("pass", false)) << "</tr>\n";
+  }
+  *h << "</tbody></table>\n";
+}
+
+// Planned ends of the waypoints' segments, with no waiting at stop points.
+json planned_marks(const Scenario& scenario) {
+  json marks = json::array();
+  double t = 0.0;
+  int k = 1;
+  for (const Waypoint& w : scenario.trajectory.waypoints) {
+    t += w.duration_s;
+    marks.push_back({{"name", w.name.empty() ? "wp" + std::to_string(k) : w.name}, {"t_s", t}});
+    t += w.dwell_s;
+    ++k;
+  }
+  return marks;
+}
+
+}  // namespace
+
+std::string json_for_script(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    if (c == '<')
+      out += "\\u003c";
+    else
+      out += c;
+  }
+  return out;
+}
+
+std::string report_html(const RunRecord& r) {
+  const Scenario& scenario = *r.scenario;
+  const Metrics& m = *r.metrics;
+  const std::vector<Sample>& samples = *r.samples;
+  const std::size_t stride =
+      samples.size() <= kReportMaxPoints ? 1 : (samples.size() + kReportMaxPoints - 1) / kReportMaxPoints;
+  const json metrics = metrics_document(m);
+  const SupervisorParams& sup = scenario.supervisor;
+  const json meta = {
+      {"scenario", m.scenario},
+      {"controller", m.controller},
+      {"dof", m.joint_error_rms_rad.size()},
+      {"period_s", scenario.control_period_s},
+      {"stride", stride},
+      {"contact_mode_enabled", sup.enabled},
+      {"threshold_N", sup.contact_threshold_N},
+      {"release_N", sup.contact_threshold_N - sup.hysteresis_N},
+      {"planned_marks", planned_marks(scenario)},
+      {"metrics", metrics},
+  };
+
+  std::ostringstream h;
+  const std::string title = "seabed: " + m.scenario + " (" + m.controller + ")";
+  h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+       "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
+    << "<title>" << escape_markup(title) << "</title>\n"
+    << "<!-- uPlot, inlined below:\n" << web_assets::uplot_license() << "-->\n"
+    << "<style>\n" << web_assets::uplot_css() << "\n</style>\n"
+    << "<style>\n" << web_assets::report_css() << "\n</style>\n</head>\n<body>\n";
+  h << "<header><h1>" << escape_markup(m.scenario) << " <small>" << escape_markup(m.controller)
+    << " controller</small></h1>\n";
+  if (!scenario.description.empty()) h << "<p>" << escape_markup(scenario.description) << "</p>\n";
+  h << "<p class=\"verdict " << (m.pass ? "pass" : "fail") << "\">" << (m.pass ? "PASS" : "FAIL");
+  if (!r.stop_reason.empty()) h << ": " << escape_markup(r.stop_reason);
+  h << "</p>\n";
+  if (scenario.controller.kind == ControllerKind::kBasic && sup.enabled)
+    h << "<p class=\"note\">The paper's basic controller has no contact mode; this run kept the "
+         "scenario's supervisor (control.contact_mode is true).</p>\n";
+  h << "<p class=\"note\">Simulated " << number(m.sim_time_s, 3) << " s at "
+    << significant(1e3 * scenario.control_period_s, 6) << " ms per control period; the plots show "
+    << (stride == 1 ? std::string("every period") : "one period in " + std::to_string(stride))
+    << ".</p>\n</header>\n";
+
+  h << "<section><h2>Expectations</h2>\n";
+  expectations_table(r, &h);
+  h << "</section>\n<section><h2>Metrics</h2>\n";
+  metrics_tables(m, &h);
+  h << "</section>\n<section><h2>Safety</h2>\n";
+  safety_table(metrics["safety"], &h);
+  h << "</section>\n";
+  h << "<section><h2>Joint errors <small>q<sub>d</sub> − q, with the planned ends of the segments "
+       "(paper Fig. 5)</small></h2><div id=\"joint-errors\" class=\"plots\"></div></section>\n"
+       "<section><h2>Cartesian error <small>|x<sub>d</sub> − x| of the tool point, with the stop points "
+       "(Fig. 7)</small></h2><div id=\"cartesian-error\" class=\"plots\"></div></section>\n"
+       "<section><h2>Torques <small>applied, control, elastic (estimated and true) and external "
+       "(estimated), joint side (Fig. 8)</small></h2><div id=\"torques\" class=\"plots\"></div></section>\n"
+       "<section><h2>Contact force <small>estimated |F<sub>ext</sub>| vs true, with the threshold and the "
+       "contact-mode band (Fig. 6)</small></h2><div id=\"contact-force\" class=\"plots\"></div></section>\n";
+  h << "<script type=\"application/json\" id=\"seabed-meta\">" << json_for_script(meta.dump())
+    << "</script>\n";
+  h << "<script type=\"application/json\" id=\"seabed-series\">" << series_json(samples, stride)
+    << "</script>\n";
+  h << "<script>\n" << web_assets::uplot_js() << "\n</script>\n";
+  h << "<script>\n" << web_assets::report_js() << "\n</script>\n</body>\n</html>\n";
+  return h.str();
+}
+
+}  // namespace seabed

@@ -1,0 +1,335 @@
+// `seabed run`: runs the built CLI on a one-second fixture
+// (tests/data/scenarios/pick_short.json) and reads its files back.
+
+#include <gtest/gtest.h>
+#include <tinyxml.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "tests/app/cli_runner.h"
+
+namespace seabed {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+const fs::path kRoot = SEABED_SOURCE_ROOT;
+const fs::path kFixture = kRoot / "tests/data/scenarios/pick_short.json";
+constexpr double kFixtureDuration_s = 1.0;
+constexpr double kPeriod_s = 1e-3;
+constexpr int kFixtureExpectations = 3;
+constexpr int kDof = 4;
+// t, 8 joint quantities, 4 vectors of 3, contact_mode, in_contact.
+constexpr int kCsvColumns = 1 + 8 * kDof + 4 * 3 + 2;
+
+std::string read(const fs::path& path) { return testing::read_file(path); }
+
+std::vector<std::string> split(const std::string& text, char separator) {
+  std::vector<std::string> parts(1);
+  for (const char c : text) {
+    if (c == separator)
+      parts.emplace_back();
+    else
+      parts.back() += c;
+  }
+  return parts;
+}
+
+std::vector<std::string> lines(const std::string& text) {
+  std::vector<std::string> out = split(text, '\n');
+  if (!out.empty() && out.back().empty()) out.pop_back();
+  return out;
+}
+
+using testing::CliResult;
+
+// Runs the built seabed with `args` in `cwd`; with `interrupt_after` > 0,
+// sends SIGINT that long after the start.
+CliResult run_seabed(const std::vector<std::string>& args, const fs::path& cwd,
+                     std::chrono::milliseconds interrupt_after = std::chrono::milliseconds(0)) {
+  testing::CliOptions options;
+  options.cwd = cwd;
+  options.interrupt_after = interrupt_after;
+  return testing::run_seabed(args, options);
+}
+
+// A folder of its own for each test, removed afterwards.
+class RunCommand : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("seabed_run_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // seabed run FIXTURE --out dir_/NAME ARGS...
+  CliResult run_fixture(const std::string& name, std::vector<std::string> args = {}) {
+    std::vector<std::string> all = {"run", kFixture.string(), "--out", (dir_ / name).string()};
+    all.insert(all.end(), args.begin(), args.end());
+    return run_seabed(all, dir_);
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(RunCommand, WritesTheFourFilesAndASummaryAndExitsZeroWhenEveryExpectationHolds) {
+  const CliResult r = run_fixture("pass");
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  for (const char* file : {"metrics.json", "timeseries.csv", "junit.xml", "report.html"})
+    EXPECT_TRUE(fs::is_regular_file(dir_ / "pass" / file)) << file;
+  EXPECT_EQ(r.err, "");
+  for (const char* line : {"seabed run: pick_short (extended controller)", "joint error [mrad]",
+                           "Cartesian error", "planned 0.950 s", "stop point approach",
+                           "contact mode", "max true", "verdict             PASS (3 expectations)"})
+    EXPECT_NE(r.out.find(line), std::string::npos) << "missing \"" << line << "\" in\n" << r.out;
+}
+
+TEST_F(RunCommand, MetricsJsonHasEveryKeyOfTheDesignContract) {
+  ASSERT_EQ(run_fixture("m").exit_code, 0);
+  const json m = json::parse(read(dir_ / "m/metrics.json"));
+  for (const char* key : {"scenario", "controller", "sim_time_s", "wall_time_s", "real_time_factor",
+                          "cartesian_error_max_m", "cartesian_error_final_m", "planned_time_s",
+                          "execution_time_s", "verdict"})
+    EXPECT_TRUE(m.contains(key)) << key;
+  for (const char* key : {"joint_error_rms_rad", "joint_error_max_rad", "joint_error_final_rad"}) {
+    ASSERT_TRUE(m.contains(key)) << key;
+    EXPECT_EQ(m[key].size(), static_cast<std::size_t>(kDof)) << key;
+  }
+  ASSERT_TRUE(m["stop_points"].is_array());
+  ASSERT_EQ(m["stop_points"].size(), 1u);
+  for (const char* key : {"name", "planned_s", "reached_s", "error_m"})
+    EXPECT_TRUE(m["stop_points"][0].contains(key)) << key;
+  for (const char* key : {"mode_entered_s", "time_in_contact_mode_s", "max_true_force_N",
+                          "max_estimated_force_N", "control_torque_drift_Nm_per_s"})
+    EXPECT_TRUE(m["contact"].contains(key)) << key;
+  EXPECT_TRUE(m["safety"].is_array());
+  EXPECT_TRUE(m["failed_expectations"].is_array());
+  EXPECT_EQ(m["scenario"], "pick_short");
+  EXPECT_EQ(m["controller"], "extended");
+  EXPECT_EQ(m["verdict"], "pass");
+  EXPECT_EQ(m["incomplete"], false);
+  // The run's end is the last period's; ulps of 1000 sums of 1 ms.
+  EXPECT_NEAR(m["sim_time_s"].get<double>(), kFixtureDuration_s, 1e-9);
+}
+
+TEST_F(RunCommand, TimeseriesCsvHasAHeaderWithUnitsAndOneRowPerControlPeriod) {
+  ASSERT_EQ(run_fixture("csv").exit_code, 0);
+  const std::vector<std::string> rows = lines(read(dir_ / "csv/timeseries.csv"));
+  ASSERT_FALSE(rows.empty());
+  const std::vector<std::string> header = split(rows[0], ',');
+  ASSERT_EQ(header.size(), static_cast<std::size_t>(kCsvColumns));
+  EXPECT_EQ(header[0], "t_s");
+  EXPECT_EQ(header[1], "q1_rad");
+  EXPECT_EQ(header[5], "q_d1_rad");
+  EXPECT_EQ(header[13], "tau_m1_Nm");
+  EXPECT_EQ(header[21], "tau_el_hat1_Nm");
+  EXPECT_EQ(header[25], "tau_el_true1_Nm");
+  EXPECT_EQ(header[29], "tau_ext_hat1_Nm");
+  EXPECT_EQ(header[33], "f_ext_hat_x_N");
+  EXPECT_EQ(header[36], "f_contact_x_N");
+  EXPECT_EQ(header[39], "tool_x_m");
+  EXPECT_EQ(header[42], "tool_d_x_m");
+  EXPECT_EQ(header[45], "contact_mode");
+  EXPECT_EQ(header[46], "in_contact");
+  const auto periods = static_cast<std::size_t>(std::llround(kFixtureDuration_s / kPeriod_s));
+  ASSERT_EQ(rows.size() - 1, periods);
+  for (std::size_t k = 1; k < rows.size(); ++k)
+    ASSERT_EQ(split(rows[k], ',').size(), static_cast<std::size_t>(kCsvColumns)) << "row " << k;
+  // The first row is the end of the first period, the last the end of the run;
+  // both are sums of 1 ms steps, within ulps.
+  EXPECT_NEAR(std::stod(split(rows[1], ',')[0]), kPeriod_s, 1e-12);
+  EXPECT_NEAR(std::stod(split(rows.back(), ',')[0]), kFixtureDuration_s, 1e-9);
+
+  ASSERT_EQ(run_fixture("every10", {"--csv-every", "10"}).exit_code, 0);
+  EXPECT_EQ(lines(read(dir_ / "every10/timeseries.csv")).size() - 1, periods / 10);
+}
+
+TEST_F(RunCommand, JunitXmlParsesWithOneTestcasePerExpectationAndOneForTheRun) {
+  ASSERT_EQ(run_fixture("j").exit_code, 0);
+  TiXmlDocument doc;
+  ASSERT_TRUE(doc.Parse(read(dir_ / "j/junit.xml").c_str())) << doc.ErrorDesc();
+  ASSERT_FALSE(doc.Error()) << doc.ErrorDesc();
+  const TiXmlElement* suite = doc.RootElement()->FirstChildElement("testsuite");
+  ASSERT_NE(suite, nullptr);
+  EXPECT_STREQ(suite->Attribute("name"), "pick_short");
+  int cases = 0, failures = 0;
+  std::vector<std::string> names;
+  for (const TiXmlElement* c = suite->FirstChildElement("testcase"); c != nullptr;
+       c = c->NextSiblingElement("testcase")) {
+    ++cases;
+    names.push_back(c->Attribute("name"));
+    EXPECT_STREQ(c->Attribute("classname"), "pick_short.extended");
+    if (c->FirstChildElement("failure") != nullptr) ++failures;
+  }
+  EXPECT_EQ(cases, kFixtureExpectations + 1);
+  EXPECT_EQ(failures, 0);
+  EXPECT_EQ(names.front(), "run completes");
+  // The expectation's text, with its '<' escaped in the file and read back.
+  EXPECT_EQ(names[1], "contact.max_true_force_N < 40");
+  EXPECT_STREQ(suite->Attribute("tests"), std::to_string(kFixtureExpectations + 1).c_str());
+  EXPECT_STREQ(suite->Attribute("failures"), "0");
+}
+
+TEST_F(RunCommand, AFailingExpectationExitsOneWithMeasuredAndExpectedInTheJunitFailure) {
+  const CliResult r = run_fixture("fail", {"--set", "expect.cartesian_error_max_m.lt=1e-6"});
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.out.find("FAIL"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("failed: cartesian_error_max_m < 1e-06"), std::string::npos) << r.out;
+  TiXmlDocument doc;
+  ASSERT_TRUE(doc.Parse(read(dir_ / "fail/junit.xml").c_str())) << doc.ErrorDesc();
+  const TiXmlElement* suite = doc.RootElement()->FirstChildElement("testsuite");
+  ASSERT_NE(suite, nullptr);
+  EXPECT_STREQ(suite->Attribute("failures"), "1");
+  int failures = 0;
+  for (const TiXmlElement* c = suite->FirstChildElement("testcase"); c != nullptr;
+       c = c->NextSiblingElement("testcase")) {
+    const TiXmlElement* failure = c->FirstChildElement("failure");
+    if (failure == nullptr) continue;
+    ++failures;
+    EXPECT_STREQ(c->Attribute("name"), "cartesian_error_max_m < 1e-06");
+    const std::string message = failure->Attribute("message");
+    EXPECT_TRUE(std::regex_match(message, std::regex(R"(measured [0-9.e-]+, expected < 1e-06)")))
+        << message;
+  }
+  EXPECT_EQ(failures, 1);
+  EXPECT_EQ(json::parse(read(dir_ / "fail/metrics.json"))["verdict"], "fail");
+}
+
+TEST_F(RunCommand, ADivergedRunExitsOneAndFailsTheRunCompletesTestcaseWithTheReason) {
+  // A 10 ms period with one physics step diverges within a few tenths of a second.
+  const CliResult r = run_fixture("diverged", {"--set", "physics.control_period_s=0.01", "--set",
+                                               "physics.substeps=1"});
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  const json m = json::parse(read(dir_ / "diverged/metrics.json"));
+  const std::string reason = m["diverged"];
+  ASSERT_NE(reason, "");
+  EXPECT_EQ(m["incomplete"], true);
+  TiXmlDocument doc;
+  ASSERT_TRUE(doc.Parse(read(dir_ / "diverged/junit.xml").c_str())) << doc.ErrorDesc();
+  const TiXmlElement* first = doc.RootElement()->FirstChildElement("testsuite")->FirstChildElement("testcase");
+  EXPECT_STREQ(first->Attribute("name"), "run completes");
+  ASSERT_NE(first->FirstChildElement("failure"), nullptr);
+  EXPECT_EQ(first->FirstChildElement("failure")->Attribute("message"), reason);
+  // What was recorded up to the divergence is a valid CSV.
+  const std::vector<std::string> rows = lines(read(dir_ / "diverged/timeseries.csv"));
+  EXPECT_EQ(rows.size() - 1,
+            static_cast<std::size_t>(std::llround(m["sim_time_s"].get<double>() / 0.01)));
+}
+
+TEST_F(RunCommand, BadInputExitsTwoWithTheFileAndFieldAndWritesNothing) {
+  const fs::path bad = dir_ / "bad.json";
+  std::ofstream(bad) << R"({"name": "bad", "duration_s": -1,
+    "trajectory": {"start_q_deg": [0, 30, 60, 90], "waypoints": [{"q_deg": [0, 40, 60, 80]}]}})";
+  const fs::path out = dir_ / "never";
+  CliResult r = run_seabed({"run", bad.string(), "--out", out.string()}, dir_);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err.rfind(bad.string() + ": /duration_s: ", 0), 0u) << r.err;
+  EXPECT_EQ(r.out, "");
+  EXPECT_FALSE(fs::exists(out));
+
+  r = run_fixture("never", {"--set", "control.treshold_N=5"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--set control.treshold_N=5: unknown key \"treshold_N\""), std::string::npos)
+      << r.err;
+  r = run_fixture("never", {"--controller", "clever"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--controller"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(RunCommand, ControllerOptionSelectsTheControllerAndNamesTheDefaultOutputFolder) {
+  const CliResult r = run_seabed({"run", kFixture.string(), "--controller", "basic"}, dir_);
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  const fs::path out = dir_ / "out/pick_short-basic";
+  ASSERT_TRUE(fs::is_regular_file(out / "metrics.json")) << r.out;
+  EXPECT_EQ(json::parse(read(out / "metrics.json"))["controller"], "basic");
+  // The fixture leaves control.contact_mode out: the supervisor stays on.
+  EXPECT_NE(read(out / "report.html").find("kept the scenario's supervisor"), std::string::npos);
+}
+
+TEST_F(RunCommand, TwoRunsOfTheSameScenarioWriteTheSameMetricsAndTheSameBytes) {
+  ASSERT_EQ(run_fixture("a").exit_code, 0);
+  ASSERT_EQ(run_fixture("b").exit_code, 0);
+  EXPECT_TRUE(read(dir_ / "a/timeseries.csv") == read(dir_ / "b/timeseries.csv"));
+  json a = json::parse(read(dir_ / "a/metrics.json"));
+  json b = json::parse(read(dir_ / "b/metrics.json"));
+  for (json* m : {&a, &b}) {
+    m->erase("wall_time_s");
+    m->erase("real_time_factor");
+  }
+  EXPECT_EQ(a, b) << a.dump(2) << "\n" << b.dump(2);
+}
+
+// The JSON in <script type="application/json" id="ID"> of the report.
+json embedded_json(const std::string& html, const std::string& id) {
+  const std::string open = "<script type=\"application/json\" id=\"" + id + "\">";
+  const std::size_t begin = html.find(open);
+  if (begin == std::string::npos) return json();
+  const std::size_t from = begin + open.size();
+  return json::parse(html.substr(from, html.find("</script>", from) - from));
+}
+
+TEST_F(RunCommand, ReportInlinesUplotAndLoadsNothingFromTheNetwork) {
+  ASSERT_EQ(run_fixture("r").exit_code, 0);
+  const std::string html = read(dir_ / "r/report.html");
+  EXPECT_NE(html.find("var uPlot=function"), std::string::npos);  // uPlot.iife.min.js
+  EXPECT_NE(html.find(".uplot"), std::string::npos);               // uPlot.min.css
+  EXPECT_NE(html.find("uPlot.sync("), std::string::npos);          // web/report/report.js
+  EXPECT_FALSE(std::regex_search(html, std::regex(R"(<script[^>]*\ssrc\s*=)", std::regex::icase)));
+  EXPECT_FALSE(std::regex_search(html, std::regex(R"(<link[^>]*\shref\s*=\s*["']?https?:)", std::regex::icase)));
+  EXPECT_EQ(html.find("src=\"http"), std::string::npos);
+  EXPECT_EQ(html.find("@import"), std::string::npos);
+  const json series = embedded_json(html, "seabed-series");
+  ASSERT_TRUE(series.is_object());
+  EXPECT_EQ(series["t_s"].size(), 1000u);
+  EXPECT_EQ(series["joint_error_mrad"].size(), static_cast<std::size_t>(kDof));
+  EXPECT_EQ(embedded_json(html, "seabed-meta")["metrics"]["verdict"], "pass");
+}
+
+TEST_F(RunCommand, ReportKeepsAtMostFiveThousandPointsPerSeries) {
+  // 6 s of the fixture: 6000 periods, plotted one in two.
+  ASSERT_EQ(run_fixture("long", {"--set", "duration_s=6"}).exit_code, 0);
+  const std::string html = read(dir_ / "long/report.html");
+  const json series = embedded_json(html, "seabed-series");
+  ASSERT_TRUE(series.is_object());
+  EXPECT_EQ(series["t_s"].size(), 3000u);
+  EXPECT_EQ(series["f_contact_N"].size(), 3000u);
+  EXPECT_EQ(series["tau_m_Nm"][3].size(), 3000u);
+  EXPECT_EQ(embedded_json(html, "seabed-meta")["stride"], 2);
+}
+
+TEST_F(RunCommand, SigintStopsTheRunAndLeavesAReadableIncompleteRecord) {
+  // Long enough that the signal comes in the middle.
+  const CliResult r =
+      run_seabed({"run", kFixture.string(), "--out", (dir_ / "int").string(), "--set", "duration_s=120"},
+                 dir_, std::chrono::milliseconds(500));
+  EXPECT_EQ(r.exit_code, 130) << r.out << r.err;
+  const json m = json::parse(read(dir_ / "int/metrics.json"));
+  EXPECT_EQ(m["incomplete"], true);
+  const double t = m["sim_time_s"].get<double>();
+  EXPECT_LT(t, 120.0);
+  const std::vector<std::string> rows = lines(read(dir_ / "int/timeseries.csv"));
+  ASSERT_FALSE(rows.empty());
+  EXPECT_EQ(rows.size() - 1, static_cast<std::size_t>(std::llround(t / kPeriod_s)));
+  for (std::size_t k = 1; k < rows.size(); ++k)
+    ASSERT_EQ(split(rows[k], ',').size(), static_cast<std::size_t>(kCsvColumns)) << "row " << k;
+  TiXmlDocument doc;
+  ASSERT_TRUE(doc.Parse(read(dir_ / "int/junit.xml").c_str())) << doc.ErrorDesc();
+  EXPECT_NE(read(dir_ / "int/junit.xml").find("interrupted by SIGINT"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace seabed

@@ -1,0 +1,305 @@
+// `seabed sweep`: shard selection as a function, and the built CLI on a grid
+// of four one-second runs (tests/data/sweeps/grid4.json): rows, resuming,
+// shards merged against one full run, and bad sweep files.
+
+#include "app/sweep.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <string>
+#include <vector>
+
+#include "description/input_error.h"
+#include "tests/app/cli_runner.h"
+
+namespace seabed {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kRoot = SEABED_SOURCE_ROOT;
+const fs::path kGrid = kRoot / "tests/data/sweeps/grid4.json";
+const fs::path kRandom = kRoot / "tests/data/sweeps/random3.json";
+
+std::vector<std::string> split_lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::string line;
+  for (const char c : text) {
+    if (c == '\n') {
+      lines.push_back(line);
+      line.clear();
+    } else {
+      line += c;
+    }
+  }
+  if (!line.empty()) lines.push_back(line);
+  return lines;
+}
+
+// The CSV's rows without the last column (wall_time_s), which differs from run to run.
+std::vector<std::string> without_wall_time(const std::string& csv) {
+  std::vector<std::string> rows = split_lines(csv);
+  for (std::string& row : rows) row = row.substr(0, row.rfind(','));
+  return rows;
+}
+
+std::string first_field(const std::string& row) { return row.substr(0, row.find(',')); }
+
+std::function<const char*(const char*)> env(std::map<std::string, std::string> values) {
+  return [values = std::move(values)](const char* name) -> const char* {
+    const auto it = values.find(name);
+    return it == values.end() ? nullptr : it->second.c_str();
+  };
+}
+
+TEST(SelectShard, TakesKOfMFromTheOptionAsAZeroBasedIndex) {
+  const Shard s = select_shard("2/4", 0, env({}));
+  EXPECT_EQ(s.index, 1);
+  EXPECT_EQ(s.count, 4);
+  const Shard all = select_shard("", 0, env({}));
+  EXPECT_EQ(all.index, 0);
+  EXPECT_EQ(all.count, 1);
+}
+
+TEST(SelectShard, ReadsASlurmArrayTaskRelativeToItsMinimum) {
+  const Shard s = select_shard("", 0, env({{"SLURM_ARRAY_TASK_ID", "3"}, {"SLURM_ARRAY_TASK_COUNT", "3"},
+                                           {"SLURM_ARRAY_TASK_MIN", "1"}}));
+  EXPECT_EQ(s.index, 2);
+  EXPECT_EQ(s.count, 3);
+  // The option wins over the environment.
+  EXPECT_EQ(select_shard("1/2", 0, env({{"SLURM_ARRAY_TASK_ID", "1"}, {"SLURM_ARRAY_TASK_COUNT", "2"}})).index, 0);
+}
+
+TEST(SelectShard, ReadsAKubernetesCompletionIndexWithTheGivenCount) {
+  const Shard s = select_shard("", 5, env({{"JOB_COMPLETION_INDEX", "4"}}));
+  EXPECT_EQ(s.index, 4);
+  EXPECT_EQ(s.count, 5);
+}
+
+TEST(SelectShard, RejectsMalformedShardsNamingTheOptionOrVariable) {
+  const auto field_of = [](const std::string& option, int count, std::map<std::string, std::string> vars) {
+    try {
+      select_shard(option, count, env(std::move(vars)));
+    } catch (const InputError& e) {
+      return e.field();
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(field_of("3/2", 0, {}), "--shard");
+  EXPECT_EQ(field_of("0/2", 0, {}), "--shard");
+  EXPECT_EQ(field_of("2", 0, {}), "--shard");
+  EXPECT_EQ(field_of("a/b", 0, {}), "--shard");
+  EXPECT_EQ(field_of("", 0, {{"JOB_COMPLETION_INDEX", "1"}}), "--shard-count");
+  EXPECT_EQ(field_of("", 2, {{"JOB_COMPLETION_INDEX", "2"}}), "JOB_COMPLETION_INDEX");
+  EXPECT_EQ(field_of("", 2, {}), "--shard-count");
+  EXPECT_EQ(field_of("", 0, {{"SLURM_ARRAY_TASK_ID", "4"}, {"SLURM_ARRAY_TASK_COUNT", "4"}}),
+            "SLURM_ARRAY_TASK_ID");
+}
+
+TEST(LoadSweep, ExpandsAGridInTheFileOrderWithTheLastParameterFastest) {
+  const SweepSpec spec = load_sweep(kGrid);
+  EXPECT_EQ(spec.kind, "grid");
+  EXPECT_EQ(spec.scenario, (kRoot / "tests/data/scenarios/pick_short.json").lexically_normal());
+  ASSERT_EQ(spec.parameters, (std::vector<std::string>{"control.contact_threshold_N", "control.controller"}));
+  ASSERT_EQ(spec.values.size(), 4u);
+  EXPECT_EQ(sweep_run_overrides(spec, 0),
+            (std::vector<std::string>{"sensors.seed=3", "control.contact_threshold_N=5",
+                                      "control.controller=\"basic\""}));
+  EXPECT_EQ(spec.values[1][1], "extended");
+  EXPECT_EQ(spec.values[2][0], 15);
+  EXPECT_EQ(spec.values[3][1], "extended");
+}
+
+TEST(LoadSweep, DrawsTheSameRandomSamplesEveryTimeWithinTheirRanges) {
+  const SweepSpec a = load_sweep(kRandom), b = load_sweep(kRandom);
+  ASSERT_EQ(a.values.size(), 3u);
+  EXPECT_EQ(a.values, b.values);
+  for (const auto& run : a.values) {
+    EXPECT_GE(run[0].get<double>(), 0.8);
+    EXPECT_LE(run[0].get<double>(), 1.2);
+    ASSERT_TRUE(run[1].is_number_integer()) << run[1];  // integer bounds: integer samples
+    EXPECT_GE(run[1].get<int>(), 4);
+    EXPECT_LE(run[1].get<int>(), 8);
+  }
+  EXPECT_NE(a.values[0][0], a.values[1][0]);
+}
+
+// A folder of its own for each test, removed afterwards.
+class SweepCommand : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("seabed_sweep_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  testing::CliResult seabed(const std::vector<std::string>& args, std::map<std::string, std::string> vars = {}) {
+    testing::CliOptions options;
+    options.cwd = dir_;
+    options.env = std::move(vars);
+    return testing::run_seabed(args, options);
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(SweepCommand, WritesOneRowPerRunInRunOrderAndAnInlinedSummaryPage) {
+  const testing::CliResult r = seabed({"sweep", kGrid.string(), "--jobs", "2", "--out", (dir_ / "s").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const std::vector<std::string> rows = split_lines(testing::read_file(dir_ / "s/sweep.csv"));
+  ASSERT_EQ(rows.size(), 5u);
+  EXPECT_EQ(rows[0].rfind("run,control.contact_threshold_N,control.controller,joint_error_rms_norm_rad,", 0), 0u)
+      << rows[0];
+  EXPECT_NE(rows[0].find(",contact.max_true_force_N,contact.max_estimated_force_N,contact.mode_entered_s,"),
+            std::string::npos);
+  const char* const expected_starts[] = {"0,5,basic,", "1,5,extended,", "2,15,basic,", "3,15,extended,"};
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(rows[k + 1].rfind(expected_starts[k], 0), 0u) << rows[k + 1];
+    EXPECT_NE(rows[k + 1].find(",pass,"), std::string::npos) << rows[k + 1];
+  }
+  // No contact in the fixture, so the threshold changes nothing: runs 0 and 2 agree.
+  EXPECT_EQ(without_wall_time(rows[1]).front().substr(4), without_wall_time(rows[3]).front().substr(5));
+  const std::string html = testing::read_file(dir_ / "s/sweep.html");
+  EXPECT_NE(html.find("var uPlot=function"), std::string::npos);
+  EXPECT_NE(html.find("seabed-sweep"), std::string::npos);
+  EXPECT_FALSE(std::regex_search(html, std::regex(R"(<script[^>]*\ssrc\s*=)", std::regex::icase)));
+  EXPECT_EQ(html.find("href=\"http"), std::string::npos);
+}
+
+TEST_F(SweepCommand, RunAgainSkipsTheRunsAlreadyInTheCsvAndRunsOnlyTheMissingOnes) {
+  const std::vector<std::string> args = {"sweep", kGrid.string(), "--out", (dir_ / "s").string()};
+  ASSERT_EQ(seabed(args).exit_code, 0);
+  const std::string first = testing::read_file(dir_ / "s/sweep.csv");
+  testing::CliResult r = seabed(args);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("4 already in"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("0 to run"), std::string::npos) << r.out;
+  EXPECT_EQ(testing::read_file(dir_ / "s/sweep.csv"), first);  // 4 rows, not 8, untouched
+
+  // A sweep cut short: run 2 missing and a half-written last line.
+  std::vector<std::string> rows = split_lines(first);
+  std::ofstream(dir_ / "s/sweep.csv", std::ios::trunc)
+      << rows[0] << "\n" << rows[1] << "\n" << rows[2] << "\n" << rows[4] << "\n" << rows[3].substr(0, 20);
+  r = seabed(args);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("3 already in"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("1 to run"), std::string::npos) << r.out;
+  EXPECT_EQ(without_wall_time(testing::read_file(dir_ / "s/sweep.csv")), without_wall_time(first));
+}
+
+TEST_F(SweepCommand, TwoShardsMergedEqualOneFullRunWithTwoJobs) {
+  ASSERT_EQ(seabed({"sweep", kGrid.string(), "--jobs", "2", "--out", (dir_ / "full").string()}).exit_code, 0);
+  // Shard 1 from --shard, shard 2 from a Slurm array task; one job each, into one folder.
+  testing::CliResult r = seabed({"sweep", kGrid.string(), "--shard", "1/2", "--out", (dir_ / "sharded").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = seabed({"sweep", kGrid.string(), "--out", (dir_ / "sharded").string()},
+             {{"SLURM_ARRAY_TASK_ID", "1"}, {"SLURM_ARRAY_TASK_COUNT", "2"}});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::vector<std::string> shard1 = split_lines(testing::read_file(dir_ / "sharded/sweep.shard-1-of-2.csv"));
+  const std::vector<std::string> shard2 = split_lines(testing::read_file(dir_ / "sharded/sweep.shard-2-of-2.csv"));
+  ASSERT_EQ(shard1.size(), 3u);
+  ASSERT_EQ(shard2.size(), 3u);
+  EXPECT_EQ(first_field(shard1[1]) + first_field(shard1[2]), "02");  // index % 2 == 0
+  EXPECT_EQ(first_field(shard2[1]) + first_field(shard2[2]), "13");
+  r = seabed({"sweep", "merge", (dir_ / "merged.csv").string(), (dir_ / "sharded/sweep.shard-2-of-2.csv").string(),
+              (dir_ / "sharded/sweep.shard-1-of-2.csv").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(without_wall_time(testing::read_file(dir_ / "merged.csv")),
+            without_wall_time(testing::read_file(dir_ / "full/sweep.csv")));
+  EXPECT_TRUE(fs::is_regular_file(dir_ / "merged.html"));
+}
+
+TEST_F(SweepCommand, MergeRejectsCsvsOfDifferentSweeps) {
+  ASSERT_EQ(seabed({"sweep", kGrid.string(), "--shard", "1/2", "--out", (dir_ / "a").string()}).exit_code, 0);
+  const fs::path other = dir_ / "other.csv";
+  std::ofstream(other) << "run,x,y\n0,1,2\n";
+  const testing::CliResult r =
+      seabed({"sweep", "merge", (dir_ / "m.csv").string(), (dir_ / "a/sweep.shard-1-of-2.csv").string(), other.string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find(other.string() + ": "), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "m.csv"));
+}
+
+struct BadSweep {
+  const char* name;
+  const char* text;      // the sweep file; "SCENARIO" stands for the fixture's path
+  const char* message;   // expected in stderr, after "FILE: "
+};
+
+class BadSweepFile : public SweepCommand, public ::testing::WithParamInterface<BadSweep> {};
+
+TEST_P(BadSweepFile, ExitsTwoFromSweepAndValidateWithTheFileFieldAndProblem) {
+  std::string text = GetParam().text;
+  const std::string fixture = (kRoot / "tests/data/scenarios/pick_short.json").string();
+  for (std::size_t at; (at = text.find("SCENARIO")) != std::string::npos;) text.replace(at, 8, fixture);
+  const fs::path file = dir_ / "bad.json";
+  std::ofstream(file) << text;
+  for (const char* command : {"sweep", "validate"}) {
+    std::vector<std::string> args = {command, file.string()};
+    if (std::string(command) == "sweep") args.insert(args.end(), {"--out", (dir_ / "out").string()});
+    const testing::CliResult r = seabed(args);
+    EXPECT_EQ(r.exit_code, 2) << command << ": " << r.out << r.err;
+    EXPECT_EQ(r.err.rfind(file.string() + ": ", 0), 0u) << command << ": " << r.err;
+    EXPECT_NE(r.err.find(GetParam().message), std::string::npos)
+        << command << ": " << r.err << "\nexpected: " << GetParam().message;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
+// For test names: the case's name.
+void PrintTo(const BadSweep& c, std::ostream* os) { *os << c.name; }
+
+INSTANTIATE_TEST_SUITE_P(
+    Corpus, BadSweepFile,
+    ::testing::Values(
+        BadSweep{"syntax", R"({"scenario": "SCENARIO", "grid": {"duration_s": [1,]}})", "line 1, column"},
+        BadSweep{"unknown_key", R"({"scenario": "SCENARIO", "grid": {"duration_s": [1]}, "gird": 1})",
+                 "/gird: unknown key \"gird\""},
+        BadSweep{"no_scenario", R"({"grid": {"duration_s": [1]}})", "/scenario: expected the path"},
+        BadSweep{"missing_scenario", R"({"scenario": "nowhere.json", "grid": {"duration_s": [1]}})",
+                 "/scenario: scenario \"nowhere.json\" not found: tried"},
+        BadSweep{"grid_and_random",
+                 R"({"scenario": "SCENARIO", "grid": {"duration_s": [1]},
+                     "random": {"seed": 1, "count": 1, "ranges": {"duration_s": [1, 2]}}})",
+                 "expected exactly one of \"grid\" and \"random\""},
+        BadSweep{"grid_value_not_array", R"({"scenario": "SCENARIO", "grid": {"duration_s": 1}})",
+                 "/grid/duration_s: expected a non-empty array"},
+        BadSweep{"grid_empty_array", R"({"scenario": "SCENARIO", "grid": {"duration_s": []}})",
+                 "/grid/duration_s: expected a non-empty array"},
+        BadSweep{"random_count_zero",
+                 R"({"scenario": "SCENARIO", "random": {"seed": 1, "count": 0, "ranges": {"duration_s": [1, 2]}}})",
+                 "/random/count: expected an integer in [1, "},
+        BadSweep{"random_range_reversed",
+                 R"({"scenario": "SCENARIO", "random": {"seed": 1, "count": 2, "ranges": {"duration_s": [2, 1]}}})",
+                 "/random/ranges/duration_s: expected [lo, hi]"},
+        BadSweep{"random_unknown_key",
+                 R"({"scenario": "SCENARIO", "random": {"seed": 1, "count": 2, "ranges": {"duration_s": [1, 2]}, "n": 1}})",
+                 "/random/n: unknown key \"n\""},
+        BadSweep{"unknown_swept_path", R"({"scenario": "SCENARIO", "grid": {"control.treshold_N": [5]}})",
+                 "/grid: run 0 (control.treshold_N=5): "},
+        BadSweep{"swept_value_out_of_range", R"({"scenario": "SCENARIO", "grid": {"physics.substeps": [8, 100]}})",
+                 "/grid: run 1 (physics.substeps=100): "},
+        BadSweep{"bad_override", R"({"scenario": "SCENARIO", "grid": {"duration_s": [1]}, "overrides": {"sensors.seeed": 1}})",
+                 "unknown key \"seeed\""}),
+    [](const ::testing::TestParamInfo<BadSweep>& case_info) { return std::string(case_info.param.name); });
+
+TEST_F(SweepCommand, BadShardOptionsExitTwo) {
+  testing::CliResult r = seabed({"sweep", kGrid.string(), "--shard", "3/2", "--out", (dir_ / "o").string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--shard: expected K/M"), std::string::npos) << r.err;
+  r = seabed({"sweep", kGrid.string(), "--out", (dir_ / "o").string()}, {{"JOB_COMPLETION_INDEX", "0"}});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--shard-count"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "o"));
+}
+
+}  // namespace
+}  // namespace seabed
