@@ -158,7 +158,7 @@ int reproduce(const std::filesystem::path& docs) {
     const ContactMetrics& c = table_basic.metrics.contact;
     claims.push_back({"Table contact, basic: the control torque keeps rising in contact (here: "
                       "the contact force it produces rises by > 5 %/s)",
-                      fmt("contact force %+.1f %%/s; |tau_c| %+.2f %%/s (pressing down relieves the "
+                      fmt("contact force %+.1f %%/s; norm of tau_c %+.2f %%/s (pressing down relieves the "
                           "shoulder of gravity load, so the norm falls)",
                           100 * c.contact_force_drift_per_s, 100 * c.control_torque_drift_per_s),
                       c.contact_force_drift_per_s > 0.05});
@@ -292,7 +292,7 @@ int reproduce(const std::filesystem::path& docs) {
          "slowly. Its elastic-torque estimates are low-pass filtered with 1 s, because faster "
          "filters make the equilibrium-controlled stiffness unstable on this plant "
          "(`docs/controllers.md`); after each motion the equilibrium settles with that time "
-         "constant: in the inch-foot-inch run a 1 mm stop gate opens 1.8 to 2.4 s after the end "
+         "constant: in the inch-foot-inch run a 1 mm stop gate opens about 2 s after the end "
          "of a long segment (0.03 to 0.23 s after the inch moves), where the basic controller's "
          "integral (active within 1 cm) needs 0.04 to 0.5 s. In the payload lift the extended "
          "controller is still above the object at the timed grasp (3.0 s), so the fixed "
