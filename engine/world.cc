@@ -203,6 +203,7 @@ World::World(const RobotDescription& description, const WorldConfig& config)
   }
   JointVector zero = JointVector::Zero(n);
   set_arm_state(zero, zero);
+  contacts_.reserve(64 * bodies_.size());  // grown again by add_obstacle
 }
 
 World::~World() {
