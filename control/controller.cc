@@ -105,6 +105,7 @@ void Controller::reset(const SensorReadings& readings) {
   // The arm starts at rest: zero velocities, zero momentum.
   friction_observer_.reset(JointVector::Zero(n_));
   momentum_observer_.reset(JointVector::Zero(n_));
+  mass_prev_.resize(0, 0);
   theta_d_prev_.resize(0);
 }
 
@@ -115,9 +116,15 @@ void Controller::run_momentum_observer() {
   const JointVector& q = out_.q_hat_rad;
   model_.gravity(q, &g_);
   g_ *= config_.model_errors.gravity_scale;
-  model_.coriolis_transpose_times_velocity(q, q_dot_, &scratch_);
-  tau_joint_hat_.noalias() = coupling_.transpose() * tau_el_raw_;
+  // C^T q_dot = Mdot q_dot - C q_dot, with Mdot from the mass matrices of
+  // this and the last period (a backward difference along the estimated path;
+  // RobotModel::coriolis_transpose_times_velocity would cost two more).
   model_.mass_matrix(q, &mass_);
+  if (mass_prev_.rows() != n_) mass_prev_ = mass_;
+  model_.coriolis(q, q_dot_, &scratch_);
+  scratch_ = ((mass_ - mass_prev_) / dt) * q_dot_ - scratch_;
+  mass_prev_ = mass_;
+  tau_joint_hat_.noalias() = coupling_.transpose() * tau_el_raw_;
   scratch2_.noalias() = mass_ * q_dot_;
   momentum_observer_.set_gain(config_.gains.momentum_observer_gain_per_s);
   const JointVector& residual = momentum_observer_.update(dt, scratch2_, tau_joint_hat_, scratch_, g_);

@@ -133,7 +133,7 @@ class Controller {
   MomentumObserver momentum_observer_;
   // Scratch.
   JointVector g_, scratch_, scratch2_, tau_m_hat_, tau_joint_hat_;
-  JointMatrix mass_;
+  JointMatrix mass_, mass_prev_;
   ToolJacobian jacobian_;
   ControlOutput out_;
 };
