@@ -155,7 +155,7 @@ const ControlOutput& Controller::update(const SensorReadings& readings,
   } else {
     model_.gravity(reference.q_d_rad, &g_);
     g_ *= config_.model_errors.gravity_scale;
-    scratch_ = jt.transpose().triangularView<Eigen::Upper>().solve(g_);  // spring torques
+    spring_torques_for(jt, g_, &scratch_);
     for (int i = 0; i < n_; ++i)
       theta_d(i) = reference.q_d_rad(i) - deflection_for_torque(k_hat_(i), scratch_(i));
   }
@@ -178,13 +178,13 @@ const ControlOutput& Controller::update(const SensorReadings& readings,
                   gains.d_q_Nms_per_rad(i) * reference.q_dot_d_rad_per_s(i) +
                   (extended ? 0.0 : integral_(i));
   }
-  scratch2_ = jt.transpose().triangularView<Eigen::Upper>().solve(scratch_);
+  spring_torques_for(jt, scratch_, &scratch2_);
   for (int i = 0; i < n_; ++i) {
     out_.tau_feedback_Nm(i) = gains.k_theta_Nm_per_rad(i) * (theta_d(i) - theta(i)) +
                               gains.d_theta_Nms_per_rad(i) * theta_d_dot_(i) + scratch2_(i);
     scratch_(i) = gains.d_q_Nms_per_rad(i) * q_dot_(i);
   }
-  scratch2_ = jt.transpose().triangularView<Eigen::Upper>().solve(scratch_);
+  spring_torques_for(jt, scratch_, &scratch2_);
   for (int i = 0; i < n_; ++i)
     out_.tau_damping_Nm(i) = -gains.d_theta_Nms_per_rad(i) * theta_dot_(i) - scratch2_(i);
 
@@ -194,7 +194,7 @@ const ControlOutput& Controller::update(const SensorReadings& readings,
   } else {
     model_.gravity(q, &g_);
     g_ *= config_.model_errors.gravity_scale;
-    out_.tau_gravity_Nm = jt.transpose().triangularView<Eigen::Upper>().solve(g_);
+    spring_torques_for(jt, g_, &out_.tau_gravity_Nm);
   }
   out_.tau_c_Nm = out_.tau_feedback_Nm + out_.tau_gravity_Nm;
 

@@ -39,4 +39,10 @@ void motor_position_for(const JointVector& reduction, const JointMatrix& couplin
   }
 }
 
+void spring_torques_for(const JointMatrix& coupling, const JointVector& tau_joint,
+                        JointVector* tau_el) {
+  assert(tau_el != nullptr);
+  *tau_el = coupling.transpose().triangularView<Eigen::Upper>().solve(tau_joint);
+}
+
 }  // namespace seabed

@@ -40,6 +40,11 @@ void motor_position_for(const JointVector& reduction, const JointMatrix& couplin
                         const JointVector& theta_j, const JointVector& q,
                         JointVector* theta_motor);
 
+// The spring torques that put the joint torques tau_joint on the links:
+// solves J_t^T tau_el = tau_joint (J_t^T is unit upper triangular). Does not allocate.
+void spring_torques_for(const JointMatrix& coupling, const JointVector& tau_joint,
+                        JointVector* tau_el);
+
 inline double elastic_torque(double stiffness_Nm_per_rad, double damping_Nms_per_rad,
                              double deflection_rad, double deflection_rate_rad_per_s) {
   return -stiffness_Nm_per_rad * std::sin(deflection_rad) -

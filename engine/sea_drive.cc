@@ -96,10 +96,9 @@ void SeaDrives::step_rotors(double dt_s, const JointVector& tau_m_command_Nm) {
 
 JointVector SeaDrives::equilibrium_rotor_positions(const JointVector& q,
                                                    const JointVector& g) const {
-  const JointMatrix& jt = params_.coupling;
-  // J_t^T tau_el = g; J_t^T is unit upper triangular.
-  const JointVector tau_el = jt.transpose().triangularView<Eigen::Upper>().solve(g);
-  JointVector phi = jt * q;
+  JointVector tau_el;
+  spring_torques_for(params_.coupling, g, &tau_el);
+  JointVector phi = params_.coupling * q;
   for (Eigen::Index i = 0; i < q.size(); ++i)
     phi(i) -= deflection_for_torque(params_.stiffness_Nm_per_rad(i), tau_el(i));
   return phi;
