@@ -1,6 +1,7 @@
 # Composition of a run: scenario loading, the session loop and the metrics in
 # seabed_app, and the seabed command line on top of it.
 add_library(seabed_app STATIC
+  bench_command.cc
   scenario_loader.cc
   session.cc
   metrics.cc

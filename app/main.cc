@@ -2,7 +2,8 @@
 // headless with the motors holding a fixed torque (or braked) and prints a
 // summary; `validate` checks a scenario file without running it; `run` runs a
 // scenario headless and writes its metrics, time series, JUnit file and report
-// (app/run_command.h). The server and the bench come with their issues.
+// (app/run_command.h); `bench` measures the performance figures
+// (app/bench_command.h).
 //
 // Exit codes: 0 success, 1 a run failed (an expectation, or the run diverged),
 // 2 bad input (the message, naming the file, the field and what was wrong, on
@@ -14,6 +15,7 @@
 #include <cstdio>
 #include <numbers>
 
+#include "app/bench_command.h"
 #include "app/run_command.h"
 #include "app/scenario_loader.h"
 #include "app/sweep.h"
@@ -170,6 +172,21 @@ int main(int argc, char** argv) {
       "merge", "Join sweep CSVs (the shards of one sweep) into OUT.csv, by run index, and write OUT.html");
   merge_cmd->add_option("out", merge_out, "The merged CSV")->required();
   merge_cmd->add_option("inputs", merge_inputs, "The CSVs to merge")->required();
+  seabed::BenchOptions bench;
+  CLI::App* bench_cmd = app.add_subcommand(
+      "bench", "Performance figures of this machine (docs/performance.md): full loop and bare Bullet per "
+               "control period, loop efficiency, real-time factor, sweep scaling with 2 jobs. Figures, "
+               "not pass/fail: exit 0, or 2 on bad input");
+  bench_cmd->add_option("--scenario", bench.scenario,
+                        "Scenario to measure [default: assets/scenarios/table_contact.json]");
+  bench_cmd->add_option("--set", bench.overrides, "Override a scenario value: path=value (repeatable)")
+      ->take_all()
+      ->expected(1);
+  bench_cmd->add_option("--repeats", bench.repeats, "Alternating loop and bare-Bullet runs; medians reported")
+      ->check(CLI::Range(1, 100));
+  bench_cmd->add_option("--sweep-runs", bench.sweep_runs, "Runs of the sweep-scaling figure (0: skip it)")
+      ->check(CLI::Range(0, 1000));
+  bench_cmd->add_flag("--json", bench.json, "One JSON object instead of the table");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
@@ -191,6 +208,7 @@ int main(int argc, char** argv) {
                                         : std::filesystem::path(sweep_out);
       return seabed::sweep_command(sweep);
     }
+    if (*bench_cmd) return seabed::bench_command(bench);
     if (*run_cmd) {
       run.out_dir = run_out;
       return seabed::run_command(run);

@@ -1,0 +1,63 @@
+// `seabed bench`: runs the built CLI on a short table-contact run and checks
+// the figures are there and consistent with each other. The speed itself is
+// not asserted (docs/performance.md has the measured figures).
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "tests/app/cli_runner.h"
+
+namespace seabed {
+namespace {
+
+namespace fs = std::filesystem;
+
+testing::CliResult run_bench(const std::vector<std::string>& args, const std::string& name) {
+  testing::CliOptions options;
+  options.cwd = fs::path(SEABED_BINARY_ROOT) / "tests/app/bench" / name;
+  fs::create_directories(options.cwd);
+  std::vector<std::string> all = {"bench"};
+  all.insert(all.end(), args.begin(), args.end());
+  return testing::run_seabed(all, options);
+}
+
+TEST(BenchCommand, ReportsConsistentFiguresAsJson) {
+  const testing::CliResult result =
+      run_bench({"--json", "--repeats", "1", "--sweep-runs", "2", "--set", "duration_s=0.2"}, "json");
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  const nlohmann::json f = nlohmann::json::parse(result.out);
+  EXPECT_EQ(f.at("scenario"), "table_contact");
+  EXPECT_EQ(f.at("periods"), 200);
+  EXPECT_EQ(f.at("substeps"), 8);
+  const double bare = f.at("bare_us_per_period"), loop = f.at("loop_us_per_period");
+  EXPECT_GT(bare, 0.0);
+  EXPECT_GT(loop, 0.0);
+  EXPECT_NEAR(f.at("loop_efficiency").get<double>(), bare / loop, 1e-9);
+  // Simulated time over wall time: 1 ms per period over the loop's cost.
+  EXPECT_NEAR(f.at("real_time_factor").get<double>(), 1e3 / loop, 1e-6 * 1e3 / loop);
+  const double one = f.at("sweep_1_job_s"), two = f.at("sweep_2_jobs_s");
+  EXPECT_GT(one, 0.0);
+  EXPECT_GT(two, 0.0);
+  EXPECT_NEAR(f.at("sweep_scaling").get<double>(), one / two, 1e-9);
+  EXPECT_EQ(f.at("targets").at("loop_efficiency"), 0.8);
+}
+
+TEST(BenchCommand, PrintsATableNamingEachTarget) {
+  const testing::CliResult result = run_bench({"--repeats", "1", "--sweep-runs", "0", "--set", "duration_s=0.1"}, "text");
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_NE(result.out.find("loop_efficiency"), std::string::npos) << result.out;
+  EXPECT_NE(result.out.find("real_time_factor"), std::string::npos) << result.out;
+  EXPECT_EQ(result.out.find("sweep_scaling"), std::string::npos) << "no sweep figure with --sweep-runs 0";
+}
+
+TEST(BenchCommand, RefusesABadOverrideNamingTheField) {
+  const testing::CliResult result = run_bench({"--set", "duration_s=-1"}, "bad");
+  EXPECT_EQ(result.exit_code, 2);
+  EXPECT_NE(result.err.find("/duration_s"), std::string::npos) << result.err;
+  EXPECT_NE(result.err.find("--set duration_s=-1"), std::string::npos) << result.err;
+}
+
+}  // namespace
+}  // namespace seabed
