@@ -250,9 +250,11 @@ BodyId World::add_obstacle(const ObstacleSpec& spec) {
   auto body = std::make_unique<btRigidBody>(info);
   apply_material(body.get(), spec.material);
   body->setActivationState(DISABLE_DEACTIVATION);
+  if (!spec.gravity) body->setFlags(body->getFlags() | BT_DISABLE_WORLD_GRAVITY);
   const BodyId id = static_cast<BodyId>(bodies_.size());
   body->setUserIndex(id);
   impl_->world.addRigidBody(body.get());
+  if (!spec.gravity) body->setGravity(btVector3(0, 0, 0));
   impl_->rigid.push_back(std::move(body));
   impl_->motion_states.push_back(std::move(state));
   bodies_.push_back({spec.name, BodyInfo::Kind::kObstacle, -1, spec.mass_kg > 0.0});
@@ -417,6 +419,30 @@ Eigen::Vector3d World::body_linear_velocity(BodyId body) const {
     return v;
   }
   return Eigen::Vector3d::Zero();
+}
+
+Eigen::Vector3d World::point_velocity(BodyId body, const Eigen::Vector3d& point_world_m) const {
+  const BodyInfo& info = bodies_.at(body);
+  if (info.kind == BodyInfo::Kind::kObstacle) {
+    const btRigidBody& rigid = *impl_->rigid[body - 1 - dof()];
+    return eig(rigid.getVelocityInLocalPoint(bt(point_world_m) - rigid.getCenterOfMassPosition()));
+  }
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();
+  if (info.kind == BodyInfo::Kind::kLink) {
+    const btMultiBody& arm = *impl_->arm;
+    for (int i = 0; i <= info.link_index; ++i) {
+      const Eigen::Isometry3d joint = link_pose(i);
+      const Eigen::Vector3d axis = joint.linear() * description_.joints[i].axis;
+      v += arm.getJointVel(i) * axis.cross(point_world_m - joint.translation());
+    }
+  }
+  return v;
+}
+
+void World::set_body_linear_velocity(BodyId body, const Eigen::Vector3d& v_m_per_s) {
+  [[maybe_unused]] const BodyInfo& info = bodies_.at(body);
+  assert(info.kind == BodyInfo::Kind::kObstacle && info.dynamic);
+  impl_->rigid[body - 1 - dof()]->setLinearVelocity(bt(v_m_per_s));
 }
 
 double World::body_mass_kg(BodyId body) const {

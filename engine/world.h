@@ -42,6 +42,7 @@ struct ObstacleSpec {
   std::filesystem::path mesh_path;                         // convex hull of the mesh
   Eigen::Vector3d mesh_scale = Eigen::Vector3d::Ones();
   double mass_kg = 0.0;                                    // 0: fixed in the world
+  bool gravity = true;                                     // false: a free body that floats
   ContactMaterial material;
 };
 
@@ -114,6 +115,10 @@ class World {
 
   Eigen::Isometry3d body_pose(BodyId body) const;
   Eigen::Vector3d body_linear_velocity(BodyId body) const;
+  // Velocity of the material point of a body now at `point_world_m` [m/s].
+  Eigen::Vector3d point_velocity(BodyId body, const Eigen::Vector3d& point_world_m) const;
+  // Sets a dynamic obstacle's linear velocity (tests, scripted launches).
+  void set_body_linear_velocity(BodyId body, const Eigen::Vector3d& v_m_per_s);
   Eigen::Isometry3d link_pose(int link_index) const;       // URDF link frame
   Eigen::Isometry3d tool_pose() const;
   double body_mass_kg(BodyId body) const;

@@ -1,0 +1,122 @@
+// The body model of ISO/TS 15066 in the Bullet world: a phantom is a body of
+// the region's effective mass whose contact spring is the region's spring
+// constant (Bullet's compliant contact), without gravity when free. These
+// tests check that realisation against the analytic laws it stands for.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "engine/world.h"
+#include "test_support.h"
+
+namespace seabed {
+namespace {
+
+double normal_force_on(const World& world, BodyId body) {
+  double total = 0.0;
+  for (const ContactPoint& c : world.contacts())
+    if (c.body_a == body || c.body_b == body) total += c.normal_force_N;
+  return total;
+}
+
+ObstacleSpec sphere(const std::string& name, double radius_m, double mass_kg,
+                    const Eigen::Vector3d& at, double stiffness_N_per_m) {
+  ObstacleSpec s;
+  s.name = name;
+  s.shape = ObstacleSpec::Shape::kSphere;
+  s.radius_m = radius_m;
+  s.mass_kg = mass_kg;
+  s.gravity = false;
+  s.pose.translation() = at;
+  s.material.friction = 0.0;
+  s.material.stiffness_N_per_m = stiffness_N_per_m;  // 0: rigid (the striker)
+  s.material.damping_Ns_per_m = 0.0;
+  return s;
+}
+
+class PhantomContactTest : public ::testing::Test {
+ protected:
+  RobotDescription robot_ = load_robot_description(testing::biorob_urdf());
+  WorldConfig config_;
+  // Far from the arm: nothing else touches these bodies.
+  const Eigen::Vector3d origin_ = Eigen::Vector3d(0.0, 3.0, 1.0);
+};
+
+// Two bodies meeting at v on an undamped spring k: the spring compresses
+// until the relative kinetic energy mu v^2 / 2 is stored, F = v sqrt(k mu),
+// mu = m1 m2 / (m1 + m2) (ISO/TS 15066 A.3's transient contact model).
+TEST_F(PhantomContactTest, AMassHittingAFreePhantomPeaksAtVTimesTheRootOfKMu) {
+  struct Case { double striker_kg, phantom_kg, k_N_per_m, v_m_per_s; };
+  for (const Case& c : {Case{1.0, 0.6, 75e3, 0.5},    // a 1 kg tool on the hand
+                        Case{2.0, 2.0, 40e3, 0.25},   // on the forearm
+                        Case{1.5, 4.4, 150e3, 0.3}}) {  // on the head
+    SCOPED_TRACE(c.phantom_kg);
+    World world(robot_, config_);
+    const BodyId striker = world.add_obstacle(
+        sphere("striker", 0.03, c.striker_kg, origin_ - Eigen::Vector3d(0.0605, 0, 0), 0.0));
+    const BodyId phantom =
+        world.add_obstacle(sphere("phantom", 0.03, c.phantom_kg, origin_, c.k_N_per_m));
+    world.set_body_linear_velocity(striker, Eigen::Vector3d(c.v_m_per_s, 0, 0));
+    double peak = 0.0;
+    const double dt = 1.25e-4;  // the plant's physics step (1 kHz x 8 substeps)
+    for (int k = 0; k < 800; ++k) {
+      world.step(dt);
+      peak = std::max(peak, normal_force_on(world, phantom));
+    }
+    const double mu = c.striker_kg * c.phantom_kg / (c.striker_kg + c.phantom_kg);
+    const double expected = c.v_m_per_s * std::sqrt(c.k_N_per_m * mu);
+    std::printf("  striker %.1f kg -> phantom %.1f kg, k %.0f N/mm, v %.2f m/s: peak %.1f N, "
+                "v sqrt(k mu) %.1f N\n", c.striker_kg, c.phantom_kg, c.k_N_per_m / 1e3,
+                c.v_m_per_s, peak, expected);
+    EXPECT_NEAR(peak, expected, 0.10 * expected);  // the 10 %
+    // Momentum goes to the phantom: it moves off in the striker's direction.
+    EXPECT_GT(world.body_linear_velocity(phantom).x(), 0.0);
+  }
+}
+
+// A quasi-static press on a phantom backed by a fixed surface (here: the
+// phantom itself fixed): the tissue spring carries F at a compression of F/k,
+// storing F^2 / (2k), which is what the safety metric reports as energy.
+TEST_F(PhantomContactTest, AQuasiStaticPressCompressesThePhantomByFOverK) {
+  const double k = 75e3, F = 40.0, r = 0.03;
+  World world(robot_, config_);
+  const BodyId phantom = world.add_obstacle(sphere("hand", r, 0.0, origin_, k));
+  ObstacleSpec plate;
+  plate.name = "plate";
+  plate.box_size_m = Eigen::Vector3d(0.1, 0.1, 0.02);
+  plate.mass_kg = 0.5;
+  plate.gravity = false;
+  plate.material.stiffness_N_per_m = 0.0;
+  plate.pose.translation() = origin_ + Eigen::Vector3d(0, 0, r + 0.01 + 1e-4);
+  const BodyId press = world.add_obstacle(plate);
+  double mean_force = 0.0, mean_depth = 0.0;
+  const int settle = 8000, average = 800;
+  for (int k_step = 0; k_step < settle + average; ++k_step) {
+    world.add_body_force(press, Eigen::Vector3d(0, 0, -F), Eigen::Vector3d::Zero());
+    // The plate's own contact damping is zero: damp it like a hand would, by viscosity.
+    const Eigen::Vector3d v = world.body_linear_velocity(press);
+    world.add_body_force(press, -20.0 * v, Eigen::Vector3d::Zero());
+    world.step(1.25e-4);
+    if (k_step < settle) continue;
+    mean_force += normal_force_on(world, phantom) / average;
+    mean_depth += (origin_.z() + r + 0.01 - world.body_pose(press).translation().z()) / average;
+  }
+  std::printf("  press %.1f N: contact force %.2f N, compression %.4f mm (F/k %.4f mm)\n", F,
+              mean_force, 1e3 * mean_depth, 1e3 * F / k);
+  EXPECT_NEAR(mean_force, F, 0.01 * F);
+  EXPECT_NEAR(mean_depth, F / k, 0.05 * F / k);
+  // Energy in the spring two ways: 1/2 k x^2 from Bullet's penetration and F^2/(2k).
+  EXPECT_NEAR(0.5 * k * mean_depth * mean_depth, F * F / (2.0 * k), 0.10 * F * F / (2.0 * k));
+}
+
+TEST_F(PhantomContactTest, AFreePhantomWithoutGravityStaysWhereItIs) {
+  World world(robot_, config_);
+  const BodyId phantom = world.add_obstacle(sphere("head", 0.08, 4.4, origin_, 150e3));
+  for (int k = 0; k < 8000; ++k) world.step(1.25e-4);
+  EXPECT_LT((world.body_pose(phantom).translation() - origin_).norm(), 1e-9);
+}
+
+}  // namespace
+}  // namespace seabed

@@ -1,0 +1,99 @@
+#include "safety/body_regions.h"
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <string>
+
+#include "description/input_error.h"
+
+namespace seabed {
+namespace {
+
+struct Expected {
+  double force_N;
+  double mass_kg;         // < 0: the issue quotes none
+  double k_N_per_mm;
+  bool transient;
+};
+
+// The values issue 6 quotes from ISO/TS 15066:2016 Tables A.2 and A.3.
+const std::map<std::string, Expected>& quoted() {
+  static const std::map<std::string, Expected> values = {
+      {"hand", {140, 0.6, 75, true}},          {"forearm", {160, 2.0, 40, true}},
+      {"upper_arm", {150, 3.0, 30, true}},     {"chest", {140, 40.0, 25, true}},
+      {"abdomen", {110, -1, -1, true}},        {"pelvis", {180, -1, -1, true}},
+      {"thigh", {220, -1, -1, true}},          {"lower_leg", {130, -1, -1, true}},
+      {"skull_forehead", {130, 4.4, 150, false}}, {"face", {65, -1, -1, false}},
+      {"neck", {150, -1, -1, false}},          {"back_shoulders", {210, -1, -1, true}}};
+  return values;
+}
+
+TEST(BodyRegions, TheShippedTableHoldsTheValuesQuotedFromIsoTs15066) {
+  const BodyRegionTable& table = iso_ts_15066();
+  EXPECT_EQ(table.regions.size(), quoted().size());
+  EXPECT_NE(table.source.find("ISO/TS 15066:2016"), std::string::npos);
+  for (const auto& [name, e] : quoted()) {
+    SCOPED_TRACE(name);
+    const BodyRegion* r = table.find(name);
+    ASSERT_NE(r, nullptr);
+    EXPECT_EQ(r->quasi_static_force_N, e.force_N);
+    EXPECT_EQ(r->transient_allowed, e.transient);
+    EXPECT_EQ(r->transient_force_N(), e.transient ? 2.0 * e.force_N : e.force_N);
+    if (e.mass_kg > 0.0) {
+      EXPECT_EQ(r->effective_mass_kg, e.mass_kg);
+      EXPECT_EQ(r->spring_constant_N_per_m, 1e3 * e.k_N_per_mm);
+    }
+    EXPECT_GT(r->quasi_static_pressure_N_per_cm2, 0.0);
+    EXPECT_EQ(r->transient_pressure_N_per_cm2(),
+              (e.transient ? 2.0 : 1.0) * r->quasi_static_pressure_N_per_cm2);
+  }
+}
+
+const char* kValid = R"({"format": "seabed-body-regions/1", "source": "test",
+  "regions": [{"name": "hand", "title": "Hands", "quasi_static_force_N": 140,
+               "quasi_static_pressure_N_per_cm2": 190, "transient_allowed": true,
+               "effective_mass_kg": 0.6, "spring_constant_N_per_mm": 75}]})";
+
+std::string replaced(const std::string& what, const std::string& with) {
+  std::string text = kValid;
+  const auto at = text.find(what);
+  EXPECT_NE(at, std::string::npos) << what;
+  return text.replace(at, what.size(), with);
+}
+
+void expect_error(const std::string& text, const std::string& field, const std::string& words) {
+  try {
+    parse_body_region_table(text, "regions.json");
+    ADD_FAILURE() << "accepted: " << text;
+  } catch (const InputError& error) {
+    EXPECT_EQ(error.file(), "regions.json");
+    EXPECT_EQ(error.field(), field);
+    EXPECT_NE(error.problem().find(words), std::string::npos) << error.problem();
+  }
+}
+
+TEST(BodyRegions, ATableFileIsParsedWithItsSpringConstantInNPerM) {
+  const BodyRegionTable table = parse_body_region_table(kValid, "regions.json");
+  ASSERT_EQ(table.regions.size(), 1u);
+  EXPECT_EQ(table.regions[0].spring_constant_N_per_m, 75000.0);
+  EXPECT_EQ(table.find("forearm"), nullptr);
+}
+
+TEST(BodyRegions, BadTablesAreRejectedNamingTheFileAndTheField) {
+  expect_error(replaced("\"quasi_static_force_N\": 140", "\"quasi_static_force_N\": -1"),
+               "/regions/0/quasi_static_force_N", "positive number");
+  expect_error(replaced("\"transient_allowed\": true", "\"transient_allowed\": 1"),
+               "/regions/0/transient_allowed", "true or false");
+  expect_error(replaced("\"effective_mass_kg\": 0.6, ", ""), "/regions/0",
+               "missing required key \"effective_mass_kg\"");
+  expect_error(replaced("\"title\"", "\"titel\""), "/regions/0/titel", "unknown key");
+  expect_error(replaced("seabed-body-regions/1", "other/2"), "/format", "seabed-body-regions/1");
+  expect_error(replaced("\"source\": \"test\",", "\"source\": \"test\", \"extra\": 1,"), "/extra",
+               "unknown key");
+  expect_error("[1]", "", "JSON object");
+  expect_error("{", "", "not valid JSON");
+}
+
+}  // namespace
+}  // namespace seabed
