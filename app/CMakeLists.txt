@@ -3,6 +3,7 @@
 add_library(seabed_app STATIC
   scenario_loader.cc
   session.cc
+  safety_recorder.cc
   metrics.cc
   interrupt.cc
   recorder.cc

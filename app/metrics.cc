@@ -101,6 +101,29 @@ nlohmann::json Metrics::to_json() const {
   for (const StopPointRecord& s : stop_points)
     stops.push_back({{"name", s.name}, {"planned_s", s.planned_s}, {"reached_s", s.reached_s},
                      {"error_m", s.error_m}});
+  json safety_json = json::array();
+  for (const PhantomContact& c : safety)
+    safety_json.push_back({{"name", c.name},
+                           {"body_region", c.body_region},
+                           {"kind", c.kind},
+                           {"contact", c.contact},
+                           {"first_contact_s", c.first_contact_s},
+                           {"peak_force_N", c.peak_force_N},
+                           {"peak_time_s", c.peak_time_s},
+                           {"quasi_static_force_N", c.quasi_static_force_N},
+                           {"peak_pressure_N_per_cm2", c.peak_pressure_N_per_cm2},
+                           {"quasi_static_pressure_N_per_cm2", c.quasi_static_pressure_N_per_cm2},
+                           {"limit_N", c.limit_N},
+                           {"transient_limit_N", c.transient_limit_N},
+                           {"quasi_static_limit_N", c.quasi_static_limit_N},
+                           {"pressure_limit_N_per_cm2", c.pressure_limit_N_per_cm2},
+                           {"energy_J", c.energy_J},
+                           {"impact_speed_m_per_s", c.impact_speed_m_per_s},
+                           {"impact_normal_speed_m_per_s", c.impact_normal_speed_m_per_s},
+                           {"hic15", c.hic15},
+                           {"pass", c.pass},
+                           {"verdict", c.verdict}});
+  const DetectionMetrics& d = detection;
   json j = {
       {"scenario", scenario},
       {"controller", controller},
@@ -130,7 +153,17 @@ nlohmann::json Metrics::to_json() const {
         {"contact_force_drift_N_per_s", contact.contact_force_drift_N_per_s},
         {"contact_force_drift_per_s", contact.contact_force_drift_per_s},
         {"mean_contact_force_N", contact.mean_contact_force_N}}},
-      {"safety", json::array()},
+      {"safety", safety_json},
+      {"detection",
+       {{"first_true_contact_s", d.first_true_contact_s},
+        {"contact_mode_entered_s", d.contact_mode_entered_s},
+        {"detection_delay_s", d.detection_delay_s},
+        {"peak_force_before_detection_N", d.peak_force_before_detection_N},
+        {"contact_mode_entries", d.contact_mode_entries},
+        {"false_triggers", d.false_triggers},
+        {"first_false_trigger_s", d.first_false_trigger_s},
+        {"force_error_rms_N", d.force_error_rms_N},
+        {"force_error_max_N", d.force_error_max_N}}},
       {"verdict", pass ? "pass" : "fail"},
       {"failed_expectations", failed_expectations},
   };
@@ -168,9 +201,9 @@ std::vector<ExpectationResult> evaluate_expectations(const std::vector<Expectati
         found = false;
       }
     }
-    r.found = found && node->is_number();
+    r.found = found && (node->is_number() || node->is_boolean());
     if (r.found) {
-      const double v = node->get<double>();
+      const double v = node->is_boolean() ? (node->get<bool>() ? 1.0 : 0.0) : node->get<double>();
       r.measured = v;
       r.pass = (e.op == "lt" && v < e.value) || (e.op == "le" && v <= e.value) ||
                (e.op == "gt" && v > e.value) || (e.op == "ge" && v >= e.value);

@@ -9,6 +9,7 @@
 
 #include "app/scenario.h"
 #include "control/trajectory.h"
+#include "safety/collision_metrics.h"
 
 namespace seabed {
 
@@ -35,6 +36,22 @@ struct ContactMetrics {
   double mean_contact_force_N = 0.0;            // over that window
 };
 
+// How the contact-mode supervisor met the run's first true contact (a link or
+// a grasped body touching anything else), from the ground truth.
+struct DetectionMetrics {
+  double first_true_contact_s = -1.0;     // -1: no contact
+  double contact_mode_entered_s = -1.0;   // first entry at or after it; -1: never
+  double detection_delay_s = -1.0;        // entered - first contact; -1: not detected
+  double peak_force_before_detection_N = 0.0;  // true force, from first contact to entry
+  int contact_mode_entries = 0;
+  // Entries with no true contact in the kFalseTriggerLookback_s before them.
+  int false_triggers = 0;
+  double first_false_trigger_s = -1.0;
+  // |F_ext_hat| - |F_true| over the periods with a true contact of a link.
+  double force_error_rms_N = 0.0;
+  double force_error_max_N = 0.0;
+};
+
 struct Metrics {
   std::string scenario;
   std::string controller;
@@ -50,6 +67,8 @@ struct Metrics {
   double execution_time_s = -1.0;         // when the trajectory's last segment ended; -1: never
   std::vector<StopPointRecord> stop_points;
   ContactMetrics contact;
+  std::vector<PhantomContact> safety;     // one per phantom, in scenario order
+  DetectionMetrics detection;
   bool pass = true;
   std::vector<std::string> failed_expectations;
 
@@ -61,6 +80,7 @@ void compute_sample_metrics(const std::vector<Sample>& samples, double period_s,
 
 // Checks the expectations against the metrics' JSON; fills pass and failed_expectations.
 // An expectation naming a metric that does not exist fails with that reason.
+// Booleans compare as 1 (true) and 0 (false): "safety.0.pass": {"ge": 1}.
 void check_expectations(const std::vector<Expectation>& expectations, Metrics* metrics);
 
 // One expectation checked against metrics.json, for reports (JUnit, report.html).

@@ -10,6 +10,7 @@
 #include "control/controller.h"
 #include "control/trajectory.h"
 #include "engine/plant.h"
+#include "safety/body_regions.h"
 #include "safety/contact_supervisor.h"
 
 namespace seabed {
@@ -29,6 +30,19 @@ struct Disturbance {
   Eigen::Vector3d point_m = Eigen::Vector3d::Zero();       // in the body's frame
   double start_s = 0.0;
   double end_s = 0.0;
+};
+
+// A body-region phantom (ISO/TS 15066 Annex A): a sphere whose contact spring
+// is the region's spring constant. Free: a body of the region's effective mass
+// without gravity (transient contact). Clamped: fixed in the world, backed by
+// the surface it sits on (quasi-static clamping; the effective mass plays no
+// part). Each phantom is also an obstacle of the same name in `obstacles`.
+struct PhantomSpec {
+  std::string name;
+  BodyRegion region;                   // from the body-region table
+  bool clamped = false;
+  double contact_area_cm2 = 1.0;       // for the pressure
+  double stiffness_N_per_m = 0.0;      // the region's spring constant
 };
 
 // An expectation on a metric: `metric` is a dotted path into metrics.json
@@ -51,6 +65,7 @@ struct Scenario {
   int substeps = PlantConfig{}.substeps;
   Eigen::Vector3d gravity_m_per_s2 = Eigen::Vector3d(0.0, 0.0, -9.81);
   std::vector<ObstacleSpec> obstacles; // world.obstacles (tables, payloads, phantoms later)
+  std::vector<PhantomSpec> phantoms;   // world.phantoms
   std::vector<GraspEvent> grasps;      // world.events
   TrajectorySpec trajectory;
   ControllerConfig controller;         // control.controller, control.gains, model_errors

@@ -18,6 +18,7 @@
 #include "description/input_error.h"
 #include "description/robot_description.h"
 #include "engine/mesh_loader.h"
+#include "safety/body_regions.h"
 
 namespace seabed {
 namespace {
@@ -44,6 +45,10 @@ constexpr const char* kFormat = R"({
       "rpy_deg": "vector3", "mass_kg": "number",
       "material": {"friction": "number", "restitution": "number",
                    "stiffness_N_per_m": "number", "damping_Ns_per_m": "number"}}],
+    "phantoms": [{
+      "name": "string", "region": "string", "mode": "string", "radius_m": "number",
+      "position_m": "vector3", "contact_area_cm2": "number", "damping_Ns_per_m": "number",
+      "friction": "number"}],
     "events": [{"time_s": "number", "grasp": "string", "release": "string"}]
   },
   "trajectory": {
@@ -816,8 +821,47 @@ ObstacleSpec obstacle(const Node& node) {
   return o;
 }
 
+// A phantom, and the obstacle that stands for it in the world.
+PhantomSpec phantom(const Node& node, ObstacleSpec* obstacle) {
+  node.expect_object(
+      "a phantom: an object with name, region, mode, radius_m, position_m, contact_area_cm2");
+  PhantomSpec p;
+  p.name = node["name"].nonempty_string("a non-empty phantom name");
+  const Node region = node["region"];
+  const std::string name = region.nonempty_string("a body region of ISO/TS 15066");
+  const BodyRegionTable& table = iso_ts_15066();
+  const BodyRegion* found = table.find(name);
+  if (found == nullptr)
+    region.fail("no body region \"" + name + "\" in " + table.file.filename().string() +
+                "; regions: " + join(table.names(), ", "));
+  p.region = *found;
+  const Node mode = node["mode"];
+  const std::string m = mode.nonempty_string("\"free\" or \"clamped\"");
+  if (m != "free" && m != "clamped") mode.fail_expected("\"free\" or \"clamped\"");
+  p.clamped = m == "clamped";
+  p.contact_area_cm2 =
+      node["contact_area_cm2"].number(left_open(0.0, 1e4, "a contact area", "cm^2"));
+  p.stiffness_N_per_m = p.region.spring_constant_N_per_m;
+
+  obstacle->name = p.name;
+  obstacle->shape = ObstacleSpec::Shape::kSphere;
+  obstacle->radius_m = node["radius_m"].number(left_open(0.0, 1.0, "a radius", "m"));
+  obstacle->pose = Eigen::Isometry3d::Identity();
+  obstacle->pose.translation() =
+      node["position_m"].vector3(closed(-100.0, 100.0, "a coordinate", "m"));
+  obstacle->mass_kg = p.clamped ? 0.0 : p.region.effective_mass_kg;
+  obstacle->gravity = false;
+  obstacle->material.stiffness_N_per_m = p.stiffness_N_per_m;
+  obstacle->material.damping_Ns_per_m = node["damping_Ns_per_m"].number_or(
+      0.0, closed(0.0, 1e5, "a tissue damping (0: an undamped spring)", "Ns/m"));
+  obstacle->material.friction = node["friction"].number_or(
+      ContactMaterial{}.friction, closed(0.0, 10.0, "a friction coefficient", ""));
+  obstacle->material.restitution = 0.0;
+  return p;
+}
+
 void read_world(const Node& world, const RobotDescription& robot, Scenario* s) {
-  world.expect_object("an object with obstacles and events");
+  world.expect_object("an object with obstacles, phantoms and events");
   std::set<std::string> robot_bodies = {robot.base.name};
   for (const LinkDescription& link : robot.links) robot_bodies.insert(link.name);
   for (const Node& node : world["obstacles"].elements("an array of obstacles")) {
@@ -830,9 +874,25 @@ void read_world(const Node& world, const RobotDescription& robot, Scenario* s) {
         node["name"].fail("an obstacle named \"" + o.name + "\" exists already");
     s->obstacles.push_back(std::move(o));
   }
+  for (const Node& node : world["phantoms"].elements("an array of phantoms")) {
+    ObstacleSpec o;
+    PhantomSpec p = phantom(node, &o);
+    if (robot_bodies.contains(p.name))
+      node["name"].fail("\"" + p.name +
+                        "\" is a link of the robot; phantoms need names of their own");
+    for (const ObstacleSpec& other : s->obstacles)
+      if (other.name == p.name)
+        node["name"].fail("an obstacle or phantom named \"" + p.name + "\" exists already");
+    s->obstacles.push_back(std::move(o));
+    s->phantoms.push_back(std::move(p));
+  }
   std::vector<std::string> dynamic;
+  const auto is_phantom = [&](const std::string& name) {
+    return std::any_of(s->phantoms.begin(), s->phantoms.end(),
+                       [&](const PhantomSpec& p) { return p.name == name; });
+  };
   for (const ObstacleSpec& o : s->obstacles)
-    if (o.mass_kg > 0.0) dynamic.push_back(o.name);
+    if (o.mass_kg > 0.0 && !is_phantom(o.name)) dynamic.push_back(o.name);
   std::map<std::string, double> grasped;  // body -> since when
   double previous_s = 0.0;
   for (const Node& node : world["events"].elements("an array of events")) {
@@ -857,6 +917,9 @@ void read_world(const Node& world, const RobotDescription& robot, Scenario* s) {
     if (it == s->obstacles.end())
       body.fail("no obstacle named \"" + e.body +
                 "\"; dynamic obstacles: " + list_or_none(dynamic));
+    if (is_phantom(e.body))
+      body.fail("\"" + e.body + "\" is a phantom; only a dynamic obstacle can be " +
+                (grasp ? "grasped" : "released") + "; dynamic obstacles: " + list_or_none(dynamic));
     if (it->mass_kg <= 0.0)
       body.fail("\"" + e.body +
                 "\" is fixed (mass_kg 0); only a dynamic obstacle (mass_kg > 0) can be " +

@@ -48,6 +48,7 @@ Session::Session(const Scenario& scenario)
   command_.motor_torque_Nm.setZero(n);
   periods_total_ = static_cast<int>(std::llround(scenario_.duration_s / scenario_.control_period_s));
   samples_.reserve(periods_total_ + 1);
+  safety_ = std::make_unique<SafetyRecorder>(scenario_, plant_->world(), periods_total_);
   wall_start_ = std::chrono::steady_clock::now();
 }
 
@@ -84,6 +85,7 @@ bool Session::step() {
   plant_->step(command_);
   ++periods_done_;
   record(control, supervision, reference);
+  safety_->record(*plant_);
   return !over();
 }
 
@@ -140,6 +142,7 @@ const Metrics& Session::finish() {
   m.execution_time_s = trajectory_->finished_at_s();
   m.stop_points = trajectory_->stop_points();
   compute_sample_metrics(samples_, scenario_.control_period_s, &m);
+  compute_safety_metrics(scenario_, *safety_, samples_, &m);
   check_expectations(scenario_.expect, &m);
   if (!m.diverged.empty()) {
     m.pass = false;

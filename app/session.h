@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "app/metrics.h"
+#include "app/safety_recorder.h"
 #include "app/scenario.h"
 #include "control/controller.h"
 #include "control/trajectory.h"
@@ -55,6 +56,7 @@ class Session {
   Controller& controller() { return *controller_; }
   ContactSupervisor& supervisor() { return *supervisor_; }
   const Trajectory& trajectory() const { return *trajectory_; }
+  const SafetyRecorder& safety_record() const { return *safety_; }
 
  private:
   void record(const ControlOutput& control, const SupervisorState& supervision,
@@ -70,6 +72,7 @@ class Session {
   std::size_t next_event_ = 0;
   MotorCommand command_;
   std::vector<Sample> samples_;
+  std::unique_ptr<SafetyRecorder> safety_;
   Metrics metrics_;
   std::chrono::steady_clock::time_point wall_start_;
   int periods_total_ = 0;

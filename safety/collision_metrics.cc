@@ -61,6 +61,7 @@ PhantomContact evaluate_phantom_contact(const PhantomContactInput& in) {
   c.pressure_limit_N_per_cm2 = in.clamped ? region.quasi_static_pressure_N_per_cm2
                                           : region.transient_pressure_N_per_cm2();
   c.impact_speed_m_per_s = in.impact_speed_m_per_s;
+  c.impact_normal_speed_m_per_s = in.impact_normal_speed_m_per_s;
 
   std::size_t first = in.force_N.size();
   for (std::size_t k = 0; k < in.force_N.size(); ++k) {
@@ -74,9 +75,12 @@ PhantomContact evaluate_phantom_contact(const PhantomContactInput& in) {
   if (c.contact) {
     c.first_contact_s = in.t_s[first];
     std::vector<double> held;
-    for (std::size_t k = first; k < in.force_N.size() && in.force_N[k] > 0.0; ++k)
-      if (in.t_s[k] >= c.first_contact_s + kQuasiStaticAfter_s) held.push_back(in.force_N[k]);
-    c.quasi_static_force_N = median(held);
+    for (std::size_t k = first; k < in.force_N.size(); ++k)
+      if (in.force_N[k] > 0.0 && in.t_s[k] >= c.first_contact_s + kQuasiStaticAfter_s)
+        held.push_back(in.force_N[k]);
+    // A touch or two after a bounce is no clamp.
+    if (static_cast<double>(held.size()) * in.period_s >= kQuasiStaticMinimum_s)
+      c.quasi_static_force_N = median(held);
   }
   c.peak_pressure_N_per_cm2 = c.peak_force_N / in.contact_area_cm2;
   c.quasi_static_pressure_N_per_cm2 = c.quasi_static_force_N / in.contact_area_cm2;

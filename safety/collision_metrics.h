@@ -6,9 +6,9 @@
 // Definitions (docs/safety.md):
 // - peak force: the largest normal force on the phantom (the peak over the
 //   physics steps of each control period);
-// - quasi-static force: the median force over the first contact episode from
-//   kQuasiStaticAfter_s after its start (past the transient) to its end; 0
-//   when the episode is shorter than that;
+// - quasi-static force: the median force over the periods in contact from
+//   kQuasiStaticAfter_s after the first contact on (past the impact and any
+//   bounce); 0 when they add up to less than kQuasiStaticMinimum_s;
 // - pressure: force / contact area;
 // - energy transferred: the energy of the tissue spring at the peak force,
 //   E = F^2 / (2 k) (= mu v^2 / 2 for an undamped free collision);
@@ -30,6 +30,7 @@ namespace seabed {
 
 inline constexpr double kStandardGravity_m_per_s2 = 9.80665;
 inline constexpr double kQuasiStaticAfter_s = 0.5;
+inline constexpr double kQuasiStaticMinimum_s = 0.1;
 
 // HIC over windows of at most `max_window_s`, from the mean resultant
 // accelerations over consecutive intervals of `dt_s` (window ends fall on
@@ -47,7 +48,8 @@ struct PhantomContactInput {
   std::vector<double> t_s;              // per control period
   std::vector<double> force_N;          // normal force on the phantom (peak of the period)
   std::vector<double> acceleration_m_per_s2;  // resultant mean of the period; empty: no HIC
-  double impact_speed_m_per_s = 0.0;    // of the arm's contacting point before first contact
+  double impact_speed_m_per_s = 0.0;    // of the arm's contacting point at first contact
+  double impact_normal_speed_m_per_s = 0.0;  // its component along the contact normal
 };
 
 struct PhantomContact {
@@ -67,6 +69,7 @@ struct PhantomContact {
   double pressure_limit_N_per_cm2 = 0.0;  // same kind as limit_N
   double energy_J = 0.0;
   double impact_speed_m_per_s = 0.0;
+  double impact_normal_speed_m_per_s = 0.0;
   double hic15 = -1.0;                  // -1: not computed (clamped phantom)
   bool pass = true;
   std::string verdict;                  // why it failed, or "within the limits"

@@ -92,7 +92,7 @@ TEST(ScenarioLoader, ConvertsEverySectionOfTheFullFixture) {
   EXPECT_EQ(s.substeps, 4);
   EXPECT_EQ(s.gravity_m_per_s2, Eigen::Vector3d(0, 0, -9.5));
 
-  ASSERT_EQ(s.obstacles.size(), 4u);
+  ASSERT_EQ(s.obstacles.size(), 6u);  // 4 obstacles, then the 2 phantoms
   const ObstacleSpec& table = s.obstacles[0];
   EXPECT_EQ(table.name, "table");
   EXPECT_EQ(table.shape, ObstacleSpec::Shape::kBox);
@@ -118,6 +118,32 @@ TEST(ScenarioLoader, ConvertsEverySectionOfTheFullFixture) {
   // Roll 90 deg turns the cylinder's z axis into -y.
   EXPECT_TRUE((post.pose.linear() * Eigen::Vector3d::UnitZ())
                   .isApprox(-Eigen::Vector3d::UnitY(), kRotationTolerance));
+  // Phantoms: the region's data from the ISO/TS 15066 table; an obstacle each.
+  ASSERT_EQ(s.phantoms.size(), 2u);
+  const PhantomSpec& hand = s.phantoms[0];
+  EXPECT_EQ(hand.name, "left_hand");
+  EXPECT_EQ(hand.region.name, "hand");
+  EXPECT_EQ(hand.region.quasi_static_force_N, 140.0);
+  EXPECT_TRUE(hand.clamped);
+  EXPECT_EQ(hand.contact_area_cm2, 2.0);
+  EXPECT_EQ(hand.stiffness_N_per_m, 75e3);
+  const ObstacleSpec& hand_body = s.obstacles[4];
+  EXPECT_EQ(hand_body.name, "left_hand");
+  EXPECT_EQ(hand_body.shape, ObstacleSpec::Shape::kSphere);
+  EXPECT_EQ(hand_body.radius_m, 0.2);
+  EXPECT_EQ(hand_body.pose.translation(), Eigen::Vector3d(0.3, 0.4, -0.16));
+  EXPECT_EQ(hand_body.mass_kg, 0.0);  // clamped: fixed, backed by the table
+  EXPECT_FALSE(hand_body.gravity);
+  EXPECT_EQ(hand_body.material.stiffness_N_per_m, 75e3);
+  EXPECT_EQ(hand_body.material.damping_Ns_per_m, 150.0);
+  EXPECT_EQ(hand_body.material.friction, 0.5);
+  const PhantomSpec& head = s.phantoms[1];
+  EXPECT_FALSE(head.clamped);
+  EXPECT_EQ(head.region.name, "skull_forehead");
+  const ObstacleSpec& head_body = s.obstacles[5];
+  EXPECT_EQ(head_body.mass_kg, 4.4);  // free: the region's effective mass
+  EXPECT_EQ(head_body.material.stiffness_N_per_m, 150e3);
+  EXPECT_EQ(head_body.material.damping_Ns_per_m, 0.0);  // default: an undamped spring
   const ObstacleSpec& rock = s.obstacles[3];
   EXPECT_EQ(rock.shape, ObstacleSpec::Shape::kMesh);
   EXPECT_EQ(rock.mesh_path,

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "control/robot_model.h"
 #include "engine/world.h"
 #include "test_support.h"
 
@@ -116,6 +117,65 @@ TEST_F(PhantomContactTest, AFreePhantomWithoutGravityStaysWhereItIs) {
   const BodyId phantom = world.add_obstacle(sphere("head", 0.08, 4.4, origin_, 150e3));
   for (int k = 0; k < 8000; ++k) world.step(1.25e-4);
   EXPECT_LT((world.body_pose(phantom).translation() - origin_).norm(), 1e-9);
+}
+
+}  // namespace
+}  // namespace seabed
+
+namespace seabed {
+namespace {
+
+// The arm itself (links only: the world has no drives) swinging its gripper
+// into a free phantom: the peak follows v sqrt(k mu) with the arm's effective
+// mass at the contact point, 1 / (n^T J_p M^-1 J_p^T n), from the KDL model.
+TEST_F(PhantomContactTest, TheArmsLinksHittingAFreePhantomPeakAtVTimesTheRootOfKMu) {
+  WorldConfig config = config_;
+  config.gravity_m_per_s2.setZero();
+  World world(robot_, config);
+  JointVector q(4);
+  q << 0.0, 0.3, 1.6, 1.24;
+  JointVector q_dot = JointVector::Zero(4);
+  world.set_arm_state(q, q_dot);
+  const Eigen::Vector3d tool = world.tool_pose().translation();
+  const double r = 0.08, m_head = 4.4, k = 150e3;
+  const BodyId head = world.add_obstacle(
+      sphere("head", r, m_head, tool + Eigen::Vector3d(0.0, 0.035 + r, 0.02), k));
+  q_dot(0) = 2.0;  // yaw: the gripper moves sideways into the head
+  world.set_arm_state(q, q_dot);
+  double peak = 0.0, speed = 0.0;
+  Eigen::Vector3d point = Eigen::Vector3d::Zero(), normal = Eigen::Vector3d::Zero();
+  JointVector q_contact = q;
+  for (int step = 0; step < 1600; ++step) {
+    const JointVector q_before = [&] { JointVector a, b; world.arm_state(&a, &b); return a; }();
+    world.step(1.25e-4);
+    for (const ContactPoint& c : world.contacts()) {
+      if (c.body_a != head && c.body_b != head) continue;
+      if (speed == 0.0) {
+        point = c.position_m;
+        normal = c.normal;
+        q_contact = q_before;
+        const BodyId link = c.body_a == head ? c.body_b : c.body_a;
+        speed = std::abs(world.point_velocity(link, point).dot(normal));
+      }
+    }
+    peak = std::max(peak, normal_force_on(world, head));
+  }
+  ASSERT_GT(speed, 0.0);
+  const RobotModel model(robot_);
+  JointMatrix M;
+  model.mass_matrix(q_contact, &M);
+  ToolJacobian J;
+  model.tool_jacobian(q_contact, &J);
+  const Eigen::Vector3d lever = point - model.tool_pose(q_contact).translation();
+  Eigen::Matrix3d skew;
+  skew << 0, -lever.z(), lever.y(), lever.z(), 0, -lever.x(), -lever.y(), lever.x(), 0;
+  const Eigen::MatrixXd Jp = J.topRows(3) - skew * J.bottomRows(3);
+  const double m_arm = 1.0 / normal.dot(Jp * M.inverse() * Jp.transpose() * normal);
+  const double mu = m_arm * m_head / (m_arm + m_head);
+  const double expected = speed * std::sqrt(k * mu);
+  std::printf("  arm (links only) at %.3f m/s normal speed, effective mass %.3f kg, mu %.3f kg: "
+              "peak %.1f N, v sqrt(k mu) %.1f N\n", speed, m_arm, mu, peak, expected);
+  EXPECT_NEAR(peak, expected, 0.10 * expected);
 }
 
 }  // namespace

@@ -1,0 +1,153 @@
+// The ISO/TS 15066 scenarios closed-loop, with both controllers: the paper's
+// basic one without contact mode (it has none) and the extended one with it.
+// Figures printed; docs/safety.md explains them.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "control/robot_model.h"
+#include "scenario_support.h"
+
+namespace seabed {
+namespace {
+
+
+using testing::run_scenario;
+
+std::vector<std::string> controller(const std::string& kind) {
+  if (kind == "basic") return {"control.controller=basic", "control.contact_mode=false"};
+  return {"control.controller=extended"};
+}
+
+void print(const std::string& kind, const Metrics& m) {
+  const PhantomContact& c = m.safety.at(0);
+  std::printf("  %s %s: peak %.1f N at %.3f s (limit %.0f N), quasi-static %.1f N, energy %.4f J, "
+              "impact %.3f m/s, HIC15 %.3f; contact %.3f s, contact mode %.3f s, delay %.1f ms, "
+              "peak before detection %.1f N, false triggers %d -> %s\n",
+              m.scenario.c_str(), kind.c_str(), c.peak_force_N, c.peak_time_s, c.limit_N,
+              c.quasi_static_force_N, c.energy_J, c.impact_speed_m_per_s, c.hic15,
+              m.detection.first_true_contact_s, m.detection.contact_mode_entered_s,
+              1e3 * m.detection.detection_delay_s, m.detection.peak_force_before_detection_N,
+              m.detection.false_triggers, c.verdict.c_str());
+}
+
+// The arm's effective mass at the contact point along the contact normal n,
+// from the link inertias alone (the model of the controller, no rotors):
+// 1 / (n^T J_p M^-1 J_p^T n), J_p the Jacobian of the contact point.
+double arm_effective_mass_kg(const Session& session, double at_s, const Eigen::Vector3d& point,
+                             const Eigen::Vector3d& n) {
+  const RobotModel model(load_robot_description(session.scenario().robot));
+  JointVector q;
+  for (const Sample& s : session.samples())
+    if (s.t_s < at_s) q = s.q_rad;  // the pose of the period before the contact
+  JointMatrix M;
+  model.mass_matrix(q, &M);
+  ToolJacobian J;
+  model.tool_jacobian(q, &J);
+  const Eigen::Vector3d lever = point - model.tool_pose(q).translation();
+  Eigen::Matrix3d skew;
+  skew << 0, -lever.z(), lever.y(), lever.z(), 0, -lever.x(), -lever.y(), lever.x(), 0;
+  const Eigen::MatrixXd Jp = J.topRows(3) - skew * J.bottomRows(3);
+  return 1.0 / n.dot(Jp * M.inverse() * Jp.transpose() * n);
+}
+
+// The free-phantom peak v sqrt(k mu) with the arm's link-side effective mass
+// and the normal speed of the contact point; returns the prediction.
+double predicted_peak_N(const testing::Run& run) {
+  const PhantomContact& c = run.metrics.safety.at(0);
+  const PhantomSpec& spec = run.session->scenario().phantoms.at(0);
+  const PhantomTrack& track = run.session->safety_record().phantoms().at(0);
+  const double m_arm = arm_effective_mass_kg(*run.session, c.first_contact_s,
+                                             track.impact_point_m, track.impact_normal);
+  const double m_phantom = spec.region.effective_mass_kg;
+  const double mu = m_arm * m_phantom / (m_arm + m_phantom);
+  const double F = c.impact_normal_speed_m_per_s * std::sqrt(spec.stiffness_N_per_m * mu);
+  std::printf("  normal speed %.3f m/s, arm effective mass (links) %.3f kg, phantom %.1f kg, "
+              "mu %.3f kg: v sqrt(k mu) = %.1f N\n",
+              c.impact_normal_speed_m_per_s, m_arm, m_phantom, mu, F);
+  return F;
+}
+
+class SafetyScenario : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(SafetyScenario, HandClampStaysBelowTheHandLimitsAndContactModeHoldsTheClamp) {
+  const testing::Run run = run_scenario("hand_clamp", controller(GetParam()));
+  const Metrics& m = run.metrics;
+  print(GetParam(), m);
+  ASSERT_TRUE(m.diverged.empty()) << m.diverged;
+  ASSERT_EQ(m.safety.size(), 1u);
+  const PhantomContact& c = m.safety[0];
+  EXPECT_EQ(c.kind, "quasi_static");
+  EXPECT_EQ(c.limit_N, 140.0);
+  EXPECT_TRUE(c.contact);
+  EXPECT_TRUE(c.pass) << c.verdict;
+  // The torque limits cap a steady press at about 26.3 N from 0.4 m out
+  // (assets/robots/biorob_x5/README.md); at 0.45 m a little less. 10 % for the
+  // friction the drives add to the motor torque.
+  EXPECT_LE(c.quasi_static_force_N, 1.1 * 26.3);
+  EXPECT_GT(c.quasi_static_force_N, 3.0);
+  // The impact peak comes from the moving links, not from the motor torque.
+  EXPECT_GT(c.peak_force_N, c.quasi_static_force_N);
+  if (GetParam() == "extended") {
+    EXPECT_GE(m.detection.detection_delay_s, 0.0);
+    EXPECT_LE(m.detection.detection_delay_s, 0.02);  // measured 7 ms
+  } else {
+    EXPECT_EQ(m.detection.contact_mode_entries, 0);
+    // Without contact mode the arm presses close to what its torque limits allow.
+    EXPECT_GT(c.quasi_static_force_N, 18.0);  // measured 24 N
+  }
+}
+
+TEST(SafetyScenarios, ContactModeHalvesTheHandClampForceOfTheBasicController) {
+  const Metrics basic = run_scenario("hand_clamp", controller("basic")).metrics;
+  const Metrics extended = run_scenario("hand_clamp", controller("extended")).metrics;
+  std::printf("  quasi-static clamp: basic %.1f N, extended with contact mode %.1f N\n",
+              basic.safety.at(0).quasi_static_force_N, extended.safety.at(0).quasi_static_force_N);
+  EXPECT_LT(extended.safety.at(0).quasi_static_force_N, 0.6 * basic.safety.at(0).quasi_static_force_N);
+}
+
+TEST_P(SafetyScenario, ForearmStrikePeaksAtVRootKMuOfTheLinksAndPassesTheTransientLimit) {
+  const testing::Run run = run_scenario("forearm_strike", controller(GetParam()));
+  const Metrics& m = run.metrics;
+  print(GetParam(), m);
+  ASSERT_TRUE(m.diverged.empty()) << m.diverged;
+  const PhantomContact& c = m.safety.at(0);
+  EXPECT_EQ(c.kind, "transient");
+  EXPECT_EQ(c.limit_N, 320.0);
+  EXPECT_GT(c.impact_speed_m_per_s, 0.8);  // planned 0.92 m/s
+  // The 10 % (measured within 1 %): the rotors sit behind the springs
+  // and take no part in the 10 ms pulse.
+  const double F = predicted_peak_N(run);
+  EXPECT_NEAR(c.peak_force_N, F, 0.10 * F);
+  EXPECT_TRUE(c.pass) << c.verdict;
+  EXPECT_NEAR(c.energy_J, c.peak_force_N * c.peak_force_N / (2.0 * 40e3), 1e-9);
+}
+
+TEST_P(SafetyScenario, HeadImpactExceedsTheHeadLimitBeforeContactModeCanReact) {
+  const testing::Run run = run_scenario("head_impact", controller(GetParam()));
+  const Metrics& m = run.metrics;
+  print(GetParam(), m);
+  ASSERT_TRUE(m.diverged.empty()) << m.diverged;
+  const PhantomContact& c = m.safety.at(0);
+  EXPECT_EQ(c.limit_N, 130.0);  // no transient allowance for the head
+  const double F = predicted_peak_N(run);
+  EXPECT_NEAR(c.peak_force_N, F, 0.10 * F);
+  EXPECT_FALSE(c.pass);  // about 3x the limit at 1.1 m/s
+  // HIC15 from the phantom's acceleration: positive, and tiny against the
+  // automotive 1000 (a 4.4 kg head, about 10 g for about 7 ms).
+  EXPECT_GT(c.hic15, 0.1);
+  EXPECT_LT(c.hic15, 20.0);
+  if (GetParam() == "extended") {
+    // Contact mode comes after the peak: detection takes about as long as the pulse.
+    ASSERT_GE(m.detection.contact_mode_entered_s, 0.0);
+    EXPECT_GE(m.detection.contact_mode_entered_s, c.peak_time_s - 0.002);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(BothControllers, SafetyScenario, ::testing::Values("basic", "extended"),
+                         [](const auto& param_info) { return param_info.param; });
+
+}  // namespace
+}  // namespace seabed
