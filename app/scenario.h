@@ -64,6 +64,9 @@ struct Scenario {
   double control_period_s = 1.0e-3;
   int substeps = PlantConfig{}.substeps;
   Eigen::Vector3d gravity_m_per_s2 = Eigen::Vector3d(0.0, 0.0, -9.81);
+  // Scales the robot's pulley springs (k1, k2, so k_e) in the plant and in the
+  // controller's model alike: another robot, not a model error.
+  double spring_stiffness_scale = 1.0;
   std::vector<ObstacleSpec> obstacles; // world.obstacles (tables, payloads, phantoms later)
   std::vector<PhantomSpec> phantoms;   // world.phantoms
   std::vector<GraspEvent> grasps;      // world.events

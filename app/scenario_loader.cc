@@ -37,7 +37,8 @@ constexpr const char* kDefaultRobot = "assets/robots/biorob_x5/biorob_x5.urdf";
 // one per joint). docs/scenarios.md and scenario.schema.json say the same.
 constexpr const char* kFormat = R"({
   "name": "string", "description": "string", "robot": "string", "duration_s": "number",
-  "physics": {"control_period_s": "number", "substeps": "integer", "gravity_m_per_s2": "vector3"},
+  "physics": {"control_period_s": "number", "substeps": "integer", "gravity_m_per_s2": "vector3",
+              "spring_stiffness_scale": "number"},
   "world": {
     "obstacles": [{
       "name": "string", "shape": "string", "size_m": "vector3", "radius_m": "number",
@@ -1166,6 +1167,8 @@ Scenario convert(const Context& context, const Json& document) {
       static_cast<int>(physics["substeps"].integer_or(s.substeps, 1, 64, "an integer in [1, 64]"));
   s.gravity_m_per_s2 = physics["gravity_m_per_s2"].vector3_or(
       s.gravity_m_per_s2, closed(-100.0, 100.0, "an acceleration", "m/s^2"));
+  s.spring_stiffness_scale = physics["spring_stiffness_scale"].number_or(
+      s.spring_stiffness_scale, closed(0.01, 1000.0, "a scale factor of the pulley springs", ""));
 
   read_world(root["world"], robot, &s);
   read_trajectory(root["trajectory"], robot, &s);

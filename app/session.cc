@@ -19,6 +19,11 @@ BodyId find_named_body(const World& world, const std::string& name, const std::s
 Session::Session(const Scenario& scenario)
     : scenario_(scenario), robot_(load_robot_description(scenario.robot)) {
   const int n = robot_.dof();
+  for (DriveDescription& drive : robot_.drives) {
+    drive.spring_k1_N_per_m *= scenario_.spring_stiffness_scale;
+    drive.spring_k2_N_per_m *= scenario_.spring_stiffness_scale;
+    drive.stiffness_Nm_per_rad *= scenario_.spring_stiffness_scale;
+  }
   PlantConfig plant_config;
   plant_config.control_period_s = scenario_.control_period_s;
   plant_config.substeps = scenario_.substeps;

@@ -203,6 +203,9 @@ const char* const kMetricColumns[] = {
     "joint_error_rms_norm_rad", "joint_error_max_norm_rad", "joint_error_final_norm_rad",
     "cartesian_error_max_m",    "cartesian_error_final_m",  "execution_time_s",
     "contact.max_true_force_N", "contact.max_estimated_force_N", "contact.mode_entered_s",
+    "detection.detection_delay_s", "detection.peak_force_before_detection_N",
+    "detection.false_triggers", "safety.peak_force_N", "safety.quasi_static_force_N",
+    "safety.pass",
     "sim_time_s",               "verdict",                  "failed_expectations",
     "wall_time_s"};
 
@@ -335,7 +338,7 @@ std::vector<std::string> row_of(const SweepSpec& spec, std::size_t run, const Me
   std::vector<std::string> r = {std::to_string(run)};
   for (const json& v : spec.values[run]) r.push_back(value_text(v));
   if (m == nullptr) {
-    r.insert(r.end(), 10, "");
+    r.insert(r.end(), std::size(kMetricColumns) - 3, "");
     r.push_back("error");
     r.push_back(error);
     r.push_back("");
@@ -350,6 +353,20 @@ std::vector<std::string> row_of(const SweepSpec& spec, std::size_t run, const Me
   r.push_back(shortest(m->contact.max_true_force_N));
   r.push_back(shortest(m->contact.max_estimated_force_N));
   r.push_back(shortest(m->contact.mode_entered_s));
+  r.push_back(shortest(m->detection.detection_delay_s));
+  r.push_back(shortest(m->detection.peak_force_before_detection_N));
+  r.push_back(std::to_string(m->detection.false_triggers));
+  // Over the phantoms: the largest forces, and whether every verdict passed.
+  double peak = 0.0, held = 0.0;
+  bool safe = true;
+  for (const PhantomContact& c : m->safety) {
+    peak = std::max(peak, c.peak_force_N);
+    held = std::max(held, c.quasi_static_force_N);
+    safe = safe && c.pass;
+  }
+  r.push_back(shortest(peak));
+  r.push_back(shortest(held));
+  r.push_back(m->safety.empty() ? "" : (safe ? "1" : "0"));
   r.push_back(shortest(m->sim_time_s));
   r.push_back(m->pass ? "pass" : "fail");
   std::string failed;

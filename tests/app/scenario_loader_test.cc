@@ -91,6 +91,7 @@ TEST(ScenarioLoader, ConvertsEverySectionOfTheFullFixture) {
   EXPECT_EQ(s.control_period_s, 0.002);
   EXPECT_EQ(s.substeps, 4);
   EXPECT_EQ(s.gravity_m_per_s2, Eigen::Vector3d(0, 0, -9.5));
+  EXPECT_EQ(s.spring_stiffness_scale, 2.0);
 
   ASSERT_EQ(s.obstacles.size(), 6u);  // 4 obstacles, then the 2 phantoms
   const ObstacleSpec& table = s.obstacles[0];
