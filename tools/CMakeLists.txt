@@ -9,3 +9,9 @@ target_link_libraries(seabed_meshgen PRIVATE Eigen3::Eigen seabed_warnings)
 add_executable(seabed_reproduce reproduce.cc svg_plot.cc)
 target_link_libraries(seabed_reproduce PRIVATE seabed_app seabed_warnings)
 target_compile_definitions(seabed_reproduce PRIVATE SEABED_SOURCE_ROOT="${SEABED_SOURCE_ROOT}")
+
+# Runs the ISO/TS 15066 scenarios and sweeps, prints the tables of docs/safety.md
+# and writes docs/figures/threshold_window.svg.
+add_executable(seabed_safety_figures safety_figures.cc svg_plot.cc)
+target_link_libraries(seabed_safety_figures PRIVATE seabed_app seabed_warnings)
+target_compile_definitions(seabed_safety_figures PRIVATE SEABED_SOURCE_ROOT="${SEABED_SOURCE_ROOT}")

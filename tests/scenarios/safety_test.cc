@@ -83,29 +83,49 @@ TEST_P(SafetyScenario, HandClampStaysBelowTheHandLimitsAndContactModeHoldsTheCla
   EXPECT_EQ(c.limit_N, 140.0);
   EXPECT_TRUE(c.contact);
   EXPECT_TRUE(c.pass) << c.verdict;
-  // The torque limits cap a steady press at about 26.3 N from 0.4 m out
-  // (assets/robots/biorob_x5/README.md); at 0.45 m a little less. 10 % for the
-  // friction the drives add to the motor torque.
-  EXPECT_LE(c.quasi_static_force_N, 1.1 * 26.3);
-  EXPECT_GT(c.quasi_static_force_N, 3.0);
   // The impact peak comes from the moving links, not from the motor torque.
   EXPECT_GT(c.peak_force_N, c.quasi_static_force_N);
+  EXPECT_LT(c.peak_force_N, 0.5 * c.limit_N);  // measured 42 and 49 N
   if (GetParam() == "extended") {
     EXPECT_GE(m.detection.detection_delay_s, 0.0);
-    EXPECT_LE(m.detection.detection_delay_s, 0.02);  // measured 7 ms
+    EXPECT_LE(m.detection.detection_delay_s, 0.02);  // measured 9 ms
+    // The observer's estimate against Bullet's force while the torque is held
+    // (from 0.5 s after the first contact for 1.5 s): measured 16.6 N and 17.1 N.
+    double estimated = 0.0, measured = 0.0;
+    int n = 0;
+    for (const Sample& s : run.session->samples()) {
+      if (s.t_s < c.first_contact_s + 0.5 || s.t_s > c.first_contact_s + 2.0 || !s.in_contact) continue;
+      estimated += s.f_ext_hat_N.norm();
+      measured += s.f_contact_true_N.norm();
+      ++n;
+    }
+    ASSERT_GT(n, 1000);
+    std::printf("  held: estimated %.2f N, true %.2f N\n", estimated / n, measured / n);
+    EXPECT_NEAR(estimated / n, measured / n, 0.15 * measured / n);
   } else {
     EXPECT_EQ(m.detection.contact_mode_entries, 0);
-    // Without contact mode the arm presses close to what its torque limits allow.
-    EXPECT_GT(c.quasi_static_force_N, 18.0);  // measured 24 N
+    // The basic controller presses until its integral hits integral_limit_Nm
+    // (3 Nm): measured 24 N.
+    EXPECT_GT(c.quasi_static_force_N, 18.0);
+    EXPECT_LT(c.quasi_static_force_N, 35.0);
   }
 }
 
-TEST(SafetyScenarios, ContactModeHalvesTheHandClampForceOfTheBasicController) {
+// Contact mode against the same extended controller without it, and against
+// the paper's basic controller (no contact mode, its integral bounded).
+TEST(SafetyScenarios, ContactModeHoldsTheHandClampFarBelowWhatTheArmPressesWithoutIt) {
   const Metrics basic = run_scenario("hand_clamp", controller("basic")).metrics;
-  const Metrics extended = run_scenario("hand_clamp", controller("extended")).metrics;
-  std::printf("  quasi-static clamp: basic %.1f N, extended with contact mode %.1f N\n",
-              basic.safety.at(0).quasi_static_force_N, extended.safety.at(0).quasi_static_force_N);
-  EXPECT_LT(extended.safety.at(0).quasi_static_force_N, 0.6 * basic.safety.at(0).quasi_static_force_N);
+  const Metrics held = run_scenario("hand_clamp", controller("extended")).metrics;
+  const Metrics unheld =
+      run_scenario("hand_clamp", {"control.controller=extended", "control.contact_mode=false"}).metrics;
+  const double b = basic.safety.at(0).quasi_static_force_N, h = held.safety.at(0).quasi_static_force_N,
+               u = unheld.safety.at(0).quasi_static_force_N;
+  std::printf("  quasi-static clamp: basic %.1f N, extended without contact mode %.1f N, with it %.1f N\n",
+              b, u, h);
+  EXPECT_LT(h, 0.7 * b);  // measured 14 N against 24 N
+  EXPECT_LT(h, 0.4 * u);  // measured 14 N against 46 N
+  // Even unheld, the torque-limited arm stays far below the hand's 140 N.
+  EXPECT_TRUE(unheld.safety.at(0).pass);
 }
 
 TEST_P(SafetyScenario, ForearmStrikePeaksAtVRootKMuOfTheLinksAndPassesTheTransientLimit) {

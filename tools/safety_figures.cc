@@ -1,0 +1,226 @@
+// Regenerates the figures of docs/safety.md: runs the ISO/TS 15066 scenarios
+// with both controllers, the threshold-window sweeps and the elasticity sweep,
+// prints their tables (Markdown) and writes docs/figures/threshold_window.svg.
+//
+//   build/tools/seabed_safety_figures [--docs DIR]
+
+#include <algorithm>
+#include <cstdarg>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <future>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "app/scenario_loader.h"
+#include "app/session.h"
+#include "app/sweep.h"
+#include "control/robot_model.h"
+#include "description/input_error.h"
+#include "svg_plot.h"
+
+namespace seabed {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kRoot = SEABED_SOURCE_ROOT;
+
+struct Result {
+  std::vector<std::string> overrides;
+  std::unique_ptr<Session> session;
+  Metrics metrics;
+};
+
+Result run(const fs::path& scenario, const std::vector<std::string>& overrides) {
+  Result r;
+  r.overrides = overrides;
+  r.session = std::make_unique<Session>(load_scenario(scenario, overrides));
+  r.metrics = r.session->run();
+  return r;
+}
+
+// Every run of a sweep file, two at a time (the machine has two cores).
+std::vector<Result> run_sweep(const fs::path& file) {
+  const SweepSpec spec = load_sweep(file);
+  std::vector<Result> results(spec.values.size());
+  for (std::size_t k = 0; k < results.size(); k += 2) {
+    std::vector<std::future<Result>> jobs;
+    for (std::size_t j = k; j < std::min(k + 2, results.size()); ++j)
+      jobs.push_back(std::async(std::launch::async, [&spec, j] {
+        return run(spec.scenario, sweep_run_overrides(spec, j));
+      }));
+    for (std::size_t j = 0; j < jobs.size(); ++j) results[k + j] = jobs[j].get();
+  }
+  return results;
+}
+
+[[gnu::format(printf, 1, 2)]] std::string fmt(const char* format, ...) {
+  char text[128];
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(text, sizeof text, format, args);
+  va_end(args);
+  return text;
+}
+
+std::string ms_or_never(double s) { return s < 0.0 ? "never" : fmt("%.0f ms", 1e3 * s); }
+
+std::vector<std::string> controller(const std::string& kind) {
+  if (kind == "basic") return {"control.controller=basic", "control.contact_mode=false"};
+  return {"control.controller=extended"};
+}
+
+void scenarios_table() {
+  std::printf("| scenario | controller | region, kind | impact speed | peak force | quasi-static "
+              "force | limit | energy | HIC15 | contact mode after | peak before detection | "
+              "false triggers | verdict |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const char* name : {"hand_clamp", "forearm_strike", "head_impact"}) {
+    for (const char* kind : {"basic", "extended"}) {
+      const Result r = run(kRoot / "assets/scenarios" / (std::string(name) + ".json"), controller(kind));
+      const PhantomContact& c = r.metrics.safety.at(0);
+      const DetectionMetrics& d = r.metrics.detection;
+      std::printf("| %s | %s | %s, %s | %.2f m/s | %.1f N | %.1f N | %.0f N | %.3f J | %s | %s | "
+                  "%.1f N | %d | %s |\n",
+                  name, kind == std::string("basic") ? "basic, no contact mode" : "extended",
+                  c.body_region.c_str(), c.kind.c_str(), c.impact_speed_m_per_s, c.peak_force_N,
+                  c.quasi_static_force_N, c.limit_N, c.energy_J,
+                  c.hic15 < 0.0 ? "-" : fmt("%.2f", c.hic15).c_str(),
+                  ms_or_never(d.detection_delay_s).c_str(), d.peak_force_before_detection_N,
+                  d.false_triggers, c.pass ? "pass" : ("**fail**: " + c.verdict).c_str());
+    }
+  }
+}
+
+void threshold_window(const fs::path& docs) {
+  const std::vector<Result> payload = run_sweep(kRoot / "assets/sweeps/threshold_window_payload.json");
+  const std::vector<Result> hand = run_sweep(kRoot / "assets/sweeps/threshold_window_hand.json");
+  const Result unheld = run(kRoot / "assets/scenarios/hand_clamp.json",
+                            {"control.controller=extended", "control.contact_mode=false"});
+  const double unheld_clamp_N = unheld.metrics.safety.at(0).quasi_static_force_N;
+  std::printf("\nWithout contact mode the extended controller clamps the hand with %.1f N "
+              "(quasi-static), peak %.1f N.\n\n",
+              unheld_clamp_N, unheld.metrics.safety.at(0).peak_force_N);
+  std::printf("| threshold | payload lift: false triggers | hand: contact mode after | hand: peak "
+              "before detection | hand: quasi-static clamp | hand: peak force | hand verdict | "
+              "feasible |\n|---|---|---|---|---|---|---|---|\n");
+  Plot plot;
+  plot.title = "Contact threshold window: payload lift (no contact) and hand clamp";
+  plot.x_label = "contact threshold [N]";
+  plot.y_label = "count, ms, N (see legend)";
+  plot.width = 760;
+  PlotSeries triggers{"payload lift: false triggers [count]", "#d62728", {}, {}},
+      delay{"hand: detection delay [ms]", "#1f77b4", {}, {}},
+      held{"hand: quasi-static clamp [N]", "#2ca02c", {}, {}},
+      peak{"hand: peak force / 10 [N]", "#9467bd", {}, {}};
+  std::vector<double> feasible;
+  for (std::size_t k = 0; k < payload.size() && k < hand.size(); ++k) {
+    const double threshold = payload[k].session->scenario().supervisor.contact_threshold_N;
+    const DetectionMetrics& p = payload[k].metrics.detection;
+    const DetectionMetrics& h = hand[k].metrics.detection;
+    const PhantomContact& c = hand[k].metrics.safety.at(0);
+    // Feasible: never triggers without contact in the lift; on the hand it
+    // engages at the impact (within 20 ms), the verdict passes, and the held
+    // clamp stays below the one without contact mode.
+    const bool ok = p.false_triggers == 0 && h.detection_delay_s >= 0.0 &&
+                    h.detection_delay_s <= 0.02 && c.pass && c.quasi_static_force_N < unheld_clamp_N;
+    if (ok) feasible.push_back(threshold);
+    std::printf("| %.0f N | %d | %s | %.1f N | %.1f N | %.1f N | %s | %s |\n", threshold,
+                p.false_triggers, ms_or_never(h.detection_delay_s).c_str(),
+                h.peak_force_before_detection_N, c.quasi_static_force_N, c.peak_force_N,
+                c.pass ? "pass" : "fail", ok ? "**yes**" : "no");
+    triggers.x.push_back(threshold);
+    triggers.y.push_back(std::min(p.false_triggers, 50));
+    delay.x.push_back(threshold);
+    delay.y.push_back(h.detection_delay_s < 0.0 ? 0.0 : std::min(1e3 * h.detection_delay_s, 100.0));
+    held.x.push_back(threshold);
+    held.y.push_back(c.quasi_static_force_N);
+    peak.x.push_back(threshold);
+    peak.y.push_back(0.1 * c.peak_force_N);
+  }
+  plot.series = {triggers, delay, held, peak};
+  for (double t : feasible) plot.bands.push_back({t - 0.4, t + 0.4, "rgba(44,160,44,0.25)"});
+  fs::create_directories(docs / "figures");
+  std::ofstream(docs / "figures" / "threshold_window.svg") << plot.svg();
+  std::printf("\n(false triggers capped at 50 and delays at 100 ms in the plot.)\n");
+}
+
+// The arm's effective mass at the contact point along its normal, from the
+// link inertia M and, for `rigid`, with the rotors as if the springs were
+// rigid: M + J_t^T B J_t (B the reflected rotor inertias).
+double effective_mass_kg(const Session& session, bool rigid) {
+  const RobotDescription robot = load_robot_description(session.scenario().robot);
+  const RobotModel model(robot);
+  const PhantomTrack& track = session.safety_record().phantoms().at(0);
+  double first = -1.0;
+  for (std::size_t k = 0; k < track.force_N.size(); ++k)
+    if (track.force_N[k] > 0.0) {
+      first = session.samples()[k].t_s;
+      break;
+    }
+  JointVector q;
+  for (const Sample& s : session.samples())
+    if (s.t_s < first) q = s.q_rad;
+  JointMatrix M;
+  model.mass_matrix(q, &M);
+  if (rigid) {
+    Eigen::MatrixXd B = Eigen::MatrixXd::Zero(robot.dof(), robot.dof());
+    for (int i = 0; i < robot.dof(); ++i) B(i, i) = robot.drives[i].rotor_inertia_reflected_kgm2;
+    M += robot.tendon_coupling.transpose() * B * robot.tendon_coupling;
+  }
+  ToolJacobian J;
+  model.tool_jacobian(q, &J);
+  const Eigen::Vector3d lever = track.impact_point_m - model.tool_pose(q).translation();
+  Eigen::Matrix3d skew;
+  skew << 0, -lever.z(), lever.y(), lever.z(), 0, -lever.x(), -lever.y(), lever.x(), 0;
+  const Eigen::MatrixXd Jp = J.topRows(3) - skew * J.bottomRows(3);
+  const Eigen::Vector3d& n = track.impact_normal;
+  return 1.0 / n.dot(Jp * M.inverse() * Jp.transpose() * n);
+}
+
+void elasticity() {
+  const std::vector<Result> runs = run_sweep(kRoot / "assets/sweeps/elasticity_forearm.json");
+  std::printf("\n| springs | controller | joint 1 k_e | impact normal speed | peak force | energy | "
+              "peak / speed | arm mass implied | links only | rotors rigidly coupled | verdict |\n"
+              "|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const Result& r : runs) {
+    const Scenario& s = r.session->scenario();
+    const PhantomContact& c = r.metrics.safety.at(0);
+    const double k = s.phantoms.at(0).stiffness_N_per_m, m_ph = s.phantoms.at(0).region.effective_mass_kg;
+    const double v = c.impact_normal_speed_m_per_s;
+    if (!c.contact || v <= 0.0) {
+      std::printf("| x%.0f | %s | no contact (%s) |\n", s.spring_stiffness_scale,
+                  r.metrics.controller.c_str(), r.metrics.diverged.c_str());
+      continue;
+    }
+    const double mu = std::pow(c.peak_force_N / v, 2) / k;
+    const double implied = mu * m_ph / (m_ph - mu);
+    const double k_e = 45.0 * s.spring_stiffness_scale;
+    std::printf("| x%.0f | %s | %.0f Nm/rad | %.3f m/s | %.1f N | %.3f J | %.1f N s/m | %.2f kg | "
+                "%.2f kg | %.2f kg | %s |\n",
+                s.spring_stiffness_scale, r.metrics.controller.c_str(), k_e, v, c.peak_force_N,
+                c.energy_J, c.peak_force_N / v, implied, effective_mass_kg(*r.session, false),
+                effective_mass_kg(*r.session, true), c.pass ? "pass" : "fail");
+  }
+}
+
+}  // namespace
+}  // namespace seabed
+
+int main(int argc, char** argv) {
+  std::filesystem::path docs = seabed::kRoot / "docs";
+  for (int i = 1; i + 1 < argc; ++i)
+    if (std::string(argv[i]) == "--docs") docs = argv[i + 1];
+  try {
+    seabed::scenarios_table();
+    seabed::threshold_window(docs);
+    seabed::elasticity();
+  } catch (const seabed::InputError& error) {
+    std::fprintf(stderr, "%s\n", error.what());
+    return 2;
+  }
+  return 0;
+}
