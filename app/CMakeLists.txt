@@ -4,6 +4,7 @@ add_library(seabed_app STATIC
   bench_command.cc
   scenario_loader.cc
   session.cc
+  safety_recorder.cc
   metrics.cc
   interrupt.cc
   recorder.cc

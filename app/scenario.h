@@ -10,6 +10,7 @@
 #include "control/controller.h"
 #include "control/trajectory.h"
 #include "engine/plant.h"
+#include "safety/body_regions.h"
 #include "safety/contact_supervisor.h"
 
 namespace seabed {
@@ -31,6 +32,19 @@ struct Disturbance {
   double end_s = 0.0;
 };
 
+// A body-region phantom (ISO/TS 15066 Annex A): a sphere whose contact spring
+// is the region's spring constant. Free: a body of the region's effective mass
+// without gravity (transient contact). Clamped: fixed in the world, backed by
+// the surface it sits on (quasi-static clamping; the effective mass plays no
+// part). Each phantom is also an obstacle of the same name in `obstacles`.
+struct PhantomSpec {
+  std::string name;
+  BodyRegion region;                   // from the body-region table
+  bool clamped = false;
+  double contact_area_cm2 = 1.0;       // for the pressure
+  double stiffness_N_per_m = 0.0;      // the region's spring constant
+};
+
 // An expectation on a metric: `metric` is a dotted path into metrics.json
 // (e.g. "contact.max_true_force_N", "joint_error_rms_rad.1"), compared with
 // one of lt, le, gt, ge against `value`.
@@ -50,7 +64,11 @@ struct Scenario {
   double control_period_s = 1.0e-3;
   int substeps = PlantConfig{}.substeps;
   Eigen::Vector3d gravity_m_per_s2 = Eigen::Vector3d(0.0, 0.0, -9.81);
+  // Scales the robot's pulley springs (k1, k2, so k_e) in the plant and in the
+  // controller's model alike: another robot, not a model error.
+  double spring_stiffness_scale = 1.0;
   std::vector<ObstacleSpec> obstacles; // world.obstacles (tables, payloads, phantoms later)
+  std::vector<PhantomSpec> phantoms;   // world.phantoms
   std::vector<GraspEvent> grasps;      // world.events
   TrajectorySpec trajectory;
   ControllerConfig controller;         // control.controller, control.gains, model_errors

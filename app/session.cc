@@ -19,6 +19,11 @@ BodyId find_named_body(const World& world, const std::string& name, const std::s
 Session::Session(const Scenario& scenario)
     : scenario_(scenario), robot_(load_robot_description(scenario.robot)) {
   const int n = robot_.dof();
+  for (DriveDescription& drive : robot_.drives) {
+    drive.spring_k1_N_per_m *= scenario_.spring_stiffness_scale;
+    drive.spring_k2_N_per_m *= scenario_.spring_stiffness_scale;
+    drive.stiffness_Nm_per_rad *= scenario_.spring_stiffness_scale;
+  }
   PlantConfig plant_config;
   plant_config.control_period_s = scenario_.control_period_s;
   plant_config.substeps = scenario_.substeps;
@@ -48,6 +53,7 @@ Session::Session(const Scenario& scenario)
   command_.motor_torque_Nm.setZero(n);
   periods_total_ = static_cast<int>(std::llround(scenario_.duration_s / scenario_.control_period_s));
   samples_.reserve(periods_total_ + 1);
+  safety_ = std::make_unique<SafetyRecorder>(scenario_, plant_->world(), periods_total_);
   wall_start_ = std::chrono::steady_clock::now();
 }
 
@@ -84,6 +90,7 @@ bool Session::step() {
   plant_->step(command_);
   ++periods_done_;
   record(control, supervision, reference);
+  safety_->record(*plant_);
   return !over();
 }
 
@@ -140,6 +147,7 @@ const Metrics& Session::finish() {
   m.execution_time_s = trajectory_->finished_at_s();
   m.stop_points = trajectory_->stop_points();
   compute_sample_metrics(samples_, scenario_.control_period_s, &m);
+  compute_safety_metrics(scenario_, *safety_, samples_, &m);
   check_expectations(scenario_.expect, &m);
   if (!m.diverged.empty()) {
     m.pass = false;
