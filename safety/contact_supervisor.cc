@@ -44,17 +44,23 @@ std::string ContactSupervisor::set_params(const SupervisorParams& params) {
 const SupervisorState& ContactSupervisor::apply(double time_s, const ControlOutput& control,
                                                 const Reference& reference) {
   const double force = control.f_ext_hat_N.norm();
+  const double release_N = params_.contact_threshold_N - params_.hysteresis_N;
+  // A contact is left only once: after a release with the force still up (the
+  // reference moved away and the arm is pulling off), a new entry waits until
+  // the force has fallen to the release level. Otherwise the next period
+  // would re-enter and hold a torque caught mid-pull.
+  if (force < release_N) state_.armed = true;
   if (!params_.enabled) {
     state_.contact_mode = false;
   } else if (!state_.contact_mode) {
-    if (force > params_.contact_threshold_N) {
+    if (force > params_.contact_threshold_N && state_.armed) {
       state_.contact_mode = true;
       state_.entered_s = time_s;
       ++state_.entries;
       state_.held_tau_c_Nm = control.tau_c_Nm;
     }
   } else if (time_s - state_.entered_s >= params_.min_dwell_s) {
-    const bool force_gone = force < params_.contact_threshold_N - params_.hysteresis_N;
+    const bool force_gone = force < release_N;
     // The estimated force points from the obstacle into the arm: a reference
     // that lies that way, off the tool, has been moved away from the contact.
     bool moved_away = false;
@@ -66,6 +72,7 @@ const SupervisorState& ContactSupervisor::apply(double time_s, const ControlOutp
     if (force_gone || moved_away) {
       state_.contact_mode = false;
       state_.left_s = time_s;
+      state_.armed = force_gone;
     }
   }
   // Share of the held torque still in the command after an exit.

@@ -7,7 +7,9 @@
 // contact mode after the minimum dwell when the force estimate falls below
 // threshold - hysteresis, or when the reference has moved away from the
 // contact (further than release_distance_m along the estimated force, which
-// points from the obstacle into the arm). Torque limits are applied last.
+// points from the obstacle into the arm); after such an exit it enters again
+// only once the force has fallen below the release level (the contact being
+// left is not a new one). Torque limits are applied last.
 //
 // Invariant: while in contact mode the held torque is constant.
 
@@ -38,6 +40,9 @@ struct SupervisorState {
   int entries = 0;
   JointVector held_tau_c_Nm;         // valid in contact mode, and while blending out
   double left_s = -1.0;              // last exit time; -1: never
+  // False from an exit with the force still above the release level until it
+  // falls below: no re-entry into the contact being left.
+  bool armed = true;
   JointVector tau_m_Nm;              // the command after hold and limits (reflected)
   bool saturated = false;            // a limit cut the command this period
 };

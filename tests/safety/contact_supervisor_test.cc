@@ -64,6 +64,24 @@ TEST_F(SupervisorTest, LeavesWhenTheReferenceMovesAwayFromTheContact) {
                    .contact_mode);
 }
 
+TEST_F(SupervisorTest, DoesNotReenterTheContactItIsPullingOffUntilTheForceHasFallen) {
+  ContactSupervisor supervisor(params_, limits_);
+  const JointVector held = JointVector::Constant(4, 1.0), pulling = JointVector::Constant(4, -2.0);
+  const Reference lifted = reference_at(Eigen::Vector3d(0.4, 0, 0.12));  // 2 cm above the tool
+  supervisor.apply(0.0, output_with(12.0, held), pressing_);
+  ASSERT_FALSE(supervisor.apply(0.1, output_with(12.0, pulling), lifted).contact_mode);
+  // Still pressing while pulling off, reference back over the contact: no new entry.
+  EXPECT_FALSE(supervisor.apply(0.101, output_with(14.0, pulling), pressing_).contact_mode);
+  EXPECT_FALSE(supervisor.state().armed);
+  EXPECT_EQ(supervisor.state().entries, 1);
+  // The force falls below the release level (7 N): the next contact counts.
+  EXPECT_FALSE(supervisor.apply(0.2, output_with(6.0, pulling), pressing_).contact_mode);
+  EXPECT_TRUE(supervisor.state().armed);
+  EXPECT_TRUE(supervisor.apply(0.3, output_with(11.0, pulling), pressing_).contact_mode);
+  EXPECT_EQ(supervisor.state().entries, 2);
+  EXPECT_EQ(supervisor.state().held_tau_c_Nm, pulling);
+}
+
 TEST_F(SupervisorTest, TorqueLimitsApplyLastAndAreReported) {
   ContactSupervisor supervisor(params_, limits_);
   const SupervisorState& s = supervisor.apply(0.0, output_with(0.0, JointVector::Constant(4, 25.0)), pressing_);

@@ -8,7 +8,10 @@
 //   _rad, _m          5 %, 1e-3 (rad or m)
 //   _s                2 %, 0.02 s        (times of events, durations)
 //   _N, _Nm           5 %, 0.5 N / 0.05 Nm
+//   _m_per_s          5 %, 1e-3 m/s      (impact speeds)
 //   _per_s            10 %, 0.05         (drifts, which sit near zero)
+//   _N_per_cm2, _J    5 %, 0.05 N/cm2 / 1e-3 J
+//   hic15             5 %, 0.5
 //   anything else     exact to 1e-9      (counts, flags)
 // The tolerances cover rounding moving a stick-slip transition by a period or
 // two (the mm-level end states are sensitive to the order of additions,
@@ -61,7 +64,11 @@ struct Tolerance {
 
 // The leaf's key (without array indices) decides.
 Tolerance tolerance_for(const std::string& key) {
+  if (ends_with(key, "_m_per_s")) return {0.05, 1e-3};
   if (ends_with(key, "_per_s")) return {0.10, 0.05};
+  if (ends_with(key, "_N_per_cm2")) return {0.05, 0.05};
+  if (ends_with(key, "_J")) return {0.05, 1e-3};
+  if (key == "hic15") return {0.05, 0.5};
   if (ends_with(key, "_rad") || ends_with(key, "_m")) return {0.05, 1e-3};
   if (ends_with(key, "_s")) return {0.02, 0.02};
   if (ends_with(key, "_Nm")) return {0.05, 0.05};
@@ -142,7 +149,10 @@ TEST(GoldenTolerance, FollowsTheUnitOfTheMetric) {
   EXPECT_EQ(tolerance_for("cartesian_error_final_m").absolute, 1e-3);
   EXPECT_EQ(tolerance_for("mode_entered_s").absolute, 0.02);
   EXPECT_EQ(tolerance_for("max_true_force_N").absolute, 0.5);
-  EXPECT_EQ(tolerance_for("entries").relative, 0.0);
+  EXPECT_EQ(tolerance_for("impact_speed_m_per_s").relative, 0.05);
+  EXPECT_EQ(tolerance_for("peak_pressure_N_per_cm2").absolute, 0.05);
+  EXPECT_EQ(tolerance_for("energy_J").absolute, 1e-3);
+  EXPECT_EQ(tolerance_for("contact_mode_entries").relative, 0.0);
   std::vector<std::string> problems;
   compare(json{{"a_N", 10.6}}, json{{"a_N", 10.0}}, "", "", &problems);
   EXPECT_EQ(problems.size(), 1u) << "0.6 N off at 10 N is beyond 5 % and 0.5 N";
