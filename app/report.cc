@@ -168,23 +168,40 @@ void metrics_tables(const Metrics& m, std::ostringstream* h) {
   }
 }
 
-void safety_table(const json& safety, std::ostringstream* h) {
+void safety_table(const json& safety, const json& detection, std::ostringstream* h) {
   if (!safety.is_array() || safety.empty()) {
     *h << "<p>No safety verdicts in this run's metrics.</p>\n";
-    return;
+  } else {
+    *h << "<table><thead><tr><th>phantom</th><th>body region</th><th>kind</th><th>impact speed</th>"
+          "<th>peak force</th><th>quasi-static force</th><th>limit</th><th>energy</th><th>HIC15</th>"
+          "<th>verdict</th></tr></thead><tbody>\n";
+    for (const json& s : safety) {
+      const auto num = [&](const char* key, int digits) {
+        return s.contains(key) && s[key].is_number() ? significant(s[key].get<double>(), digits)
+                                                     : std::string("–");
+      };
+      const bool hic = s.contains("hic15") && s["hic15"].is_number() && s["hic15"].get<double>() >= 0.0;
+      *h << "<tr><td>" << escape_markup(s.value("name", "")) << "</td><td>"
+         << escape_markup(s.value("body_region", "")) << "</td><td>"
+         << escape_markup(s.value("kind", "")) << "</td><td>" << num("impact_speed_m_per_s", 3)
+         << " m/s</td><td>" << num("peak_force_N", 4) << " N</td><td>"
+         << num("quasi_static_force_N", 4) << " N</td><td>" << num("limit_N", 4) << " N</td><td>"
+         << num("energy_J", 3) << " J</td><td>" << (hic ? num("hic15", 3) : std::string("–"))
+         << "</td>" << verdict_cell(s.value("pass", false)) << "</tr>\n";
+    }
+    *h << "</tbody></table>\n";
   }
-  *h << "<table><thead><tr><th>body region</th><th>kind</th><th>peak force</th><th>limit</th>"
-        "<th>energy</th><th>verdict</th></tr></thead><tbody>\n";
-  for (const json& s : safety) {
-    const auto num = [&](const char* key) {
-      return s.contains(key) && s[key].is_number() ? number(s[key].get<double>(), 2) : "–";
-    };
-    *h << "<tr><td>" << escape_markup(s.value("body_region", "")) << "</td><td>"
-       << escape_markup(s.value("kind", "")) << "</td><td>" << num("peak_force_N") << " N</td><td>"
-       << num("limit_N") << " N</td><td>" << num("energy_J") << " J</td>"
-       << verdict_cell(s.value("pass", false)) << "</tr>\n";
-  }
-  *h << "</tbody></table>\n";
+  if (!detection.is_object() || !detection.contains("first_true_contact_s")) return;
+  const auto seconds = [&](const char* key) {
+    const double t = detection[key].get<double>();
+    return t < 0.0 ? std::string("never") : significant(t, 4) + " s";
+  };
+  *h << "<p>Detection: first true contact " << seconds("first_true_contact_s")
+     << ", contact mode " << seconds("contact_mode_entered_s") << ", delay "
+     << seconds("detection_delay_s") << "; peak force before detection "
+     << significant(detection["peak_force_before_detection_N"].get<double>(), 4)
+     << " N; false triggers " << detection["false_triggers"].get<int>() << " of "
+     << detection["contact_mode_entries"].get<int>() << " contact-mode entries.</p>\n";
 }
 
 // Planned ends of the waypoints' segments, with no waiting at stop points.
@@ -263,7 +280,7 @@ std::string report_html(const RunRecord& r) {
   h << "</section>\n<section><h2>Metrics</h2>\n";
   metrics_tables(m, &h);
   h << "</section>\n<section><h2>Safety</h2>\n";
-  safety_table(metrics["safety"], &h);
+  safety_table(metrics["safety"], metrics["detection"], &h);
   h << "</section>\n";
   h << "<section><h2>Joint errors <small>q<sub>d</sub> − q, with the planned ends of the segments "
        "(paper Fig. 5)</small></h2><div id=\"joint-errors\" class=\"plots\"></div></section>\n"

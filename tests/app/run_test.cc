@@ -125,6 +125,27 @@ TEST_F(RunCommand, MetricsJsonHasEveryKeyOfTheDesignContract) {
   EXPECT_NEAR(m["sim_time_s"].get<double>(), kFixtureDuration_s, 1e-9);
 }
 
+TEST_F(RunCommand, APhantomRunReportsItsSafetyVerdictInMetricsAndReport) {
+  const fs::path scenario = kRoot / "assets/scenarios/head_impact.json";
+  const CliResult r = run_seabed({"run", scenario.string(), "--out", (dir_ / "h").string()}, dir_);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;  // no pass expectation: the head verdict fails
+  const json m = json::parse(read(dir_ / "h/metrics.json"));
+  ASSERT_EQ(m["safety"].size(), 1u);
+  const json& s = m["safety"][0];
+  for (const char* key : {"body_region", "peak_force_N", "limit_N", "kind", "energy_J", "pass",
+                          "quasi_static_force_N", "impact_speed_m_per_s", "hic15"})
+    EXPECT_TRUE(s.contains(key)) << key;
+  EXPECT_EQ(s["body_region"], "skull_forehead");
+  EXPECT_EQ(s["kind"], "transient");
+  EXPECT_EQ(s["pass"], false);
+  for (const char* key : {"first_true_contact_s", "contact_mode_entered_s", "detection_delay_s",
+                          "peak_force_before_detection_N", "false_triggers"})
+    EXPECT_TRUE(m["detection"].contains(key)) << key;
+  const std::string html = read(dir_ / "h/report.html");
+  EXPECT_NE(html.find("skull_forehead"), std::string::npos);
+  EXPECT_NE(html.find("Detection: first true contact"), std::string::npos);
+}
+
 TEST_F(RunCommand, TimeseriesCsvHasAHeaderWithUnitsAndOneRowPerControlPeriod) {
   ASSERT_EQ(run_fixture("csv").exit_code, 0);
   const std::vector<std::string> rows = lines(read(dir_ / "csv/timeseries.csv"));
