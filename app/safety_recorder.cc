@@ -54,6 +54,57 @@ void SafetyRecorder::record(const Plant& plant) {
   }
 }
 
+DetectionMetrics detect_contact(const std::vector<Sample>& samples, const std::vector<char>& touching,
+                                const std::vector<const std::vector<double>*>& phantom_forces,
+                                double period_s) {
+  DetectionMetrics d;
+  const std::size_t n = std::min(samples.size(), touching.size());
+  std::size_t first = n;
+  for (std::size_t k = 0; k < n; ++k)
+    if (touching[k]) {
+      first = k;
+      break;
+    }
+  const auto true_force = [&](std::size_t k) {
+    double f = samples[k].f_contact_true_N.norm();
+    for (const std::vector<double>* force : phantom_forces)
+      if (k < force->size()) f = std::max(f, (*force)[k]);
+    return f;
+  };
+  const std::size_t lookback =
+      static_cast<std::size_t>(std::llround(kFalseTriggerLookback_s / period_s));
+  // Already holding when the contact comes (after an earlier entry): detected at once.
+  if (first < n && samples[first].contact_mode) d.contact_mode_entered_s = samples[first].t_s;
+  double error_sq = 0.0;
+  int error_n = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const bool entry = samples[k].contact_mode && (k == 0 || !samples[k - 1].contact_mode);
+    if (entry) {
+      ++d.contact_mode_entries;
+      bool explained = false;
+      for (std::size_t j = k >= lookback ? k - lookback : 0; j <= k; ++j) explained |= touching[j] != 0;
+      if (!explained) {
+        ++d.false_triggers;
+        if (d.first_false_trigger_s < 0.0) d.first_false_trigger_s = samples[k].t_s;
+      }
+      if (k >= first && d.contact_mode_entered_s < 0.0) d.contact_mode_entered_s = samples[k].t_s;
+    }
+    if (k >= first && d.contact_mode_entered_s < 0.0)
+      d.peak_force_before_detection_N = std::max(d.peak_force_before_detection_N, true_force(k));
+    if (samples[k].in_contact) {
+      const double e = samples[k].f_ext_hat_N.norm() - samples[k].f_contact_true_N.norm();
+      error_sq += e * e;
+      d.force_error_max_N = std::max(d.force_error_max_N, std::abs(e));
+      ++error_n;
+    }
+  }
+  if (first < n) d.first_true_contact_s = samples[first].t_s;
+  if (d.first_true_contact_s >= 0.0 && d.contact_mode_entered_s >= 0.0)
+    d.detection_delay_s = d.contact_mode_entered_s - d.first_true_contact_s;
+  d.force_error_rms_N = error_n > 0 ? std::sqrt(error_sq / error_n) : 0.0;
+  return d;
+}
+
 void compute_safety_metrics(const Scenario& scenario, const SafetyRecorder& recorder,
                             const std::vector<Sample>& samples, Metrics* m) {
   const double dt = scenario.control_period_s;
@@ -89,51 +140,9 @@ void compute_safety_metrics(const Scenario& scenario, const SafetyRecorder& reco
     m->safety.push_back(evaluate_phantom_contact(in));
   }
 
-  // Detection of the first true contact by the contact-mode supervisor.
-  DetectionMetrics& d = m->detection;
-  d = DetectionMetrics{};
-  const std::vector<char>& touching = recorder.touching();
-  const std::size_t n = std::min(samples.size(), touching.size());
-  std::size_t first = n;
-  for (std::size_t k = 0; k < n; ++k)
-    if (touching[k]) {
-      first = k;
-      break;
-    }
-  const auto true_force = [&](std::size_t k) {
-    double f = samples[k].f_contact_true_N.norm();
-    for (const PhantomTrack& track : recorder.phantoms())
-      if (k < track.force_N.size()) f = std::max(f, track.force_N[k]);
-    return f;
-  };
-  const std::size_t lookback = static_cast<std::size_t>(std::llround(kFalseTriggerLookback_s / dt));
-  double error_sq = 0.0;
-  int error_n = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    const bool entry = samples[k].contact_mode && (k == 0 || !samples[k - 1].contact_mode);
-    if (entry) {
-      ++d.contact_mode_entries;
-      bool explained = false;
-      for (std::size_t j = k >= lookback ? k - lookback : 0; j <= k; ++j) explained |= touching[j] != 0;
-      if (!explained) {
-        ++d.false_triggers;
-        if (d.first_false_trigger_s < 0.0) d.first_false_trigger_s = samples[k].t_s;
-      }
-      if (k >= first && d.contact_mode_entered_s < 0.0) d.contact_mode_entered_s = samples[k].t_s;
-    }
-    if (k >= first && d.contact_mode_entered_s < 0.0)
-      d.peak_force_before_detection_N = std::max(d.peak_force_before_detection_N, true_force(k));
-    if (samples[k].in_contact) {
-      const double e = samples[k].f_ext_hat_N.norm() - samples[k].f_contact_true_N.norm();
-      error_sq += e * e;
-      d.force_error_max_N = std::max(d.force_error_max_N, std::abs(e));
-      ++error_n;
-    }
-  }
-  if (first < n) d.first_true_contact_s = samples[first].t_s;
-  if (d.first_true_contact_s >= 0.0 && d.contact_mode_entered_s >= 0.0)
-    d.detection_delay_s = d.contact_mode_entered_s - d.first_true_contact_s;
-  d.force_error_rms_N = error_n > 0 ? std::sqrt(error_sq / error_n) : 0.0;
+  std::vector<const std::vector<double>*> forces;
+  for (const PhantomTrack& track : recorder.phantoms()) forces.push_back(&track.force_N);
+  m->detection = detect_contact(samples, recorder.touching(), forces, dt);
 }
 
 }  // namespace seabed

@@ -48,6 +48,12 @@ class SafetyRecorder {
 // momentum observer lags the force by its time constant (tens of ms).
 inline constexpr double kFalseTriggerLookback_s = 0.1;
 
+// How contact mode met the first true contact (DetectionMetrics), from the
+// samples, the per-period `touching` flags and the phantoms' forces.
+DetectionMetrics detect_contact(const std::vector<Sample>& samples, const std::vector<char>& touching,
+                                const std::vector<const std::vector<double>*>& phantom_forces,
+                                double period_s);
+
 void compute_safety_metrics(const Scenario& scenario, const SafetyRecorder& recorder,
                             const std::vector<Sample>& samples, Metrics* metrics);
 

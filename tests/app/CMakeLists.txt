@@ -4,7 +4,7 @@
 pkg_check_modules(TINYXML REQUIRED IMPORTED_TARGET tinyxml)
 seabed_test(app_tests
   SOURCES scenario_loader_test.cc recorder_test.cc run_test.cc sweep_test.cc cli_runner.cc
-    metrics_test.cc
+    metrics_test.cc safety_recorder_test.cc
   LIBS seabed_app PkgConfig::TINYXML)
 add_dependencies(app_tests seabed)  # the malformed-scenario, run and sweep tests run the built CLI
 
