@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <map>
 
 #include "control/robot_model.h"
 #include "scenario_support.h"
@@ -19,6 +20,20 @@ using testing::run_scenario;
 std::vector<std::string> controller(const std::string& kind) {
   if (kind == "basic") return {"control.controller=basic", "control.contact_mode=false"};
   return {"control.controller=extended"};
+}
+
+// Each scenario and controller runs once for all the tests that read it (the
+// sanitizer build runs them at a twentieth of the speed).
+const testing::Run& cached(const std::string& scenario, const std::string& kind) {
+  static std::map<std::string, testing::Run> runs;
+  const std::string key = scenario + "/" + kind;
+  auto it = runs.find(key);
+  if (it == runs.end()) {
+    std::vector<std::string> overrides = controller(kind == "unheld" ? "extended" : kind);
+    if (kind == "unheld") overrides.push_back("control.contact_mode=false");
+    it = runs.emplace(key, run_scenario(scenario, overrides)).first;
+  }
+  return it->second;
 }
 
 void print(const std::string& kind, const Metrics& m) {
@@ -70,66 +85,64 @@ double predicted_peak_N(const testing::Run& run) {
   return F;
 }
 
-class SafetyScenario : public ::testing::TestWithParam<std::string> {};
-
-TEST_P(SafetyScenario, HandClampStaysBelowTheHandLimitsAndContactModeHoldsTheClamp) {
-  const testing::Run run = run_scenario("hand_clamp", controller(GetParam()));
-  const Metrics& m = run.metrics;
-  print(GetParam(), m);
-  ASSERT_TRUE(m.diverged.empty()) << m.diverged;
-  ASSERT_EQ(m.safety.size(), 1u);
-  const PhantomContact& c = m.safety[0];
-  EXPECT_EQ(c.kind, "quasi_static");
-  EXPECT_EQ(c.limit_N, 140.0);
-  EXPECT_TRUE(c.contact);
-  EXPECT_TRUE(c.pass) << c.verdict;
-  // The impact peak comes from the moving links, not from the motor torque.
-  EXPECT_GT(c.peak_force_N, c.quasi_static_force_N);
-  EXPECT_LT(c.peak_force_N, 0.5 * c.limit_N);  // measured 42 and 49 N
-  if (GetParam() == "extended") {
-    EXPECT_GE(m.detection.detection_delay_s, 0.0);
-    EXPECT_LE(m.detection.detection_delay_s, 0.02);  // measured 9 ms
-    // The observer's estimate against Bullet's force while the torque is held
-    // (from 0.5 s after the first contact for 1.5 s): measured 16.6 N and 17.1 N.
-    double estimated = 0.0, measured = 0.0;
-    int n = 0;
-    for (const Sample& s : run.session->samples()) {
-      if (s.t_s < c.first_contact_s + 0.5 || s.t_s > c.first_contact_s + 2.0 || !s.in_contact) continue;
-      estimated += s.f_ext_hat_N.norm();
-      measured += s.f_contact_true_N.norm();
-      ++n;
+// One test for the three hand clamps (the paper's basic controller, the
+// extended one with contact mode and without it), so that each runs once.
+TEST(SafetyScenarios, HandClampStaysBelowTheHandLimitsAndContactModeHoldsTheClampLowest) {
+  for (const char* kind : {"basic", "extended", "unheld"}) {
+    SCOPED_TRACE(kind);
+    const testing::Run& run = cached("hand_clamp", kind);
+    const Metrics& m = run.metrics;
+    print(kind, m);
+    ASSERT_TRUE(m.diverged.empty()) << m.diverged;
+    ASSERT_EQ(m.safety.size(), 1u);
+    const PhantomContact& c = m.safety[0];
+    EXPECT_EQ(c.kind, "quasi_static");
+    EXPECT_EQ(c.limit_N, 140.0);
+    EXPECT_TRUE(c.contact);
+    // Even without contact mode the torque-limited arm stays far below 140 N.
+    EXPECT_TRUE(c.pass) << c.verdict;
+    // The impact peak comes from the moving links, not from the motor torque.
+    EXPECT_LT(c.peak_force_N, 0.5 * c.limit_N);  // measured 42, 49 and 61 N
+    if (std::string(kind) == "extended") {
+      EXPECT_GT(c.peak_force_N, c.quasi_static_force_N);
+      EXPECT_GE(m.detection.detection_delay_s, 0.0);
+      EXPECT_LE(m.detection.detection_delay_s, 0.02);  // measured 9 ms
+      // The observer's estimate against Bullet's force while the torque is held
+      // (from 0.5 s after the first contact for 1.5 s): measured 16.6 N and 17.1 N.
+      double estimated = 0.0, measured = 0.0;
+      int n = 0;
+      for (const Sample& s : run.session->samples()) {
+        if (s.t_s < c.first_contact_s + 0.5 || s.t_s > c.first_contact_s + 2.0 || !s.in_contact)
+          continue;
+        estimated += s.f_ext_hat_N.norm();
+        measured += s.f_contact_true_N.norm();
+        ++n;
+      }
+      ASSERT_GT(n, 1000);
+      std::printf("  held: estimated %.2f N, true %.2f N\n", estimated / n, measured / n);
+      EXPECT_NEAR(estimated / n, measured / n, 0.15 * measured / n);
+    } else {
+      EXPECT_EQ(m.detection.contact_mode_entries, 0);
     }
-    ASSERT_GT(n, 1000);
-    std::printf("  held: estimated %.2f N, true %.2f N\n", estimated / n, measured / n);
-    EXPECT_NEAR(estimated / n, measured / n, 0.15 * measured / n);
-  } else {
-    EXPECT_EQ(m.detection.contact_mode_entries, 0);
-    // The basic controller presses until its integral hits integral_limit_Nm
-    // (3 Nm): measured 24 N.
-    EXPECT_GT(c.quasi_static_force_N, 18.0);
-    EXPECT_LT(c.quasi_static_force_N, 35.0);
   }
-}
-
-// Contact mode against the same extended controller without it, and against
-// the paper's basic controller (no contact mode, its integral bounded).
-TEST(SafetyScenarios, ContactModeHoldsTheHandClampFarBelowWhatTheArmPressesWithoutIt) {
-  const Metrics basic = run_scenario("hand_clamp", controller("basic")).metrics;
-  const Metrics held = run_scenario("hand_clamp", controller("extended")).metrics;
-  const Metrics unheld =
-      run_scenario("hand_clamp", {"control.controller=extended", "control.contact_mode=false"}).metrics;
-  const double b = basic.safety.at(0).quasi_static_force_N, h = held.safety.at(0).quasi_static_force_N,
-               u = unheld.safety.at(0).quasi_static_force_N;
+  const double b = cached("hand_clamp", "basic").metrics.safety.at(0).quasi_static_force_N;
+  const double h = cached("hand_clamp", "extended").metrics.safety.at(0).quasi_static_force_N;
+  const double u = cached("hand_clamp", "unheld").metrics.safety.at(0).quasi_static_force_N;
   std::printf("  quasi-static clamp: basic %.1f N, extended without contact mode %.1f N, with it %.1f N\n",
               b, u, h);
+  // The basic controller presses until its integral hits integral_limit_Nm
+  // (3 Nm): measured 24 N; the extended one without contact mode until a
+  // joint limit does: 46 N.
+  EXPECT_GT(b, 18.0);
+  EXPECT_LT(b, 35.0);
   EXPECT_LT(h, 0.7 * b);  // measured 14 N against 24 N
   EXPECT_LT(h, 0.4 * u);  // measured 14 N against 46 N
-  // Even unheld, the torque-limited arm stays far below the hand's 140 N.
-  EXPECT_TRUE(unheld.safety.at(0).pass);
 }
 
+class SafetyScenario : public ::testing::TestWithParam<std::string> {};
+
 TEST_P(SafetyScenario, ForearmStrikePeaksAtVRootKMuOfTheLinksAndPassesTheTransientLimit) {
-  const testing::Run run = run_scenario("forearm_strike", controller(GetParam()));
+  const testing::Run& run = cached("forearm_strike", GetParam());
   const Metrics& m = run.metrics;
   print(GetParam(), m);
   ASSERT_TRUE(m.diverged.empty()) << m.diverged;
@@ -146,7 +159,7 @@ TEST_P(SafetyScenario, ForearmStrikePeaksAtVRootKMuOfTheLinksAndPassesTheTransie
 }
 
 TEST_P(SafetyScenario, HeadImpactExceedsTheHeadLimitBeforeContactModeCanReact) {
-  const testing::Run run = run_scenario("head_impact", controller(GetParam()));
+  const testing::Run& run = cached("head_impact", GetParam());
   const Metrics& m = run.metrics;
   print(GetParam(), m);
   ASSERT_TRUE(m.diverged.empty()) << m.diverged;
