@@ -142,7 +142,17 @@ void threshold_window(const fs::path& docs) {
     peak.y.push_back(0.1 * c.peak_force_N);
   }
   plot.series = {triggers, delay, held, peak};
-  for (double t : feasible) plot.bands.push_back({t - 0.4, t + 0.4, "rgba(44,160,44,0.25)"});
+  // Neighbouring feasible grid values shade as one window.
+  std::vector<double> grid = triggers.x;
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    if (std::find(feasible.begin(), feasible.end(), grid[i]) == feasible.end()) continue;
+    std::size_t j = i;
+    while (j + 1 < grid.size() &&
+           std::find(feasible.begin(), feasible.end(), grid[j + 1]) != feasible.end())
+      ++j;
+    plot.bands.push_back({grid[i] - 0.4, grid[j] + 0.4, "rgba(44,160,44,0.25)"});
+    i = j;
+  }
   fs::create_directories(docs / "figures");
   std::ofstream(docs / "figures" / "threshold_window.svg") << plot.svg();
   std::printf("\n(false triggers capped at 50 and delays at 100 ms in the plot.)\n");
