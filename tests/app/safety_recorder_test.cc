@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
+#include "app/scenario_loader.h"
 #include "app/session.h"
 
 namespace seabed {
@@ -83,6 +86,32 @@ TEST(DetectContact, WithoutContactNothingIsDetected) {
   EXPECT_EQ(d.contact_mode_entered_s, -1.0);
   EXPECT_EQ(d.detection_delay_s, -1.0);
   EXPECT_EQ(d.false_triggers, 0);
+}
+
+}  // namespace
+}  // namespace seabed
+
+namespace seabed {
+namespace {
+
+// physics.spring_stiffness_scale changes the robot, plant and controller
+// model alike: the plant's springs scale, and the controller (no model error)
+// still tracks the pick path of the fixture.
+TEST(SpringStiffnessScale, ScalesThePlantsSpringsAndTheArmStillTracksItsPath) {
+  const std::filesystem::path file =
+      std::filesystem::path(SEABED_SOURCE_ROOT) / "tests/data/scenarios/pick_short.json";
+  Session soft(load_scenario(file, {"physics.spring_stiffness_scale=1"}));
+  Session stiff(load_scenario(file, {"physics.spring_stiffness_scale=10"}));
+  const JointVector k1 = soft.plant().drives().params().stiffness_Nm_per_rad;
+  const JointVector k10 = stiff.plant().drives().params().stiffness_Nm_per_rad;
+  for (Eigen::Index i = 0; i < k1.size(); ++i) EXPECT_DOUBLE_EQ(k10(i), 10.0 * k1(i));
+  const Metrics& m = stiff.run();
+  EXPECT_TRUE(m.diverged.empty()) << m.diverged;
+  // Tracking is no worse than the soft arm's by more than a factor 2.
+  const Metrics& soft_metrics = soft.run();
+  std::printf("  max Cartesian error: soft %.2f mm, x10 %.2f mm\n", 1e3 * soft_metrics.cartesian_error_max_m,
+              1e3 * m.cartesian_error_max_m);
+  EXPECT_LT(m.cartesian_error_max_m, 2.0 * soft_metrics.cartesian_error_max_m + 1e-3);
 }
 
 }  // namespace
