@@ -1,8 +1,9 @@
 // The torque limits of the shipped drive data against the two requirements
 // they were chosen for (assets/robots/biorob_x5/README.md): hold the 500 g
-// payload at full reach, and limit the worst-case vertical clamping force of
-// the gripper on a table to about the 25 N published for the BioRob (Lens and
-// von Stryk, IROS 2012).
+// payload at full reach; and the worst-case vertical clamping force of the
+// gripper on a table they allow, which is about twice the 25 N published for
+// the BioRob (Lens and von Stryk, IROS 2012): a limit that holds the payload
+// cannot also cap the press, contact mode must.
 
 #include <gtest/gtest.h>
 
@@ -38,9 +39,11 @@ TEST(TorqueLimits, HoldTheNominalPayloadAtFullReachWithMargin) {
 
 // The largest vertical force the gripper can press on a table with the tool
 // `reach_min..reach_max` m out and 0 to 0.2 m above the base, pointing down
-// (q2 + q3 + q4 = pi). At rest, pressing down with f takes
-// tau = g(q) + f J_z^T; the largest f with |tau_i| <= limit_i for every joint
-// is that pose's clamping force; the worst case is the largest over the poses.
+// (q2 + q3 + q4 = pi). At rest the table pushes the tool up with f, so the
+// motors hold tau = g(q) - J^T (0, 0, f) = g(q) - f J_z^T (g: the torque that
+// holds the arm against gravity, KDL's sign): the weight helps the press. The
+// largest f with |tau_i| <= limit_i for every joint is that pose's clamping
+// force; the worst case is the largest over the poses.
 double worst_clamping_force_N(double reach_min, double reach_max) {
   const RobotDescription robot = load_robot_description(kUrdf);
   RobotModel model(robot);
@@ -62,8 +65,8 @@ double worst_clamping_force_N(double reach_min, double reach_max) {
       for (int i = 0; i < 4; ++i) {
         const double lever = jacobian(2, i);  // d z_tool / d q_i
         if (std::abs(lever) < 1e-9) continue;
-        // Pressing down with f: tau_i = g_i + f * lever (tool pushed up by the table).
-        const double upper = (limits(i) - g(i)) / lever, lower = (-limits(i) - g(i)) / lever;
+        // Pressing down with f: tau_i = g_i - f * lever (tool pushed up by the table).
+        const double upper = (g(i) + limits(i)) / lever, lower = (g(i) - limits(i)) / lever;
         force = std::min(force, std::max(upper, lower));
       }
       if (std::isfinite(force) && force > worst) {
@@ -77,18 +80,19 @@ double worst_clamping_force_N(double reach_min, double reach_max) {
   return worst;
 }
 
-TEST(TorqueLimits, WorstCaseClampingForceFromMidReachOutIsNearThePublishedTwentyFiveNewtons) {
-  // The shoulder limit binds: f ~ (limit - g) / reach. From 0.4 m out (the
-  // table region of the paper's experiments) the worst case is near 25 N.
+TEST(TorqueLimits, WorstCaseClampingForceFromMidReachOutIsAboutTwiceThePublishedTwentyFiveNewtons) {
+  // From 0.4 m out (the table region of the paper's experiments) gravity and
+  // the limits together press about 50 N; the hand_clamp scenario measures
+  // 46-53 N unheld in Bullet (docs/safety.md).
   const double worst = worst_clamping_force_N(0.40, 0.75);
-  EXPECT_GT(worst, 20.0);
-  EXPECT_LT(worst, 30.0);
+  EXPECT_GT(worst, 40.0);
+  EXPECT_LT(worst, 70.0);
 }
 
 TEST(TorqueLimits, ClampingForceGrowsTowardsTheBaseAsTheLeverShrinks) {
-  // Closer in, the same shoulder torque presses harder (51 N at 0.25 m): a
-  // torque limit that still holds the payload at full reach cannot cap the
-  // force everywhere. README.md beside the robot says so; contact mode must.
+  // Closer in, the same shoulder torque presses harder: a torque limit that
+  // still holds the payload at full reach cannot cap the force everywhere.
+  // README.md beside the robot says so; contact mode must.
   EXPECT_GT(worst_clamping_force_N(0.25, 0.30), 1.5 * worst_clamping_force_N(0.40, 0.45));
 }
 
