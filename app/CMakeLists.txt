@@ -18,5 +18,5 @@ target_link_libraries(seabed_app
 target_compile_definitions(seabed_app PRIVATE SEABED_SOURCE_ROOT="${SEABED_SOURCE_ROOT}")
 
 add_executable(seabed main.cc)
-target_link_libraries(seabed PRIVATE seabed_app CLI11::CLI11 spdlog::spdlog seabed_warnings)
+target_link_libraries(seabed PRIVATE seabed_app seabed_server CLI11::CLI11 spdlog::spdlog seabed_warnings)
 target_compile_definitions(seabed PRIVATE SEABED_SOURCE_ROOT="${SEABED_SOURCE_ROOT}")

@@ -19,6 +19,7 @@
 #include "app/sweep.h"
 #include "description/input_error.h"
 #include "engine/plant.h"
+#include "web/serve_command.h"
 
 namespace {
 
@@ -170,6 +171,7 @@ int main(int argc, char** argv) {
       "merge", "Join sweep CSVs (the shards of one sweep) into OUT.csv, by run index, and write OUT.html");
   merge_cmd->add_option("out", merge_out, "The merged CSV")->required();
   merge_cmd->add_option("inputs", merge_inputs, "The CSVs to merge")->required();
+  seabed::web::ServeCommand serve(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
@@ -178,6 +180,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*hold_cmd) return run_hold(hold);
+    if (serve.selected()) return serve.run();
     if (*validate_cmd) return run_validate(validate);
     if (*merge_cmd) {
       std::vector<std::filesystem::path> inputs(merge_inputs.begin(), merge_inputs.end());

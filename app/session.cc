@@ -48,13 +48,40 @@ Session::Session(const Scenario& scenario)
   command_.motor_torque_Nm.setZero(n);
   periods_total_ = static_cast<int>(std::llround(scenario_.duration_s / scenario_.control_period_s));
   samples_.reserve(periods_total_ + 1);
+  last_sample_.q_rad.setZero(n);
+  last_sample_.q_d_rad = last_sample_.theta_j_rad = last_sample_.tau_m_Nm = last_sample_.tau_c_Nm =
+      last_sample_.q_rad;
+  last_sample_.tau_el_true_Nm = last_sample_.tau_el_hat_Nm = last_sample_.tau_ext_hat_Nm = last_sample_.q_rad;
   wall_start_ = std::chrono::steady_clock::now();
 }
 
 Session::~Session() = default;
 
 bool Session::over() const {
-  return periods_done_ >= periods_total_ || plant_->status().diverged;
+  return (!open_ended_ && periods_done_ >= periods_total_) || plant_->status().diverged;
+}
+
+bool Session::set_user_push(BodyId body, const Eigen::Vector3d& force_world_N,
+                            const Eigen::Vector3d& point_in_body_m) {
+  if (body < 0 || body >= static_cast<BodyId>(plant_->world().bodies().size())) return false;
+  user_push_body_ = body;
+  user_push_force_N_ = force_world_N;
+  user_push_point_m_ = point_in_body_m;
+  return true;
+}
+
+std::string Session::apply_live_params(const SupervisorParams& supervision,
+                                       const ControllerGains& gains) {
+  const std::string why = supervisor_->set_params(supervision);
+  if (!why.empty()) return why;
+  ControllerGains& g = controller_->gains();
+  g.k_theta_Nm_per_rad = gains.k_theta_Nm_per_rad;
+  g.d_theta_Nms_per_rad = gains.d_theta_Nms_per_rad;
+  g.k_q_Nm_per_rad = gains.k_q_Nm_per_rad;
+  g.d_q_Nms_per_rad = gains.d_q_Nms_per_rad;
+  g.k_i_Nm_per_rad_s = gains.k_i_Nm_per_rad_s;
+  g.integral_zone_m = gains.integral_zone_m;
+  return "";
 }
 
 bool Session::step() {
@@ -72,8 +99,9 @@ bool Session::step() {
   plant_->clear_push();
   for (std::size_t k = 0; k < scenario_.disturbances.size(); ++k) {
     const Disturbance& d = scenario_.disturbances[k];
-    if (t >= d.start_s && t < d.end_s) plant_->set_push(disturbance_bodies_[k], d.force_N, d.point_m);
+    if (t >= d.start_s && t < d.end_s) plant_->add_push(disturbance_bodies_[k], d.force_N, d.point_m);
   }
+  if (user_push_body_ >= 0) plant_->add_push(user_push_body_, user_push_force_N_, user_push_point_m_);
 
   const SensorReadings& readings = plant_->readings();
   const Eigen::Vector3d tool_estimate = controller_->model().tool_pose(readings.joint_position_rad).translation();
@@ -113,7 +141,8 @@ void Session::record(const ControlOutput& control, const SupervisorState& superv
     s.f_contact_true_N += a_arm ? c.force_on_a_N : Eigen::Vector3d(-c.force_on_a_N);
     s.in_contact = true;
   }
-  samples_.push_back(s);
+  last_sample_ = s;
+  if (!open_ended_) samples_.push_back(s);
 }
 
 const Metrics& Session::run() {

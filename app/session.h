@@ -6,6 +6,13 @@
 // Ground truth goes only to the metrics and the recorder. Stops at the
 // scenario's duration or on divergence (the verdict says when and where);
 // what was recorded stays.
+//
+// Live runs (seabed serve) make the session open-ended: past duration_s the
+// trajectory holds its final reference and the run goes on until it diverges;
+// samples are then not kept (last_sample() has the newest, and the server
+// keeps its own bounded recording). A user push adds to the scripted
+// disturbances, and the contact thresholds and feedback gains may change
+// between control periods.
 
 #include <chrono>
 #include <memory>
@@ -51,6 +58,29 @@ class Session {
   double time_s() const { return plant_->time_s(); }
   bool over() const;
 
+  // Open-ended (live) mode, see above. Set before the first step.
+  void set_open_ended(bool open_ended) {
+    open_ended_ = open_ended;
+    if (open_ended) std::vector<Sample>().swap(samples_);
+  }
+  bool open_ended() const { return open_ended_; }
+  // The newest recorded period (all zero before the first step).
+  const Sample& last_sample() const { return last_sample_; }
+  long periods_done() const { return periods_done_; }
+
+  // A force [N, world frame] at a point of a body [m, in the body's frame],
+  // on top of the scripted disturbances, until cleared. False (and nothing
+  // held) when the body id is not in the world.
+  bool set_user_push(BodyId body, const Eigen::Vector3d& force_world_N,
+                     const Eigen::Vector3d& point_in_body_m);
+  void clear_user_push() { user_push_body_ = -1; }
+
+  // Live parameters, taken from a scenario validated by the loader: the
+  // supervisor's thresholds (ContactSupervisor::set_params) and the
+  // controller's feedback gains (P, D, I per joint and the integral zone).
+  // Returns why the supervisor refused them (nothing changed then), else "".
+  std::string apply_live_params(const SupervisorParams& supervision, const ControllerGains& gains);
+
   Plant& plant() { return *plant_; }
   Controller& controller() { return *controller_; }
   ContactSupervisor& supervisor() { return *supervisor_; }
@@ -73,7 +103,12 @@ class Session {
   Metrics metrics_;
   std::chrono::steady_clock::time_point wall_start_;
   int periods_total_ = 0;
-  int periods_done_ = 0;
+  long periods_done_ = 0;
+  bool open_ended_ = false;
+  Sample last_sample_;
+  BodyId user_push_body_ = -1;
+  Eigen::Vector3d user_push_force_N_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d user_push_point_m_ = Eigen::Vector3d::Zero();
 };
 
 }  // namespace seabed

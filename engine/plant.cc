@@ -54,7 +54,8 @@ bool Plant::step(const MotorCommand& command) {
   for (int s = 0; s < config_.substeps; ++s) {
     world_.arm_state(&q_, &q_dot_);
     world_.add_joint_torques(drives_.update_springs(q_, q_dot_));
-    if (push_.body >= 0) world_.add_body_force(push_.body, push_.force_N, push_.point_m);
+    for (int k = 0; k < push_count_; ++k)
+      world_.add_body_force(pushes_[k].body, pushes_[k].force_N, pushes_[k].point_m);
     drives_.step_rotors(dt, tau_m_reflected_);
     world_.step(dt);
     track_peak_forces();
@@ -139,9 +140,17 @@ void Plant::track_peak_forces() {
 
 void Plant::set_push(BodyId body, const Eigen::Vector3d& force_world_N,
                      const Eigen::Vector3d& point_in_body_m) {
-  push_ = Push{body, force_world_N, point_in_body_m};
+  clear_push();
+  add_push(body, force_world_N, point_in_body_m);
 }
 
-void Plant::clear_push() { push_ = Push{}; }
+bool Plant::add_push(BodyId body, const Eigen::Vector3d& force_world_N,
+                     const Eigen::Vector3d& point_in_body_m) {
+  if (body < 0 || push_count_ >= kMaxPushes) return false;
+  pushes_[push_count_++] = Push{body, force_world_N, point_in_body_m};
+  return true;
+}
+
+void Plant::clear_push() { push_count_ = 0; }
 
 }  // namespace seabed

@@ -9,6 +9,7 @@
 // `divergence_velocity_rad_per_s`) stops the plant; status() says when and in
 // which joint, and step() refuses to go on. Nothing throws on the control path.
 
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -89,8 +90,14 @@ class Plant {
   const SeaDrives& drives() const { return drives_; }
 
   // A force on a body held over the following control periods until cleared
-  // (the scripted or mouse push). Point in the body's frame.
+  // (the scripted or mouse push). Point in the body's frame. set_push replaces
+  // every push with this one; add_push adds one (up to kMaxPushes at once:
+  // scripted disturbances overlapping in time and the viewer's push) and
+  // returns false, adding nothing, when that many are held already.
+  static constexpr int kMaxPushes = 8;
   void set_push(BodyId body, const Eigen::Vector3d& force_world_N,
+                const Eigen::Vector3d& point_in_body_m);
+  bool add_push(BodyId body, const Eigen::Vector3d& force_world_N,
                 const Eigen::Vector3d& point_in_body_m);
   void clear_push();
 
@@ -115,7 +122,9 @@ class Plant {
     BodyId body = -1;
     Eigen::Vector3d force_N = Eigen::Vector3d::Zero();
     Eigen::Vector3d point_m = Eigen::Vector3d::Zero();
-  } push_;
+  };
+  std::array<Push, kMaxPushes> pushes_;
+  int push_count_ = 0;
 };
 
 }  // namespace seabed

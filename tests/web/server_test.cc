@@ -1,0 +1,507 @@
+// The server of `seabed serve` on loopback with real clients: the protocol of
+// docs/protocol.md message by message, its refusals, its limits and the
+// simulation behind it.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <fstream>
+#include <thread>
+
+#include "tests/web/web_test_support.h"
+
+namespace seabed::testing {
+namespace {
+
+web::ServeOptions paused_options() {
+  web::ServeOptions o = loopback_options();
+  o.start_paused = true;
+  return o;
+}
+
+Json get_json(httplib::Client& http, const std::string& path, int* status = nullptr) {
+  auto res = http.Get(path.c_str());
+  if (!res) return nullptr;
+  if (status) *status = res->status;
+  return Json::parse(res->body);
+}
+
+Json post_json(httplib::Client& http, const std::string& path, const Json& body, int* status = nullptr) {
+  auto res = http.Post(path.c_str(), body.dump(), "application/json");
+  if (!res) return nullptr;
+  if (status) *status = res->status;
+  return Json::parse(res->body);
+}
+
+TEST(Server, GreetsEachClientWithTheSceneTheParametersAndItsState) {
+  LiveServer live;
+  Json hello;
+  auto client = connect(live, &hello);
+  ASSERT_TRUE(client);
+  EXPECT_EQ(hello["protocol"], 1);
+  EXPECT_EQ(hello["mode"], "live");
+  EXPECT_EQ(hello["robot_url"], "/robots/biorob_x5/biorob_x5.urdf");
+  EXPECT_EQ(hello["joints"].size(), 4u);
+  EXPECT_EQ(hello["links"].size(), 4u);
+  EXPECT_EQ(hello["scenario"]["name"], "table_contact");
+  EXPECT_EQ(hello["scenario"]["file"], "assets/scenarios/table_contact.json");
+  EXPECT_DOUBLE_EQ(hello["scenario"]["duration_s"].get<double>(), 7.5);
+  ASSERT_EQ(hello["objects"].size(), 1u);
+  EXPECT_EQ(hello["objects"][0]["name"], "table");
+  EXPECT_EQ(hello["objects"][0]["shape"], "box");
+  EXPECT_EQ(hello["objects"][0]["size"], Json({0.6, 1.0, 0.05}));
+  EXPECT_FALSE(hello["objects"][0]["dynamic"].get<bool>());
+  // table_contact: 5.8 s of waypoints and dwells, a point every 20 ms.
+  EXPECT_GE(hello["path"]["points"].size(), 290u);
+  EXPECT_DOUBLE_EQ(hello["params"]["control.contact_threshold_N"].get<double>(), 4.0);
+  EXPECT_EQ(hello["params"]["control.controller"], "extended");
+  EXPECT_FALSE(hello["paused"].get<bool>());
+  EXPECT_DOUBLE_EQ(hello["time_scale"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(hello["stream_hz"].get<double>(), 60.0);
+  EXPECT_TRUE(hello["compare"].is_null());
+  EXPECT_TRUE(hello["client_id"].is_number_integer());
+}
+
+TEST(Server, StreamsStateFramesWithEveryFieldAtMostAtTheStreamRate) {
+  web::ServeOptions o = loopback_options();
+  o.stream_hz = 30.0;
+  LiveServer live(o);
+  auto client = connect(live);
+  ASSERT_TRUE(client);
+  const Json first = next_of_type(*client, "state");
+  ASSERT_FALSE(first.is_null());
+  for (const char* key : {"seq", "t", "q", "theta", "q_d", "tau_m", "tau_el_hat", "tau_ext_hat", "f_ext_hat",
+                          "f_ext_hat_norm", "f_contact_true", "f_contact_true_norm", "contact_mode",
+                          "in_contact", "threshold_N", "release_N", "contacts", "objects", "ee",
+                          "joint_error", "paused", "time_scale", "real_time_factor", "push"})
+    EXPECT_TRUE(first.contains(key)) << key;
+  EXPECT_EQ(first["q"].size(), 4u);
+  EXPECT_EQ(first["f_ext_hat"].size(), 3u);
+  EXPECT_EQ(first["ee"]["p"].size(), 3u);
+  EXPECT_EQ(first["objects"][0]["name"], "table");
+  EXPECT_EQ(first["objects"][0]["q"].size(), 4u);
+  EXPECT_TRUE(first["push"].is_null());
+  // The server never sends more than stream_hz: count frames over a measured
+  // wall interval; one frame of slack for the edges of the interval.
+  const auto start = std::chrono::steady_clock::now();
+  int frames = 0;
+  double last_t = first["t"].get<double>();
+  long last_seq = first["seq"].get<long>();
+  while (std::chrono::steady_clock::now() - start < std::chrono::seconds(1)) {
+    const Json s = next_of_type(*client, "state", 5000);
+    ASSERT_FALSE(s.is_null());
+    EXPECT_GT(s["seq"].get<long>(), last_seq);
+    EXPECT_GE(s["t"].get<double>(), last_t);
+    last_seq = s["seq"].get<long>();
+    last_t = s["t"].get<double>();
+    ++frames;
+  }
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_LE(frames, 30.0 * wall_s + 2.0);
+  EXPECT_GE(frames, 3);
+}
+
+TEST(Server, SetAcksTheAppliedValueShowsItInParamsAndTellsTheOtherClients) {
+  LiveServer live;
+  auto a = connect(live);
+  auto b = connect(live);
+  ASSERT_TRUE(a && b);
+  const Json ack = set(*a, "control.contact_threshold_N", 7);
+  ASSERT_EQ(ack["type"], "ack") << ack.dump();
+  EXPECT_EQ(ack["path"], "control.contact_threshold_N");
+  EXPECT_DOUBLE_EQ(ack["value"].get<double>(), 7.0);
+  EXPECT_FALSE(ack["reset"].get<bool>());
+  const Json params = next_of_type(*b, "params");
+  ASSERT_FALSE(params.is_null());
+  EXPECT_DOUBLE_EQ(params["changed"]["control.contact_threshold_N"].get<double>(), 7.0);
+  EXPECT_DOUBLE_EQ(params["params"]["control.contact_threshold_N"].get<double>(), 7.0);
+  auto http = live.http();
+  const Json doc = get_json(http, "/api/params");
+  EXPECT_DOUBLE_EQ(doc["params"]["control.contact_threshold_N"].get<double>(), 7.0);
+  // The supervisor runs with it: the state carries the threshold it used.
+  const Json state = next_of_type(*b, "state", 20000,
+                                  [](const Json& s) { return s["threshold_N"].get<double>() == 7.0; });
+  EXPECT_FALSE(state.is_null());
+  // A single gain goes to every joint: the ack says so.
+  const Json gain = set(*a, "control.gains.k_q_Nm_per_rad", 12);
+  ASSERT_EQ(gain["type"], "ack") << gain.dump();
+  EXPECT_EQ(gain["value"], Json({12.0, 12.0, 12.0, 12.0}));
+}
+
+TEST(Server, RefusesOutOfRangeWrongTypeAndUnknownPathsNamingTheFieldAndChangingNothing) {
+  LiveServer live;
+  auto client = connect(live);
+  ASSERT_TRUE(client);
+  const Json range = set(*client, "control.contact_threshold_N", -3);
+  ASSERT_EQ(range["type"], "error");
+  EXPECT_NE(range["message"].get<std::string>().find("/control/contact_threshold_N"), std::string::npos)
+      << range.dump();
+  const Json type = set(*client, "control.contact_threshold_N", "strong");
+  ASSERT_EQ(type["type"], "error");
+  EXPECT_NE(type["message"].get<std::string>().find("contact_threshold_N"), std::string::npos) << type.dump();
+  const Json unknown = set(*client, "control.treshold_N", 5);
+  ASSERT_EQ(unknown["type"], "error");
+  EXPECT_NE(unknown["message"].get<std::string>().find("treshold_N"), std::string::npos) << unknown.dump();
+  const Json scale = set(*client, "server.time_scale", 50);
+  ASSERT_EQ(scale["type"], "error");
+  EXPECT_NE(scale["message"].get<std::string>().find("server.time_scale"), std::string::npos) << scale.dump();
+  const Json hysteresis = set(*client, "control.contact_hysteresis_N", 9);  // above the 4 N threshold
+  ASSERT_EQ(hysteresis["type"], "error");
+  EXPECT_NE(hysteresis["message"].get<std::string>().find("hysteresis"), std::string::npos)
+      << hysteresis.dump();
+  auto http = live.http();
+  const Json doc = get_json(http, "/api/params");
+  EXPECT_DOUBLE_EQ(doc["params"]["control.contact_threshold_N"].get<double>(), 4.0);
+  EXPECT_DOUBLE_EQ(doc["params"]["control.contact_hysteresis_N"].get<double>(), 3.0);
+  EXPECT_DOUBLE_EQ(doc["params"]["server.time_scale"].get<double>(), 1.0);
+  int status = 0;
+  const Json refused = post_json(http, "/api/params", {{"path", "control.contact_threshold_N"}, {"value", -1}}, &status);
+  EXPECT_EQ(status, 400);
+  EXPECT_NE(refused["error"].get<std::string>().find("contact_threshold_N"), std::string::npos);
+}
+
+TEST(Server, ScenarioPathsRestartTheRunAndGreetEveryoneAgain) {
+  LiveServer live;
+  auto a = connect(live);
+  auto b = connect(live);
+  ASSERT_TRUE(a && b);
+  const Json ack = set(*a, "model_errors.gravity_scale", 1.2);
+  ASSERT_EQ(ack["type"], "ack") << ack.dump();
+  EXPECT_TRUE(ack["reset"].get<bool>());
+  const Json hello = next_of_type(*b, "hello");
+  ASSERT_FALSE(hello.is_null());
+  EXPECT_DOUBLE_EQ(hello["params"]["model_errors.gravity_scale"].get<double>(), 1.2);
+  const Json controller = set(*a, "control.controller", "basic");
+  ASSERT_EQ(controller["type"], "ack") << controller.dump();
+  EXPECT_EQ(controller["value"], "basic");
+  auto http = live.http();
+  const Json info = get_json(http, "/api/info");
+  EXPECT_EQ(info["scenario"]["controller"], "basic");
+}
+
+TEST(Server, AnswersMalformedJsonUnknownTypesAndUnknownCommandsWithAnError) {
+  LiveServer live;
+  auto client = connect(live);
+  ASSERT_TRUE(client);
+  client->send("{\"type\": \"set\", ");
+  const Json malformed = next_of_type(*client, "error");
+  ASSERT_FALSE(malformed.is_null());
+  EXPECT_TRUE(malformed["id"].is_null());
+  EXPECT_NE(malformed["message"].get<std::string>().find("malformed JSON"), std::string::npos);
+  const Json unknown_type = request(*client, {{"type", "jump"}});
+  ASSERT_EQ(unknown_type["type"], "error");
+  EXPECT_NE(unknown_type["message"].get<std::string>().find("jump"), std::string::npos);
+  const Json unknown = command(*client, "fly");
+  ASSERT_EQ(unknown["type"], "error");
+  EXPECT_NE(unknown["message"].get<std::string>().find("unknown command \"fly\""), std::string::npos);
+  const Json bad_step = command(*client, "step", {{"periods", 0}});
+  ASSERT_EQ(bad_step["type"], "error");
+  EXPECT_NE(bad_step["message"].get<std::string>().find("periods"), std::string::npos);
+  const Json big_push = command(*client, "push", {{"body", "link4"}, {"force", {0, 80, 0}}});
+  ASSERT_EQ(big_push["type"], "error");
+  EXPECT_NE(big_push["message"].get<std::string>().find("50 N"), std::string::npos);
+  const Json table_push = command(*client, "push", {{"body", "table"}, {"force", {0, 1, 0}}});
+  ASSERT_EQ(table_push["type"], "error");
+  EXPECT_NE(table_push["message"].get<std::string>().find("link4"), std::string::npos);
+  // The connection is still good.
+  EXPECT_EQ(command(*client, "pause")["type"], "ack");
+}
+
+TEST(Server, ClosesAConnectionThatSendsAMessageOver64KiBWith1009) {
+  LiveServer live;
+  auto client = connect(live);
+  ASSERT_TRUE(client);
+  client->send(std::string(70 * 1024, ' '));
+  EXPECT_EQ(client->wait_closed(10000), 1009);
+  // Others can still connect.
+  EXPECT_TRUE(connect(live));
+}
+
+TEST(Server, RateLimitsEachClientAndAppliesNothingBeyondTheLimit) {
+  LiveServer live;
+  auto client = connect(live);
+  ASSERT_TRUE(client);
+  constexpr int kSent = 500;
+  for (int k = 0; k < kSent; ++k)
+    client->send(Json({{"type", "command"}, {"name", "fly"}, {"id", k}}).dump());
+  int limited = 0, answered = 0;
+  while (answered < kSent) {
+    const Json e = next_of_type(*client, "error", 20000);
+    ASSERT_FALSE(e.is_null()) << "after " << answered << " answers";
+    ++answered;
+    if (e["message"].get<std::string>().rfind("rate limit", 0) == 0) ++limited;
+  }
+  // 200 per second with a burst of 200: sending 500 takes well under a second
+  // of refill (at most a few dozen more get through).
+  EXPECT_GE(limited, 150);
+  EXPECT_LE(limited, kSent - 200);
+}
+
+TEST(Server, PauseAndStepAdvanceExactlyTheRequestedPeriods) {
+  LiveServer live(paused_options());
+  auto client = connect(live);
+  ASSERT_TRUE(client);
+  const Json pause = command(*client, "pause");
+  ASSERT_EQ(pause["type"], "ack") << pause.dump();
+  const double t0 = pause["t"].get<double>();
+  const Json step = command(*client, "step", {{"periods", 37}});
+  ASSERT_EQ(step["type"], "ack") << step.dump();
+  EXPECT_NEAR(step["t"].get<double>() - t0, 0.037, 1e-12);
+  const long periods = step["periods"].get<long>();
+  EXPECT_NEAR(static_cast<double>(periods) * 1e-3, step["t"].get<double>(), 1e-12);
+  auto http = live.http();
+  ASSERT_TRUE(eventually([&] { return get_json(http, "/api/state")["periods"] == periods; }));
+  const Json again = command(*client, "step");
+  ASSERT_EQ(again["type"], "ack");
+  EXPECT_EQ(again["periods"].get<long>(), periods + 1);
+  // Stepping is refused while running.
+  ASSERT_EQ(command(*client, "resume")["type"], "ack");
+  const Json refused = command(*client, "step", {{"periods", 5}});
+  ASSERT_EQ(refused["type"], "error");
+  EXPECT_NE(refused["message"].get<std::string>().find("only while paused"), std::string::npos);
+}
+
+// q after a pause, an optional push of link4 and 150 periods, from the start.
+std::array<double, 4> q_after_steps(bool push) {
+  LiveServer live(paused_options());
+  auto client = connect(live);
+  EXPECT_TRUE(client);
+  EXPECT_EQ(command(*client, "pause")["type"], "ack");
+  if (push) {
+    const Json ack = command(*client, "push", {{"body", "link4"}, {"force", {0, 30, 0}}, {"point", {0, 0, 0.17}}});
+    EXPECT_EQ(ack["type"], "ack") << ack.dump();
+  }
+  const Json step = command(*client, "step", {{"periods", 150}});
+  EXPECT_EQ(step["type"], "ack") << step.dump();
+  auto http = live.http();
+  Json state;
+  EXPECT_TRUE(eventually([&] {
+    state = get_json(http, "/api/state");
+    return state["periods"] == step["periods"];
+  }));
+  if (push) {
+    EXPECT_EQ(state["push"]["body"], "link4");
+  }
+  std::array<double, 4> q{};
+  for (std::size_t i = 0; i < 4; ++i) q[i] = state["q"][i].get<double>();
+  return q;
+}
+
+TEST(Server, APushMovesTheArmTheWayItPushes) {
+  // The arm lies in the x-z plane reaching along +x; +y at the tool turns the
+  // base yaw (joint 1, about z) positive. The unpushed run from the same
+  // start (the simulation is deterministic) is the reference.
+  const std::array<double, 4> pushed = q_after_steps(true);
+  const std::array<double, 4> unpushed = q_after_steps(false);
+  // 30 N at ~0.5 m for 0.15 s against a 45 Nm/rad spring and the controller:
+  // several milliradians; 2 mrad is far above the run-to-run difference (0).
+  EXPECT_GT(pushed[0] - unpushed[0], 2e-3) << "q1 pushed " << pushed[0] << ", unpushed " << unpushed[0];
+}
+
+TEST(Server, ASlowClientLosesFramesWithoutHoldingUpTheOthers) {
+  web::ServeOptions o = loopback_options();
+  o.stream_hz = 240.0;
+  LiveServer live(o);
+  auto slow = connect(live);
+  auto fast = connect(live);
+  ASSERT_TRUE(slow && fast);
+  slow->pause_reading();
+  // The slow client's socket and then its server-side buffer fill up; the
+  // server drops its frames from then on.
+  ASSERT_TRUE(eventually([&] { return live.server->stream_stats().drops > 0; }, 120000))
+      << "no drops after 120 s";
+  // Meanwhile the other client goes on getting fresh frames.
+  long last = -1;
+  for (int k = 0; k < 20; ++k) {
+    const Json s = next_of_type(*fast, "state", 10000);
+    ASSERT_FALSE(s.is_null());
+    EXPECT_GT(s["seq"].get<long>(), last);
+    last = s["seq"].get<long>();
+  }
+  slow->resume_reading();
+}
+
+TEST(Server, RecordsTheLastMinuteAndAnExplicitRecordingAsCsv) {
+  LiveServer live(paused_options());
+  auto client = connect(live);
+  ASSERT_TRUE(client);
+  ASSERT_EQ(command(*client, "pause")["type"], "ack");
+  ASSERT_EQ(command(*client, "step", {{"periods", 100}})["type"], "ack");
+  auto http = live.http();
+  auto res = http.Get("/api/recording.csv");
+  ASSERT_TRUE(res);
+  // Every 10th period: 10 rows after the header.
+  EXPECT_EQ(std::count(res->body.begin(), res->body.end(), '\n'), 11);
+  EXPECT_EQ(res->body.rfind("t_s,", 0), 0u);
+  ASSERT_EQ(command(*client, "record_start")["type"], "ack");
+  ASSERT_EQ(command(*client, "step", {{"periods", 50}})["type"], "ack");
+  const Json stop = command(*client, "record_stop");
+  ASSERT_EQ(stop["type"], "ack");
+  EXPECT_EQ(stop["samples"], 5);
+  res = http.Get("/api/recording.csv");
+  EXPECT_EQ(std::count(res->body.begin(), res->body.end(), '\n'), 6);
+}
+
+TEST(Server, CompareRunsTheOtherControllerBesideTheFirst) {
+  LiveServer live(paused_options());
+  auto client = connect(live);
+  ASSERT_TRUE(client);
+  // The restarted worlds are announced with a hello before the ack.
+  client->send(Json({{"type", "command"}, {"name", "compare"}, {"on", true}, {"id", "c1"}}).dump());
+  const Json hello = next_of_type(*client, "hello");
+  ASSERT_FALSE(hello.is_null());
+  EXPECT_EQ(hello["compare"], "basic");
+  const Json ack = next_of_type(*client, "ack");
+  ASSERT_FALSE(ack.is_null());
+  EXPECT_EQ(ack["id"], "c1");
+  EXPECT_EQ(ack["compare"], "basic");
+  EXPECT_TRUE(ack["reset"].get<bool>());
+  ASSERT_EQ(command(*client, "pause")["type"], "ack");
+  ASSERT_EQ(command(*client, "step", {{"periods", 3000}})["type"], "ack");
+  auto http = live.http();
+  Json state;
+  ASSERT_TRUE(eventually([&] {
+    state = get_json(http, "/api/state");
+    return state["periods"] == 3000;
+  }));
+  ASSERT_TRUE(state.contains("compare"));
+  EXPECT_EQ(state["compare"]["controller"], "basic");
+  EXPECT_EQ(state["compare"]["q"].size(), 4u);
+  // Different controllers, different arms after 3 s.
+  double difference = 0.0;
+  for (int i = 0; i < 4; ++i)
+    difference += std::abs(state["q"][i].get<double>() - state["compare"]["q"][i].get<double>());
+  EXPECT_GT(difference, 1e-4);
+  EXPECT_EQ(command(*client, "compare", {{"on", false}})["compare"], nullptr);
+}
+
+TEST(Server, AnswersTheHttpApi) {
+  LiveServer live;
+  auto http = live.http();
+  int status = 0;
+  const Json health = get_json(http, "/healthz", &status);
+  EXPECT_EQ(status, 200);
+  EXPECT_EQ(health["status"], "ok");
+  const Json info = get_json(http, "/api/info");
+  EXPECT_EQ(info["mode"], "live");
+  EXPECT_EQ(info["websocket_port"], live.server->ws_port());
+  EXPECT_EQ(info["websocket_url"], "ws://127.0.0.1:" + std::to_string(live.server->ws_port()) + "/");
+  EXPECT_DOUBLE_EQ(info["control_period_s"].get<double>(), 1e-3);
+  const Json scenarios = get_json(http, "/api/scenarios");
+  ASSERT_GE(scenarios["scenarios"].size(), 4u);
+  bool pick = false;
+  for (const Json& s : scenarios["scenarios"]) pick = pick || s["file"] == "assets/scenarios/pick.json";
+  EXPECT_TRUE(pick);
+  ASSERT_TRUE(eventually([&] { return http.Get("/api/state")->status == 200; }));
+  const Json ok = post_json(http, "/api/commands/pause", Json::object(), &status);
+  EXPECT_EQ(status, 200);
+  EXPECT_TRUE(ok["ok"].get<bool>());
+  const Json applied = post_json(http, "/api/params", {{"control.contact_threshold_N", 5}, {"server.stream_hz", 30}}, &status);
+  EXPECT_EQ(status, 200) << applied.dump();
+  EXPECT_DOUBLE_EQ(applied["applied"]["server.stream_hz"].get<double>(), 30.0);
+  const Json unknown = post_json(http, "/api/commands/fly", Json::object(), &status);
+  EXPECT_EQ(status, 400);
+  EXPECT_NE(unknown["error"].get<std::string>().find("fly"), std::string::npos);
+  auto malformed = http.Post("/api/params", "{nope", "application/json");
+  EXPECT_EQ(malformed->status, 400);
+  auto big = http.Post("/api/params", std::string(70 * 1024, ' '), "application/json");
+  EXPECT_EQ(big->status, 413);
+  const Json loaded = post_json(http, "/api/commands/load_scenario", {{"file", "assets/scenarios/pick.json"}}, &status);
+  EXPECT_EQ(status, 200) << loaded.dump();
+  EXPECT_EQ(get_json(http, "/api/info")["scenario"]["name"], "pick");
+  post_json(http, "/api/commands/load_scenario", {{"file", "/etc/passwd"}}, &status);
+  EXPECT_EQ(status, 400);
+}
+
+TEST(Server, WantsTheTokenOnEveryHttpRequestAndTheHandshake) {
+  web::ServeOptions o = loopback_options();
+  o.token = "s3cret";
+  LiveServer live(o);
+  auto http = live.http();
+  int status = 0;
+  const Json refused = get_json(http, "/api/info", &status);
+  EXPECT_EQ(status, 401);
+  EXPECT_NE(refused["error"].get<std::string>().find("token"), std::string::npos);
+  EXPECT_EQ(http.Get("/robots/biorob_x5/biorob_x5.urdf")->status, 401);
+  EXPECT_EQ(http.Get("/api/info?token=wrong")->status, 401);
+  auto by_query = http.Get("/api/info?token=s3cret");
+  EXPECT_EQ(by_query->status, 200);
+  EXPECT_NE(by_query->get_header_value("Set-Cookie").find("seabed_token=s3cret"), std::string::npos);
+  EXPECT_EQ(http.Get("/api/info", {{"Authorization", "Bearer s3cret"}})->status, 200);
+  EXPECT_EQ(http.Get("/api/info", {{"Cookie", "seabed_token=s3cret"}})->status, 200);
+
+  web::WsClient anonymous;
+  EXPECT_FALSE(anonymous.connect(live.ws_url(), 10000));
+  EXPECT_EQ(anonymous.handshake_status(), 401);
+  web::WsClient wrong;
+  EXPECT_FALSE(wrong.connect(live.ws_url("?token=nope"), 10000));
+  EXPECT_EQ(wrong.handshake_status(), 401);
+  EXPECT_TRUE(connect(live, nullptr, "?token=s3cret"));
+}
+
+TEST(Server, RefusesHandshakesBeyondTheClientLimitWith503) {
+  web::ServeOptions o = loopback_options();
+  o.max_clients = 2;
+  LiveServer live(o);
+  auto a = connect(live);
+  auto b = connect(live);
+  ASSERT_TRUE(a && b);
+  web::WsClient third;
+  EXPECT_FALSE(third.connect(live.ws_url(), 10000));
+  EXPECT_EQ(third.handshake_status(), 503);
+  a->close();
+  EXPECT_TRUE(eventually([&] { return connect(live) != nullptr; }));
+}
+
+TEST(Server, ServesStaticFilesWithTheirTypesAndNothingOutsideItsFolders) {
+  LiveServer live;
+  auto http = live.http();
+  auto urdf = http.Get("/robots/biorob_x5/biorob_x5.urdf");
+  ASSERT_EQ(urdf->status, 200);
+  EXPECT_EQ(urdf->get_header_value("Content-Type"), "application/xml");
+  EXPECT_NE(urdf->body.find("<robot"), std::string::npos);
+  auto module = http.Get("/vendor/uplot/dist/uPlot.esm.js");
+  ASSERT_EQ(module->status, 200);
+  EXPECT_EQ(module->get_header_value("Content-Type").rfind("text/javascript", 0), 0u);
+  for (const char* path : {"/robots/../../etc/passwd", "/robots/..%2f..%2f..%2fetc/passwd",
+                           "/robots/%2e%2e/%2e%2e/%2e%2e/etc/passwd", "/robots/%252e%252e/etc/passwd",
+                           "/vendor/uplot/../../../app/main.cc", "/vendor/notapackage/x.js",
+                           "/viewer/../../CMakeLists.txt", "/robots//etc/passwd"}) {
+    auto res = http.Get(path);
+    ASSERT_TRUE(res) << path;
+    EXPECT_NE(res->status, 200) << path;
+    EXPECT_EQ(res->body.find("root:"), std::string::npos) << path;
+  }
+}
+
+TEST(Server, ReplayModeServesTheRecordedRunAndRefusesCommands) {
+  const std::filesystem::path dir = std::filesystem::path(SEABED_BINARY_ROOT) / "tests/web/replay_fixture";
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream(dir / "timeseries.csv") << "t_s,q1_rad\n0,0\n";
+    std::ofstream(dir / "metrics.json") << R"({"scenario": "pick", "controller": "basic", "sim_time_s": 6})";
+  }
+  web::ServeOptions o = loopback_options();
+  o.replay_dir = dir;
+  LiveServer live(o);
+  Json hello;
+  auto client = connect(live, &hello);
+  ASSERT_TRUE(client);
+  EXPECT_EQ(hello["mode"], "replay");
+  EXPECT_EQ(hello["scenario"]["name"], "pick");
+  const Json refused = command(*client, "pause");
+  ASSERT_EQ(refused["type"], "error");
+  EXPECT_NE(refused["message"].get<std::string>().find("replaying"), std::string::npos);
+  EXPECT_EQ(set(*client, "control.contact_threshold_N", 5)["type"], "error");
+  auto http = live.http();
+  auto csv = http.Get("/api/replay/timeseries.csv");
+  ASSERT_EQ(csv->status, 200);
+  EXPECT_EQ(csv->body, "t_s,q1_rad\n0,0\n");
+  EXPECT_EQ(http.Get("/api/replay/metrics.json")->status, 200);
+  EXPECT_EQ(get_json(http, "/api/info")["mode"], "replay");
+  EXPECT_EQ(http.Post("/api/commands/pause", "{}", "application/json")->status, 400);
+}
+
+}  // namespace
+}  // namespace seabed::testing

@@ -1,0 +1,84 @@
+#include "web/messages.h"
+
+namespace seabed::web {
+namespace {
+
+nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+nlohmann::json joints(const JointVector& v) {
+  nlohmann::json a = nlohmann::json::array();
+  for (int i = 0; i < v.size(); ++i) a.push_back(v(i));
+  return a;
+}
+
+std::string body_name(const SceneInfo& scene, int id) {
+  return id >= 0 && id < static_cast<int>(scene.body_names.size()) ? scene.body_names[id] : "";
+}
+
+void world_fields(const WorldFrame& w, const SceneInfo& scene, nlohmann::json* j) {
+  nlohmann::json& m = *j;
+  m["q"] = joints(w.q_rad);
+  m["theta"] = joints(w.theta_rad);
+  m["q_d"] = joints(w.q_d_rad);
+  m["tau_m"] = joints(w.tau_m_Nm);
+  m["tau_el_hat"] = joints(w.tau_el_hat_Nm);
+  m["tau_ext_hat"] = joints(w.tau_ext_hat_Nm);
+  m["f_ext_hat"] = vec(w.f_ext_hat_N);
+  m["f_ext_hat_norm"] = w.f_ext_hat_N.norm();
+  m["f_contact_true"] = vec(w.f_contact_true_N);
+  m["f_contact_true_norm"] = w.f_contact_true_N.norm();
+  m["contact_mode"] = w.contact_mode;
+  m["in_contact"] = w.in_contact;
+  m["threshold_N"] = w.threshold_N;
+  m["release_N"] = w.release_N;
+  nlohmann::json contacts = nlohmann::json::array();
+  for (const ContactFrame& c : w.contacts)
+    contacts.push_back({{"body", body_name(scene, c.body)},
+                        {"other", body_name(scene, c.other)},
+                        {"p", vec(c.p_m)},
+                        {"n", vec(c.n)},
+                        {"f", c.f_N}});
+  m["contacts"] = std::move(contacts);
+  nlohmann::json objects = nlohmann::json::array();
+  for (std::size_t k = 0; k < w.object_p_m.size() && k < scene.scenario.obstacles.size(); ++k) {
+    const Eigen::Quaterniond& q = w.object_q[k];
+    objects.push_back({{"name", scene.scenario.obstacles[k].name},
+                       {"p", vec(w.object_p_m[k])},
+                       {"q", {q.x(), q.y(), q.z(), q.w()}}});
+  }
+  m["objects"] = std::move(objects);
+  m["ee"] = {{"p", vec(w.ee_m)}, {"p_d", vec(w.ee_d_m)}};
+  JointVector error = w.q_d_rad - w.q_rad;
+  m["joint_error"] = joints(error);
+  m["diverged"] = w.diverged;
+}
+
+}  // namespace
+
+nlohmann::json state_message(const Frame& f, const SceneInfo& scene) {
+  nlohmann::json m = {{"type", "state"}, {"seq", f.seq}, {"t", f.t_s}, {"periods", f.periods}};
+  world_fields(f.main, scene, &m);
+  m["paused"] = f.paused;
+  m["time_scale"] = f.time_scale;
+  m["real_time_factor"] = f.real_time_factor;
+  m["push"] = f.push_active ? nlohmann::json{{"body", body_name(scene, f.push_body)},
+                                             {"force", vec(f.push_force_N)}}
+                            : nlohmann::json(nullptr);
+  if (f.has_compare) {
+    nlohmann::json c;
+    world_fields(f.compare, scene, &c);
+    c["controller"] = f.compare_controller;
+    m["compare"] = std::move(c);
+  }
+  return m;
+}
+
+nlohmann::json event_message(const std::string& name, double t_s) {
+  return {{"type", "event"}, {"name", name}, {"t", t_s}};
+}
+
+nlohmann::json error_message(const nlohmann::json& id, const std::string& message) {
+  return {{"type", "error"}, {"id", id}, {"message", message}};
+}
+
+}  // namespace seabed::web

@@ -1,0 +1,87 @@
+#include "web/params.h"
+
+#include <array>
+#include <cctype>
+
+namespace seabed::web {
+namespace {
+
+constexpr std::array kLivePaths = {
+    "control.contact_threshold_N",        "control.contact_hysteresis_N",
+    "control.contact_min_dwell_s",        "control.contact_release_distance_m",
+    "control.contact_release_blend_s",    "control.contact_mode",
+    "control.gains.k_theta_Nm_per_rad",   "control.gains.d_theta_Nms_per_rad",
+    "control.gains.k_q_Nm_per_rad",       "control.gains.d_q_Nms_per_rad",
+    "control.gains.k_i_Nm_per_rad_s",     "control.gains.integral_zone_m",
+};
+
+// "a.b.3" -> "a.b"; anything else unchanged.
+std::string without_index(const std::string& path) {
+  const auto dot = path.rfind('.');
+  if (dot == std::string::npos || dot + 1 == path.size()) return path;
+  for (std::size_t i = dot + 1; i < path.size(); ++i)
+    if (!std::isdigit(static_cast<unsigned char>(path[i]))) return path;
+  return path.substr(0, dot);
+}
+
+nlohmann::json per_joint(const JointVector& v) {
+  nlohmann::json a = nlohmann::json::array();
+  for (int i = 0; i < v.size(); ++i) a.push_back(v(i));
+  return a;
+}
+
+}  // namespace
+
+ParamKind param_kind(const std::string& path) {
+  if (path.rfind("server.", 0) == 0) return ParamKind::kServer;
+  const std::string base = without_index(path);
+  for (const char* live : kLivePaths)
+    if (base == live) return ParamKind::kLive;
+  return ParamKind::kReset;
+}
+
+nlohmann::json params_document(const Scenario& s, const ServerParams& server) {
+  const SupervisorParams& p = s.supervisor;
+  const ControllerGains& g = s.controller.gains;
+  const ModelErrors& e = s.controller.model_errors;
+  nlohmann::json d = nlohmann::json::object();
+  d["control.contact_threshold_N"] = p.contact_threshold_N;
+  d["control.contact_hysteresis_N"] = p.hysteresis_N;
+  d["control.contact_min_dwell_s"] = p.min_dwell_s;
+  d["control.contact_release_distance_m"] = p.release_distance_m;
+  d["control.contact_release_blend_s"] = p.release_blend_s;
+  d["control.contact_mode"] = p.enabled;
+  d["control.gains.k_theta_Nm_per_rad"] = per_joint(g.k_theta_Nm_per_rad);
+  d["control.gains.d_theta_Nms_per_rad"] = per_joint(g.d_theta_Nms_per_rad);
+  d["control.gains.k_q_Nm_per_rad"] = per_joint(g.k_q_Nm_per_rad);
+  d["control.gains.d_q_Nms_per_rad"] = per_joint(g.d_q_Nms_per_rad);
+  d["control.gains.k_i_Nm_per_rad_s"] = per_joint(g.k_i_Nm_per_rad_s);
+  d["control.gains.integral_zone_m"] = g.integral_zone_m;
+  d["server.time_scale"] = server.time_scale;
+  d["server.stream_hz"] = server.stream_hz;
+  d["control.controller"] = s.controller.kind == ControllerKind::kBasic ? "basic" : "extended";
+  d["model_errors.motor_offset_deg"] =
+      e.motor_offset_deg.size() == 1 ? nlohmann::json(e.motor_offset_deg(0)) : per_joint(e.motor_offset_deg);
+  d["model_errors.gravity_scale"] = e.gravity_scale;
+  d["model_errors.stiffness_scale"] = e.stiffness_scale;
+  d["model_errors.transmission_scale"] = e.transmission_scale;
+  d["model_errors.friction_scale"] = e.friction_scale;
+  return d;
+}
+
+std::string override_text(const std::string& path, const nlohmann::json& value) {
+  return path + "=" + value.dump();
+}
+
+nlohmann::json lookup_param(const nlohmann::json& document, const std::string& path) {
+  if (document.contains(path)) return document[path];
+  const std::string base = without_index(path);
+  if (base == path || !document.contains(base)) return nullptr;
+  const nlohmann::json& whole = document[base];
+  const std::size_t index = std::stoul(path.substr(base.size() + 1));
+  if (whole.is_array() && index < whole.size()) return whole[index];
+  if (whole.is_number()) return whole;  // a single value broadcast to every joint
+  return nullptr;
+}
+
+}  // namespace seabed::web

@@ -1,0 +1,1029 @@
+#include "web/server.h"
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <fstream>
+#include <future>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "app/scenario_loader.h"
+#include "description/input_error.h"
+#include "web/messages.h"
+#include "web/params.h"
+#include "web/sim_runner.h"
+#include "web/static_files.h"
+#include "web/ws_endpoint.h"
+
+// Last: <resolv.h>, which httplib brings, defines a macro _res that breaks Eigen.
+#include <httplib.h>
+
+namespace seabed::web {
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+constexpr std::size_t kMaxBodyBytes = 64 * 1024;
+constexpr const char* kCommandNames =
+    "pause, resume, step, reset, load_scenario, push, push_end, record_start, record_stop, compare";
+
+// The result of a set or command once applied: {"ok": true, ...} or
+// {"ok": false, "message": why}.
+using Reply = std::function<void(const Json&)>;
+
+Json refused(const std::string& message) { return {{"ok", false}, {"message", message}}; }
+
+std::string describe(const Json& value) {
+  std::string text = value.dump();
+  if (text.size() > 80) text = text.substr(0, 77) + "...";
+  return text;
+}
+
+bool finite_vector3(const Json& v, Eigen::Vector3d* out) {
+  if (!v.is_array() || v.size() != 3) return false;
+  for (std::size_t i = 0; i < 3; ++i) {
+    if (!v[i].is_number()) return false;
+    const double x = v[i].get<double>();
+    if (!std::isfinite(x)) return false;
+    (*out)(static_cast<int>(i)) = x;
+  }
+  return true;
+}
+
+// A token bucket: `rate` messages per second, bursts up to `rate`.
+struct RateBucket {
+  double tokens = 0.0;
+  Clock::time_point last = Clock::now();
+  bool take(double rate) {
+    const Clock::time_point now = Clock::now();
+    tokens = std::min(rate, tokens + rate * std::chrono::duration<double>(now - last).count());
+    last = now;
+    if (tokens < 1.0) return false;
+    tokens -= 1.0;
+    return true;
+  }
+};
+
+std::string cookie_token(const std::string& header) {
+  const std::string key = "seabed_token=";
+  std::size_t at = 0;
+  while ((at = header.find(key, at)) != std::string::npos) {
+    if (at == 0 || header[at - 1] == ' ' || header[at - 1] == ';') {
+      const std::size_t start = at + key.size();
+      const std::size_t end = header.find(';', start);
+      return header.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    }
+    at += key.size();
+  }
+  return "";
+}
+
+std::string read_text(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace
+
+bool is_loopback_address(const std::string& address) {
+  return address == "localhost" || address == "::1" || address.rfind("127.", 0) == 0;
+}
+
+void check_serve_options(const ServeOptions& o) {
+  if (o.port < 0 || o.port > 65535) throw InputError("", "--port", "expected a port from 0 to 65535");
+  if (o.ws_port < -1 || o.ws_port > 65535)
+    throw InputError("", "--ws-port", "expected a port from 0 to 65535");
+  if (o.ws_port == -1 && o.port == 65535)
+    throw InputError("", "--ws-port", "--port 65535 leaves no next port for the WebSocket: give --ws-port");
+  if (o.ws_port > 0 && o.ws_port == o.port)
+    throw InputError("", "--ws-port", "the WebSocket needs a port of its own, not --port's");
+  if (!is_loopback_address(o.bind_address) && o.token.empty())
+    throw InputError("", "--bind",
+                     o.bind_address + " is not a loopback address: serving on it needs --token T "
+                                      "(every request must then carry the token)");
+  if (!(o.stream_hz >= kMinStreamHz && o.stream_hz <= kMaxStreamHz))
+    throw InputError("", "--stream-hz", "expected a rate from 1 to 240 Hz");
+  if (!(o.time_scale >= kMinTimeScale && o.time_scale <= kMaxTimeScale))
+    throw InputError("", "--time-scale", "expected a factor from 0.1 to 10");
+  if (o.max_clients < 1 || o.max_clients > 10000)
+    throw InputError("", "--max-clients", "expected a number from 1 to 10000");
+  if (!o.controller.empty() && o.controller != "basic" && o.controller != "extended")
+    throw InputError("", "--controller", "expected basic or extended");
+  if (!o.replay_dir.empty()) {
+    for (const char* name : {"timeseries.csv", "metrics.json"})
+      if (!fs::is_regular_file(o.replay_dir / name))
+        throw InputError(o.replay_dir.string(), "--replay",
+                         std::string("expected a folder written by seabed run --out, with ") + name);
+  }
+}
+
+struct Server::Impl {
+  ServeOptions options;
+  fs::path root;
+  StaticFiles files;
+  bool replay = false;
+  Json replay_metrics;
+  Json scenarios = Json::array();
+  std::set<std::string> scenario_files;
+
+  // The current scenario (validated), what it was loaded from, and the
+  // server's own parameters; the control worker writes them.
+  mutable std::mutex config_mutex;
+  fs::path file;
+  std::vector<std::string> overrides;
+  Scenario scenario;
+  ServerParams server_params;
+  std::atomic<double> stream_hz{60.0};
+  long generation = 0;
+
+  std::unique_ptr<SimRunner> runner;
+  std::unique_ptr<WsEndpoint> ws;
+  httplib::Server http;
+  std::thread http_thread, stream_thread, worker_thread;
+  int http_port = 0, ws_port = 0;
+  bool started = false;
+
+  // Control worker: validates and queues, in arrival order.
+  std::mutex worker_mutex;
+  std::condition_variable worker_cv;
+  std::deque<std::function<void()>> worker_queue;
+  bool stopping = false;
+
+  // Messages for the stream thread to send.
+  struct Outgoing {
+    ClientId to = 0;   // 0: every greeted client
+    std::string text;  // empty with hello: build the hello for `to` (or everyone)
+    bool hello = false;
+  };
+  std::mutex outbox_mutex;
+  std::condition_variable outbox_cv;
+  std::deque<Outgoing> outbox;
+
+  struct ClientState {
+    RateBucket bucket;
+    bool greeted = false;
+  };
+  std::mutex clients_mutex;
+  std::map<ClientId, ClientState> clients;
+
+  std::mutex http_rate_mutex;
+  std::map<std::string, RateBucket> http_rate;
+
+  std::mutex state_mutex;
+  std::string latest_state;
+
+  std::atomic<std::uint64_t> frames_serialised{0}, bytes_serialised{0}, sends{0}, drops{0};
+
+  explicit Impl(ServeOptions o)
+      : options(std::move(o)),
+        root(options.root.empty() ? fs::path(SEABED_SOURCE_ROOT) : options.root),
+        files(root) {}
+
+  // ---- helpers on the current configuration ----
+
+  std::string robot_url(const fs::path& robot) const {
+    std::error_code ec;
+    const fs::path robots = fs::weakly_canonical(root / "assets" / "robots", ec);
+    const fs::path r = fs::weakly_canonical(robot, ec);
+    const fs::path rel = r.lexically_relative(robots);
+    if (rel.empty() || *rel.begin() == "..") return "";
+    return "/robots/" + rel.generic_string();
+  }
+
+  std::string display_file(const fs::path& f) const {
+    std::error_code ec;
+    const fs::path rel = fs::weakly_canonical(f, ec).lexically_relative(fs::weakly_canonical(root, ec));
+    if (!rel.empty() && *rel.begin() != "..") return rel.generic_string();
+    return f.string();
+  }
+
+  Json scenario_summary(const Scenario& s, const fs::path& f) const {
+    return {{"name", s.name},
+            {"file", display_file(f)},
+            {"duration_s", s.duration_s},
+            {"controller", s.controller.kind == ControllerKind::kBasic ? "basic" : "extended"}};
+  }
+
+  Json params_now() const {
+    std::lock_guard lock(config_mutex);
+    if (replay) return Json::object();
+    return params_document(scenario, server_params);
+  }
+
+  Json hello(ClientId client) const {
+    Json h = {{"type", "hello"}, {"protocol", 1}, {"client_id", client}, {"mode", replay ? "replay" : "live"}};
+    if (replay) {
+      h["robot_url"] = "/robots/biorob_x5/biorob_x5.urdf";
+      const RobotDescription robot = load_robot_description(root / "assets/robots/biorob_x5/biorob_x5.urdf");
+      Json joints = Json::array(), links = Json::array();
+      for (const auto& j : robot.joints) joints.push_back(j.name);
+      for (const auto& l : robot.links) links.push_back(l.name);
+      h["joints"] = joints;
+      h["links"] = links;
+      h["scenario"] = {{"name", replay_metrics.value("scenario", "")},
+                       {"file", options.replay_dir.string()},
+                       {"duration_s", replay_metrics.value("sim_time_s", 0.0)},
+                       {"controller", replay_metrics.value("controller", "")}};
+      h["objects"] = Json::array();
+      h["path"] = {{"points", Json::array()}, {"stop_points", Json::array()}};
+      h["params"] = Json::object();
+      h["paused"] = true;
+      h["time_scale"] = 1.0;
+      h["stream_hz"] = stream_hz.load();
+      h["compare"] = nullptr;
+      h["replay"] = {{"timeseries_url", "/api/replay/timeseries.csv"},
+                     {"metrics_url", "/api/replay/metrics.json"}};
+      return h;
+    }
+    const std::shared_ptr<const SceneInfo> scene = runner->scene();
+    h["robot_url"] = robot_url(scene->scenario.robot);
+    h["joints"] = scene->joints;
+    h["links"] = scene->links;
+    {
+      std::lock_guard lock(config_mutex);
+      h["scenario"] = scenario_summary(scene->scenario, file);
+    }
+    h["objects"] = scene->objects;
+    for (Json& o : h["objects"]) {
+      if (!o.contains("mesh_file")) continue;
+      // Only meshes under assets/robots can be fetched (/robots/...).
+      const std::string url = robot_url(o["mesh_file"].get<std::string>());
+      o["mesh_url"] = url.empty() ? Json(nullptr) : Json(url);
+      o.erase("mesh_file");
+    }
+    h["path"] = scene->path;
+    h["params"] = params_now();
+    h["paused"] = runner->paused();
+    h["time_scale"] = runner->time_scale();
+    h["stream_hz"] = stream_hz.load();
+    if (runner->compare_on())
+      h["compare"] = scene->scenario.controller.kind == ControllerKind::kBasic ? "extended" : "basic";
+    else
+      h["compare"] = nullptr;
+    return h;
+  }
+
+  Json info(const std::string& host) const {
+    Json i = {{"name", "seabed"},
+              {"version", "0.1.0"},
+              {"mode", replay ? "replay" : "live"},
+              {"websocket_url", "ws://" + host + ":" + std::to_string(ws_port) + "/"},
+              {"websocket_port", ws_port},
+              {"stream_hz", stream_hz.load()}};
+    const Json h = hello(0);
+    for (const char* key : {"robot_url", "joints", "links", "scenario"}) i[key] = h[key];
+    i["control_period_s"] = replay ? 0.0 : runner->scene()->scenario.control_period_s;
+    return i;
+  }
+
+  void post(Outgoing message) {
+    {
+      std::lock_guard lock(outbox_mutex);
+      outbox.push_back(std::move(message));
+    }
+    outbox_cv.notify_all();
+  }
+  void broadcast(const Json& message) { post({0, message.dump(), false}); }
+
+  // ---- the control worker ----
+
+  void run_on_worker(std::function<void()> job) {
+    {
+      std::lock_guard lock(worker_mutex);
+      worker_queue.push_back(std::move(job));
+    }
+    worker_cv.notify_all();
+  }
+
+  void worker_loop() {
+    for (;;) {
+      std::function<void()> job;
+      {
+        std::unique_lock lock(worker_mutex);
+        worker_cv.wait(lock, [this] { return stopping || !worker_queue.empty(); });
+        if (stopping) return;
+        job = std::move(worker_queue.front());
+        worker_queue.pop_front();
+      }
+      job();
+    }
+  }
+
+  // New worlds for `s` (and the compare world with the other controller).
+  LiveWorlds build_worlds(const Scenario& s, const fs::path& f, const std::vector<std::string>& o,
+                          bool compare) {
+    LiveWorlds w;
+    w.main = make_live_session(s);
+    if (compare) {
+      std::vector<std::string> other = o;
+      other.push_back(std::string("control.controller=") +
+                      (s.controller.kind == ControllerKind::kBasic ? "extended" : "basic"));
+      w.compare = make_live_session(load_scenario(f, other));
+    }
+    w.scene = describe_scene(*w.main, o, ++generation);
+    return w;
+  }
+
+  // Sets (one or more paths) as one change: validated together, applied together.
+  void set_params(const Json& changes, Reply reply) {
+    if (replay) return reply(refused(replay_refusal()));
+    if (!changes.is_object() || changes.empty())
+      return reply(refused("expected {\"path\": P, \"value\": V} or {P1: V1, ...}"));
+    std::vector<std::string> scenario_paths;
+    bool reset = false;
+    double new_scale = -1.0, new_hz = -1.0;
+    for (const auto& [path, value] : changes.items()) {
+      const ParamKind kind = param_kind(path);
+      if (kind == ParamKind::kServer) {
+        const bool scale = path == "server.time_scale";
+        if (!scale && path != "server.stream_hz")
+          return reply(refused(path + ": unknown server parameter: expected server.time_scale or server.stream_hz"));
+        const double lo = scale ? kMinTimeScale : kMinStreamHz, hi = scale ? kMaxTimeScale : kMaxStreamHz;
+        if (!value.is_number() || !(value.get<double>() >= lo && value.get<double>() <= hi)) {
+          std::ostringstream why;
+          why << path << ": expected a number from " << lo << " to " << hi << ", got " << describe(value);
+          return reply(refused(why.str()));
+        }
+        (scale ? new_scale : new_hz) = value.get<double>();
+        continue;
+      }
+      scenario_paths.push_back(path);
+      if (kind == ParamKind::kReset) reset = true;
+    }
+    std::unique_lock lock(config_mutex);
+    std::vector<std::string> next = overrides;
+    for (const std::string& path : scenario_paths) {
+      // The newest value of a path replaces the older override of it.
+      std::erase_if(next, [&](const std::string& o) { return o.rfind(path + "=", 0) == 0; });
+      next.push_back(override_text(path, changes[path]));
+    }
+    Scenario validated = scenario;
+    if (!scenario_paths.empty()) {
+      try {
+        validated = load_scenario(file, next);
+      } catch (const InputError& e) {
+        return reply(refused(e.what()));
+      }
+    }
+    LiveWorlds worlds;
+    if (reset) {
+      try {
+        worlds = build_worlds(validated, file, next, runner->compare_on());
+      } catch (const InputError& e) {
+        return reply(refused(e.what()));
+      }
+    }
+    scenario = validated;
+    overrides = next;
+    if (new_scale > 0) server_params.time_scale = new_scale;
+    if (new_hz > 0) server_params.stream_hz = new_hz;
+    const Json document = params_document(scenario, server_params);
+    Json applied = Json::object();
+    for (const auto& [path, value] : changes.items()) {
+      const Json as_applied = lookup_param(document, path);
+      applied[path] = as_applied.is_null() ? value : as_applied;
+    }
+    std::shared_ptr<SceneInfo> live_scene;
+    if (!reset && !scenario_paths.empty()) {
+      live_scene = std::make_shared<SceneInfo>(*runner->scene());
+      live_scene->scenario = scenario;
+      live_scene->overrides = overrides;
+    }
+    lock.unlock();
+
+    if (new_hz > 0) stream_hz = new_hz;
+    const Json done_message = {{"ok", true}, {"applied", applied}, {"reset", reset}};
+    auto finish = [this, reply, done_message, applied, document](const Json& result) {
+      if (!result.value("ok", false)) return reply(result);
+      broadcast({{"type", "params"}, {"params", document}, {"changed", applied}});
+      reply(done_message);
+    };
+    if (new_scale > 0) {
+      SimCommand c;
+      c.kind = SimCommand::Kind::kTimeScale;
+      c.time_scale = new_scale;
+      if (scenario_paths.empty()) c.done = finish;
+      runner->submit(std::move(c));
+    }
+    if (reset) {
+      SimCommand c;
+      c.kind = SimCommand::Kind::kReplace;
+      c.worlds = std::move(worlds);
+      c.event = "reset";
+      c.done = finish;
+      runner->submit(std::move(c));
+    } else if (!scenario_paths.empty()) {
+      SimCommand c;
+      c.kind = SimCommand::Kind::kLiveParams;
+      c.supervision = validated.supervisor;
+      c.gains = validated.controller.gains;
+      c.scene = std::move(live_scene);
+      c.done = finish;
+      runner->submit(std::move(c));
+    } else if (new_scale <= 0) {
+      finish({{"ok", true}});  // only the stream rate, which is the server's own
+    }
+  }
+
+  std::string replay_refusal() const {
+    return "the server is replaying " + options.replay_dir.string() +
+           ": sets and commands are refused (start seabed serve without --replay for a live run)";
+  }
+
+  void command(const std::string& name, const Json& args, Reply reply) {
+    if (replay) return reply(refused(replay_refusal()));
+    if (!args.is_object()) return reply(refused(name + ": expected an object of arguments"));
+    using K = SimCommand::Kind;
+    SimCommand c;
+    c.done = reply;
+    if (name == "pause") {
+      c.kind = K::kPause;
+    } else if (name == "resume") {
+      c.kind = K::kResume;
+    } else if (name == "step") {
+      c.kind = K::kStep;
+      if (args.contains("periods")) {
+        const Json& p = args["periods"];
+        if (!p.is_number_integer() || p.get<long long>() < 1 || p.get<long long>() > 10000)
+          return reply(refused("step: \"periods\": expected an integer from 1 to 10000, got " + describe(p)));
+        c.periods = static_cast<int>(p.get<long long>());
+      }
+    } else if (name == "reset" || name == "load_scenario" || name == "compare") {
+      std::lock_guard lock(config_mutex);
+      Scenario s = scenario;
+      fs::path f = file;
+      std::vector<std::string> o = overrides;
+      bool compare = runner->compare_on();
+      c.event = "reset";
+      if (name == "load_scenario") {
+        if (!args.contains("file") || !args["file"].is_string())
+          return reply(refused("load_scenario: \"file\": expected one of /api/scenarios' files, e.g. "
+                               "\"assets/scenarios/pick.json\""));
+        const std::string wanted = args["file"].get<std::string>();
+        if (!scenario_files.contains(wanted))
+          return reply(refused("load_scenario: \"file\": " + describe(args["file"]) +
+                               " is not one of /api/scenarios' files"));
+        f = root / wanted;
+        o.clear();
+        try {
+          s = load_scenario(f, o);
+        } catch (const InputError& e) {
+          return reply(refused(e.what()));
+        }
+        c.event = "scenario_loaded";
+      }
+      if (name == "compare") {
+        if (!args.contains("on") || !args["on"].is_boolean())
+          return reply(refused("compare: \"on\": expected true or false, got " +
+                               (args.contains("on") ? describe(args["on"]) : std::string("nothing"))));
+        compare = args["on"].get<bool>();
+      }
+      try {
+        c.worlds = build_worlds(s, f, o, compare);
+      } catch (const InputError& e) {
+        return reply(refused(e.what()));
+      }
+      scenario = s;
+      file = f;
+      overrides = o;
+      c.kind = K::kReplace;
+      if (name == "compare") {
+        const Json other = compare ? Json(s.controller.kind == ControllerKind::kBasic ? "extended" : "basic")
+                                   : Json(nullptr);
+        c.done = [reply, other](const Json& result) {
+          Json r = result;
+          r["compare"] = other;
+          r["reset"] = true;
+          reply(r);
+        };
+      }
+    } else if (name == "push") {
+      c.kind = K::kPush;
+      const std::shared_ptr<const SceneInfo> scene = runner->scene();
+      if (!args.contains("body") || !args["body"].is_string())
+        return reply(refused("push: \"body\": expected the name of a link or a dynamic obstacle"));
+      const std::string body = args["body"].get<std::string>();
+      int id = -1;
+      for (std::size_t b = 0; b < scene->body_names.size(); ++b)
+        if (scene->body_names[b] == body) id = static_cast<int>(b);
+      bool pushable = id >= 0 && scene->body_is_link[id];
+      for (std::size_t k = 0; k < scene->obstacle_ids.size(); ++k)
+        if (scene->obstacle_ids[k] == id && scene->scenario.obstacles[k].mass_kg > 0.0) pushable = true;
+      if (!pushable) {
+        std::string names;
+        for (const std::string& l : scene->links) names += (names.empty() ? "" : ", ") + l;
+        for (std::size_t k = 0; k < scene->obstacle_ids.size(); ++k)
+          if (scene->scenario.obstacles[k].mass_kg > 0.0) names += ", " + scene->scenario.obstacles[k].name;
+        return reply(refused("push: \"body\": " + describe(args["body"]) +
+                             " is not a link or a dynamic obstacle: expected one of " + names));
+      }
+      c.body = id;
+      if (!args.contains("force") || !finite_vector3(args["force"], &c.force_N))
+        return reply(refused("push: \"force\": expected [x, y, z] in N (world frame), got " +
+                             (args.contains("force") ? describe(args["force"]) : std::string("nothing"))));
+      if (c.force_N.norm() > 50.0)
+        return reply(refused("push: \"force\": at most 50 N, got " + std::to_string(c.force_N.norm()) + " N"));
+      if (args.contains("point")) {
+        if (!finite_vector3(args["point"], &c.point_m) || c.point_m.norm() > 2.0)
+          return reply(refused("push: \"point\": expected [x, y, z] in m in the body frame, within 2 m "
+                               "of its origin, got " + describe(args["point"])));
+      }
+    } else if (name == "push_end") {
+      c.kind = K::kPushEnd;
+    } else if (name == "record_start") {
+      c.kind = K::kRecordStart;
+    } else if (name == "record_stop") {
+      c.kind = K::kRecordStop;
+    } else {
+      return reply(refused("unknown command \"" + name + "\": expected one of " + kCommandNames));
+    }
+    runner->submit(std::move(c));
+  }
+
+  // ---- WebSocket ----
+
+  void on_open(ClientId id) {
+    {
+      std::lock_guard lock(clients_mutex);
+      clients[id].bucket.tokens = options.rate_limit_per_s;
+    }
+    post({id, "", true});
+  }
+
+  void on_close(ClientId id) {
+    std::lock_guard lock(clients_mutex);
+    clients.erase(id);
+  }
+
+  void send_to(ClientId id, const Json& message) { post({id, message.dump(), false}); }
+
+  void on_message(ClientId client, const std::string& text) {
+    {
+      std::lock_guard lock(clients_mutex);
+      const auto it = clients.find(client);
+      if (it == clients.end()) return;
+      if (!it->second.bucket.take(options.rate_limit_per_s)) {
+        Json id = nullptr;
+        try {
+          const Json m = Json::parse(text);
+          if (m.is_object() && m.contains("id")) id = m["id"];
+        } catch (const Json::exception&) {
+        }
+        send_to(client, error_message(id, "rate limit: at most " + std::to_string(options.rate_limit_per_s) +
+                                              " messages per second per client; this one was not applied"));
+        return;
+      }
+    }
+    Json m;
+    try {
+      m = Json::parse(text);
+    } catch (const Json::exception& e) {
+      send_to(client, error_message(nullptr, std::string("malformed JSON (") + e.what() +
+                                                 "): expected one JSON object with a \"type\""));
+      return;
+    }
+    if (!m.is_object()) {
+      send_to(client, error_message(nullptr, "expected a JSON object with a \"type\", got " + describe(m)));
+      return;
+    }
+    const Json id = m.contains("id") ? m["id"] : Json(nullptr);
+    if (!m.contains("type") || !m["type"].is_string()) {
+      send_to(client, error_message(id, "\"type\": expected \"set\" or \"command\""));
+      return;
+    }
+    const std::string type = m["type"].get<std::string>();
+    if (type == "set") {
+      if (!m.contains("path") || !m["path"].is_string()) {
+        send_to(client, error_message(id, "set: \"path\": expected a parameter path, e.g. control.contact_threshold_N"));
+        return;
+      }
+      if (!m.contains("value")) {
+        send_to(client, error_message(id, "set: \"value\": missing"));
+        return;
+      }
+      const std::string path = m["path"].get<std::string>();
+      Json changes = {{path, m["value"]}};
+      run_on_worker([this, client, id, path, changes] {
+        set_params(changes, [this, client, id, path](const Json& r) {
+          if (!r.value("ok", false)) return send_to(client, error_message(id, r.value("message", "")));
+          send_to(client, {{"type", "ack"}, {"id", id}, {"path", path}, {"value", r["applied"][path]},
+                           {"reset", r["reset"]}});
+        });
+      });
+      return;
+    }
+    if (type == "command") {
+      if (!m.contains("name") || !m["name"].is_string()) {
+        send_to(client, error_message(id, std::string("command: \"name\": expected one of ") + kCommandNames));
+        return;
+      }
+      const std::string name = m["name"].get<std::string>();
+      Json args = m;
+      for (const char* key : {"type", "id", "name"}) args.erase(key);
+      run_on_worker([this, client, id, name, args] {
+        command(name, args, [this, client, id, name](const Json& r) {
+          if (!r.value("ok", false)) return send_to(client, error_message(id, r.value("message", "")));
+          Json ack = r;
+          ack.erase("ok");
+          ack["type"] = "ack";
+          ack["id"] = id;
+          ack["name"] = name;
+          send_to(client, ack);
+        });
+      });
+      return;
+    }
+    send_to(client, error_message(id, "\"type\": unknown message type \"" + type +
+                                          "\": expected \"set\" or \"command\""));
+  }
+
+  // ---- stream thread ----
+
+  void send_counted(ClientId id, const std::string& text) {
+    switch (ws->send(id, text)) {
+      case WsEndpoint::SendResult::kSent:
+        ++sends;
+        break;
+      case WsEndpoint::SendResult::kDropped:
+        ++drops;
+        break;
+      case WsEndpoint::SendResult::kGone:
+        break;
+    }
+  }
+
+  std::vector<ClientId> greeted_clients() {
+    std::vector<ClientId> ids;
+    std::lock_guard lock(clients_mutex);
+    for (const auto& [id, state] : clients)
+      if (state.greeted) ids.push_back(id);
+    return ids;
+  }
+
+  void deliver(const Outgoing& m) {
+    if (m.hello) {
+      std::vector<ClientId> targets;
+      if (m.to != 0) {
+        targets.push_back(m.to);
+      } else {
+        targets = greeted_clients();
+      }
+      for (ClientId id : targets) {
+        // Hellos are never dropped: the client cannot make sense of states without one.
+        if (ws->send(id, hello(id).dump()) == WsEndpoint::SendResult::kDropped) ++drops;
+        std::lock_guard lock(clients_mutex);
+        const auto it = clients.find(id);
+        if (it != clients.end()) it->second.greeted = true;
+      }
+      return;
+    }
+    if (m.to != 0) {
+      send_counted(m.to, m.text);
+      return;
+    }
+    for (ClientId id : greeted_clients()) send_counted(id, m.text);
+  }
+
+  void serialise_frame() {
+    const Frame* frame = runner->take_frame();
+    if (!frame) return;
+    const std::shared_ptr<const SceneInfo> scene = runner->scene();
+    std::string text = state_message(*frame, *scene).dump();
+    ++frames_serialised;
+    bytes_serialised += text.size();
+    for (ClientId id : greeted_clients()) send_counted(id, text);
+    std::lock_guard lock(state_mutex);
+    latest_state = std::move(text);
+  }
+
+  void stream_loop() {
+    Clock::time_point next_tick = Clock::now();
+    for (;;) {
+      std::deque<Outgoing> pending;
+      {
+        std::unique_lock lock(outbox_mutex);
+        outbox_cv.wait_until(lock, next_tick, [this] { return stopping || !outbox.empty(); });
+        if (stopping) return;
+        pending.swap(outbox);
+      }
+      for (const Outgoing& m : pending) deliver(m);
+      const Clock::time_point now = Clock::now();
+      if (now >= next_tick) {
+        if (runner) serialise_frame();
+        const auto period = std::chrono::duration_cast<Clock::duration>(
+            std::chrono::duration<double>(1.0 / stream_hz.load()));
+        next_tick += period;
+        if (next_tick < now) next_tick = now + period;  // fell behind: no burst
+      }
+    }
+  }
+
+  // ---- HTTP ----
+
+  static void json_response(httplib::Response& res, int status, const Json& body) {
+    res.status = status;
+    res.set_content(body.dump(), "application/json");
+  }
+  static void error_response(httplib::Response& res, int status, const std::string& message) {
+    json_response(res, status, {{"error", message}});
+  }
+
+  // Waits for the worker and the simulation to answer.
+  Json call(std::function<void(Reply)> job) {
+    auto promise = std::make_shared<std::promise<Json>>();
+    std::future<Json> answer = promise->get_future();
+    auto once = std::make_shared<std::once_flag>();
+    run_on_worker([job, promise, once] {
+      job([promise, once](const Json& r) { std::call_once(*once, [&] { promise->set_value(r); }); });
+    });
+    if (answer.wait_for(std::chrono::seconds(10)) != std::future_status::ready)
+      return refused("the simulation did not apply the request within 10 s");
+    return answer.get();
+  }
+
+  bool parse_body(const httplib::Request& req, httplib::Response& res, Json* body) {
+    if (req.body.empty()) {
+      *body = Json::object();
+      return true;
+    }
+    try {
+      *body = Json::parse(req.body);
+    } catch (const Json::exception& e) {
+      error_response(res, 400, std::string("malformed JSON body (") + e.what() + "): expected a JSON object");
+      return false;
+    }
+    if (!body->is_object()) {
+      error_response(res, 400, "expected a JSON object as the body, got " + describe(*body));
+      return false;
+    }
+    return true;
+  }
+
+  void serve_file(const fs::path& f, httplib::Response& res) {
+    res.status = 200;
+    res.set_content(read_text(f), mime_type(f).c_str());
+  }
+
+  void setup_http() {
+    http.set_payload_max_length(kMaxBodyBytes);
+    http.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+      {
+        std::lock_guard lock(http_rate_mutex);
+        const auto [entry, fresh] = http_rate.try_emplace(req.remote_addr);
+        RateBucket& bucket = entry->second;
+        if (fresh) bucket.tokens = options.rate_limit_per_s;
+        if (!bucket.take(options.rate_limit_per_s)) {
+          error_response(res, 429, "rate limit: at most " + std::to_string(options.rate_limit_per_s) +
+                                       " requests per second per address");
+          return httplib::Server::HandlerResponse::Handled;
+        }
+      }
+      if (options.token.empty()) return httplib::Server::HandlerResponse::Unhandled;
+      const std::string bearer = "Bearer " + options.token;
+      const bool by_header = req.get_header_value("Authorization") == bearer;
+      const bool by_query = req.has_param("token") && req.get_param_value("token") == options.token;
+      const bool by_cookie = cookie_token(req.get_header_value("Cookie")) == options.token;
+      if (!by_header && !by_query && !by_cookie) {
+        error_response(res, 401,
+                       "missing or wrong token: send Authorization: Bearer T or ?token=T (seabed serve --token)");
+        return httplib::Server::HandlerResponse::Handled;
+      }
+      // The viewer's own files and modules are fetched without the query:
+      // the first page carries it, the cookie carries it on.
+      if (by_query && !by_cookie)
+        res.set_header("Set-Cookie", "seabed_token=" + options.token + "; Path=/; HttpOnly; SameSite=Strict");
+      return httplib::Server::HandlerResponse::Unhandled;
+    });
+    http.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {
+      std::string what = "internal error";
+      try {
+        std::rethrow_exception(ep);
+      } catch (const std::exception& e) {
+        what = e.what();
+      } catch (...) {
+      }
+      error_response(res, 500, what);
+    });
+    http.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
+      if (!res.body.empty()) return;
+      if (res.status == 404) error_response(res, 404, "not found: " + req.path);
+      else if (res.status == 413) error_response(res, 413, "request body larger than 64 KiB");
+      else error_response(res, res.status, "request refused");
+    });
+
+    http.Get("/healthz", [this](const httplib::Request&, httplib::Response& res) {
+      json_response(res, 200, {{"status", "ok"}, {"sim_time_s", runner ? runner->time_s() : 0.0}});
+    });
+    http.Get("/api/info", [this](const httplib::Request& req, httplib::Response& res) {
+      std::string host = req.get_header_value("Host");
+      if (host.empty()) host = options.bind_address;
+      if (host.front() == '[') host = host.substr(0, host.find(']') + 1);
+      else host = host.substr(0, host.find(':'));
+      json_response(res, 200, info(host));
+    });
+    http.Get("/api/params", [this](const httplib::Request&, httplib::Response& res) {
+      json_response(res, 200, {{"params", params_now()}});
+    });
+    http.Post("/api/params", [this](const httplib::Request& req, httplib::Response& res) {
+      Json body;
+      if (!parse_body(req, res, &body)) return;
+      Json changes = body;
+      if (body.contains("path")) {
+        if (!body["path"].is_string() || !body.contains("value") || body.size() != 2)
+          return error_response(res, 400, "expected {\"path\": P, \"value\": V} or {P1: V1, ...}");
+        changes = {{body["path"].get<std::string>(), body["value"]}};
+      }
+      const Json r = call([this, changes](Reply reply) { set_params(changes, reply); });
+      if (!r.value("ok", false)) return error_response(res, 400, r.value("message", ""));
+      json_response(res, 200, {{"applied", r["applied"]}, {"reset", r["reset"]}});
+    });
+    http.Post(R"(/api/commands/([A-Za-z_]+))", [this](const httplib::Request& req, httplib::Response& res) {
+      Json body;
+      if (!parse_body(req, res, &body)) return;
+      const std::string name = req.matches[1];
+      const Json r = call([this, name, body](Reply reply) { command(name, body, reply); });
+      if (!r.value("ok", false)) return error_response(res, 400, r.value("message", ""));
+      json_response(res, 200, r);
+    });
+    http.Get("/api/scenarios", [this](const httplib::Request&, httplib::Response& res) {
+      json_response(res, 200, {{"scenarios", scenarios}});
+    });
+    http.Get("/api/state", [this](const httplib::Request&, httplib::Response& res) {
+      if (replay) return error_response(res, 404, "no live state: the server is replaying");
+      std::lock_guard lock(state_mutex);
+      if (latest_state.empty()) return error_response(res, 503, "no state yet: the simulation is starting");
+      res.set_content(latest_state, "application/json");
+    });
+    http.Get("/api/recording.csv", [this](const httplib::Request&, httplib::Response& res) {
+      if (replay) return error_response(res, 404, "no recording: the server is replaying (see /api/replay/)");
+      res.set_content(runner->recording_csv(), "text/csv; charset=utf-8");
+    });
+    http.Get(R"(/api/replay/(timeseries\.csv|metrics\.json))",
+             [this](const httplib::Request& req, httplib::Response& res) {
+               if (!replay) return error_response(res, 404, "not replaying: start seabed serve --replay DIR");
+               serve_file(options.replay_dir / std::string(req.matches[1]), res);
+             });
+    http.Get("/", [this](const httplib::Request&, httplib::Response& res) {
+      const fs::path index = files.viewer_folder() / "index.html";
+      std::error_code ec;
+      if (fs::is_regular_file(index, ec)) return serve_file(index, res);
+      res.status = 404;
+      res.set_content(
+          "<!doctype html><meta charset=utf-8><title>seabed serve</title>"
+          "<p>The viewer is not installed here (no web/viewer/index.html under " +
+              root.string() + "). The API is up: <a href=/api/info>/api/info</a>.</p>",
+          "text/html; charset=utf-8");
+    });
+    http.Get(R"(/(viewer|vendor|robots)/.*)", [this](const httplib::Request& req, httplib::Response& res) {
+      const std::optional<fs::path> f = files.resolve(req.path);
+      if (!f) return error_response(res, 404, "not found: " + req.path);
+      serve_file(*f, res);
+    });
+  }
+
+  void load_scenario_list() {
+    std::error_code ec;
+    std::vector<fs::path> found;
+    for (const fs::directory_entry& e : fs::directory_iterator(root / "assets" / "scenarios", ec))
+      if (e.path().extension() == ".json" && e.path().filename() != "scenario.schema.json") found.push_back(e.path());
+    std::sort(found.begin(), found.end());
+    for (const fs::path& p : found) {
+      try {
+        const Scenario s = load_scenario(p);
+        const std::string rel = "assets/scenarios/" + p.filename().string();
+        scenarios.push_back({{"name", s.name}, {"file", rel}, {"description", s.description},
+                             {"duration_s", s.duration_s}});
+        scenario_files.insert(rel);
+      } catch (const InputError&) {
+        // A broken file in the folder is not offered.
+      }
+    }
+  }
+};
+
+Server::Server(ServeOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {
+  Impl& m = *impl_;
+  check_serve_options(m.options);
+  m.stream_hz = m.options.stream_hz;
+  m.server_params.stream_hz = m.options.stream_hz;
+  m.server_params.time_scale = m.options.time_scale;
+  m.load_scenario_list();
+  if (!m.options.replay_dir.empty()) {
+    m.replay = true;
+    try {
+      m.replay_metrics = Json::parse(read_text(m.options.replay_dir / "metrics.json"));
+    } catch (const Json::exception& e) {
+      throw InputError((m.options.replay_dir / "metrics.json").string(), "", std::string("not JSON: ") + e.what());
+    }
+    return;
+  }
+  m.file = m.options.scenario.empty() ? m.root / "assets/scenarios/table_contact.json" : m.options.scenario;
+  m.overrides = m.options.overrides;
+  if (!m.options.controller.empty()) m.overrides.push_back("control.controller=" + m.options.controller);
+  m.scenario = load_scenario(m.file, m.overrides);
+  LiveWorlds worlds = m.build_worlds(m.scenario, m.file, m.overrides, false);
+  SimRunnerConfig config;
+  config.time_scale = m.options.time_scale;
+  config.loop = m.options.loop;
+  m.runner = std::make_unique<SimRunner>(config, std::move(worlds));
+  m.runner->set_event_handler([&m](const std::string& name, double t) {
+    m.broadcast(event_message(name, t));
+    if (name == "reset" || name == "scenario_loaded") m.post({0, "", true});
+  });
+  if (m.options.start_paused) {
+    SimCommand c;
+    c.kind = SimCommand::Kind::kPause;
+    m.runner->submit(std::move(c));
+  }
+}
+
+Server::~Server() { stop(); }
+
+void Server::start() {
+  Impl& m = *impl_;
+  WsEndpointConfig ws_config;
+  ws_config.bind_address = m.options.bind_address == "localhost" ? "127.0.0.1" : m.options.bind_address;
+  ws_config.port = static_cast<std::uint16_t>(
+      m.options.ws_port >= 0 ? m.options.ws_port : (m.options.port == 0 ? 0 : m.options.port + 1));
+  ws_config.token = m.options.token;
+  ws_config.max_clients = static_cast<std::size_t>(m.options.max_clients);
+  WsHandlers handlers;
+  handlers.on_open = [&m](ClientId id) { m.on_open(id); };
+  handlers.on_close = [&m](ClientId id) { m.on_close(id); };
+  handlers.on_message = [&m](ClientId id, const std::string& text) { m.on_message(id, text); };
+  m.ws = std::make_unique<WsEndpoint>(ws_config, handlers);
+
+  m.setup_http();
+  const std::string host = ws_config.bind_address;
+  if (m.options.port == 0) {
+    m.http_port = m.http.bind_to_any_port(host);
+    if (m.http_port <= 0) throw std::runtime_error("cannot bind HTTP on " + host + " to any port");
+  } else {
+    if (!m.http.bind_to_port(host, m.options.port))
+      throw std::runtime_error("cannot bind HTTP on " + host + ":" + std::to_string(m.options.port) +
+                               " (in use? try --port 0 for any free port)");
+    m.http_port = m.options.port;
+  }
+  m.ws_port = m.ws->start();
+  m.started = true;
+  m.http_thread = std::thread([&m] { m.http.listen_after_bind(); });
+  m.worker_thread = std::thread([&m] { m.worker_loop(); });
+  m.stream_thread = std::thread([&m] { m.stream_loop(); });
+  if (m.runner) m.runner->start();
+}
+
+void Server::stop() {
+  Impl& m = *impl_;
+  if (!m.started) return;
+  m.started = false;
+  m.http.stop();
+  if (m.http_thread.joinable()) m.http_thread.join();
+  if (m.ws) m.ws->stop();
+  {
+    std::lock_guard a(m.worker_mutex);
+    std::lock_guard b(m.outbox_mutex);
+    m.stopping = true;
+  }
+  m.worker_cv.notify_all();
+  m.outbox_cv.notify_all();
+  if (m.worker_thread.joinable()) m.worker_thread.join();
+  if (m.stream_thread.joinable()) m.stream_thread.join();
+  if (m.runner) m.runner->stop();
+}
+
+int Server::http_port() const { return impl_->http_port; }
+int Server::ws_port() const { return impl_->ws_port; }
+
+std::string Server::http_url() const {
+  return "http://" + impl_->options.bind_address + ":" + std::to_string(impl_->http_port) + "/";
+}
+std::string Server::ws_url() const {
+  return "ws://" + impl_->options.bind_address + ":" + std::to_string(impl_->ws_port) + "/";
+}
+
+std::vector<double> Server::take_pacing_errors() {
+  return impl_->runner ? impl_->runner->take_pacing_errors() : std::vector<double>{};
+}
+
+Server::StreamStats Server::stream_stats() const {
+  StreamStats s;
+  s.frames_serialised = impl_->frames_serialised;
+  s.bytes_serialised = impl_->bytes_serialised;
+  s.sends = impl_->sends;
+  s.drops = impl_->drops;
+  return s;
+}
+
+}  // namespace seabed::web

@@ -1,0 +1,508 @@
+#include "web/sim_runner.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <sstream>
+
+#include "app/recorder.h"
+
+namespace seabed::web {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+void prepare(WorldFrame* f, int dof, std::size_t objects) {
+  for (JointVector* v : {&f->q_rad, &f->theta_rad, &f->q_d_rad, &f->tau_m_Nm, &f->tau_el_hat_Nm,
+                         &f->tau_ext_hat_Nm})
+    v->setZero(dof);
+  f->contacts.clear();
+  f->contacts.reserve(kMaxContacts);
+  f->object_p_m.assign(objects, Eigen::Vector3d::Zero());
+  f->object_q.assign(objects, Eigen::Quaterniond::Identity());
+}
+
+}  // namespace
+
+std::unique_ptr<Session> make_live_session(const Scenario& scenario) {
+  auto session = std::make_unique<Session>(scenario);
+  session->set_open_ended(true);
+  return session;
+}
+
+std::shared_ptr<SceneInfo> describe_scene(Session& session, std::vector<std::string> overrides,
+                                          long generation) {
+  auto scene = std::make_shared<SceneInfo>();
+  scene->scenario = session.scenario();
+  scene->overrides = std::move(overrides);
+  scene->generation = generation;
+  const RobotDescription robot = load_robot_description(scene->scenario.robot);
+  scene->dof = robot.dof();
+  for (const JointDescription& j : robot.joints) scene->joints.push_back(j.name);
+  for (const LinkDescription& l : robot.links) scene->links.push_back(l.name);
+  const World& world = session.plant().world();
+  for (const BodyInfo& b : world.bodies()) {
+    scene->body_names.push_back(b.name);
+    scene->body_is_link.push_back(b.kind == BodyInfo::Kind::kLink);
+  }
+  scene->objects = nlohmann::json::array();
+  const std::vector<Eigen::Isometry3d>& poses = session.plant().truth().body_poses;
+  for (const ObstacleSpec& o : scene->scenario.obstacles) {
+    const BodyId id = world.find_body(o.name);
+    scene->obstacle_ids.push_back(id);
+    nlohmann::json j;
+    j["name"] = o.name;
+    switch (o.shape) {
+      case ObstacleSpec::Shape::kBox:
+        j["shape"] = "box";
+        j["size"] = vec(o.box_size_m);
+        break;
+      case ObstacleSpec::Shape::kSphere:
+        j["shape"] = "sphere";
+        j["radius"] = o.radius_m;
+        break;
+      case ObstacleSpec::Shape::kCylinder:
+        j["shape"] = "cylinder";
+        j["radius"] = o.radius_m;
+        j["length"] = o.length_m;
+        break;
+      case ObstacleSpec::Shape::kMesh:
+        j["shape"] = "mesh";
+        j["mesh_file"] = o.mesh_path.string();
+        j["mesh_scale"] = vec(o.mesh_scale);
+        break;
+    }
+    j["dynamic"] = o.mass_kg > 0.0;
+    const Eigen::Isometry3d pose = id >= 0 && id < static_cast<int>(poses.size()) ? poses[id] : o.pose;
+    const Eigen::Quaterniond q(pose.rotation());
+    j["p"] = vec(pose.translation());
+    j["q"] = {q.x(), q.y(), q.z(), q.w()};
+    scene->objects.push_back(j);
+  }
+  // The planned tool path: the trajectory played in the controller's model,
+  // every stop gate opened at once (the tool is taken to be on the reference).
+  Trajectory planned(scene->scenario.trajectory, session.controller().model(), robot);
+  nlohmann::json points = nlohmann::json::array();
+  Eigen::Vector3d tool = session.controller().model().tool_pose(scene->scenario.trajectory.start_q_rad).translation();
+  const double end_s = planned.planned_duration_s();
+  for (double t = 0.0; t <= end_s + 1e-9; t += 0.02) {
+    const Reference& r = planned.update(t, tool);
+    tool = session.controller().model().tool_pose(r.q_d_rad).translation();
+    points.push_back(vec(tool));
+  }
+  nlohmann::json stops = nlohmann::json::array();
+  for (const Waypoint& w : scene->scenario.trajectory.waypoints) {
+    if (!w.stop) continue;
+    const Eigen::Vector3d p = w.kind == Waypoint::Kind::kCartesian
+                                  ? w.position_m
+                                  : Eigen::Vector3d(session.controller().model().tool_pose(w.q_rad).translation());
+    stops.push_back({{"name", w.name}, {"position", vec(p)}, {"tolerance_m", w.tolerance_m}});
+  }
+  scene->path = {{"points", points}, {"stop_points", stops}};
+  return scene;
+}
+
+SimRunner::SimRunner(SimRunnerConfig config, LiveWorlds initial) : config_(config) {
+  time_scale_ = config_.time_scale;
+  const double period_s = initial.main->scenario().control_period_s;
+  const auto ring_size = static_cast<std::size_t>(
+      std::max(1.0, std::ceil(config_.ring_s / (period_s * config_.record_every))));
+  recording_cap_ = static_cast<std::size_t>(
+      std::max(1.0, std::ceil(config_.record_cap_s / (period_s * config_.record_every))));
+  Sample blank = initial.main->last_sample();
+  ring_.assign(ring_size, blank);
+  pacing_errors_s_.reserve(100000);
+  replace(std::move(initial));
+}
+
+SimRunner::~SimRunner() { stop(); }
+
+void SimRunner::set_event_handler(std::function<void(const std::string&, double)> handler) {
+  on_event_ = std::move(handler);
+}
+
+std::shared_ptr<const SceneInfo> SimRunner::scene() const {
+  std::lock_guard lock(scene_mutex_);
+  return scene_;
+}
+
+void SimRunner::start() {
+  thread_ = std::thread([this] { loop(); });
+}
+
+void SimRunner::stop() {
+  {
+    std::lock_guard lock(queue_mutex_);
+    stop_ = true;
+  }
+  queue_cv_.notify_all();
+  if (thread_.joinable()) thread_.join();
+}
+
+void SimRunner::submit(SimCommand command) {
+  {
+    std::lock_guard lock(queue_mutex_);
+    queue_.push_back(std::move(command));
+  }
+  queue_cv_.notify_all();
+}
+
+const Frame* SimRunner::take_frame() {
+  std::lock_guard lock(mailbox_mutex_);
+  if (!fresh_) return nullptr;
+  std::swap(read_, ready_);
+  fresh_ = false;
+  return &slots_[read_];
+}
+
+void SimRunner::event(const std::string& name) {
+  if (on_event_) on_event_(name, worlds_.main->time_s());
+}
+
+void SimRunner::replace(LiveWorlds worlds) {
+  worlds_ = std::move(worlds);
+  {
+    std::lock_guard lock(scene_mutex_);
+    scene_ = worlds_.scene;
+  }
+  const SceneInfo& scene = *scene_;
+  // Frames are sized here, at hand-over, so that publishing never allocates.
+  {
+    std::lock_guard lock(mailbox_mutex_);
+    for (Frame& f : slots_) {
+      prepare(&f.main, scene.dof, scene.obstacle_ids.size());
+      prepare(&f.compare, scene.dof, scene.obstacle_ids.size());
+      f.has_compare = worlds_.compare != nullptr;
+      f.compare_controller =
+          worlds_.compare && worlds_.compare->scenario().controller.kind == ControllerKind::kBasic ? "basic"
+                                                                                                  : "extended";
+    }
+  }
+  compare_on_ = worlds_.compare != nullptr;
+  time_s_ = worlds_.main->time_s();
+  run_over_sent_ = false;
+  diverged_ = false;
+  push_active_ = false;
+  steps_pending_ = 0;
+  if (step_done_) {
+    step_done_({{"ok", false}, {"message", "step cancelled: the scenario was reset"}});
+    step_done_ = nullptr;
+  }
+  {
+    std::lock_guard lock(record_mutex_);
+    ring_next_ = ring_count_ = 0;
+  }
+  record_counter_ = 0;
+}
+
+void SimRunner::apply(SimCommand& c) {
+  using K = SimCommand::Kind;
+  nlohmann::json result = {{"ok", true}};
+  switch (c.kind) {
+    case K::kPause:
+      if (!paused_) {
+        paused_ = true;
+        event("paused");
+      }
+      break;
+    case K::kResume:
+      if (paused_) {
+        paused_ = false;
+        steps_pending_ = 0;
+        event("resumed");
+      }
+      break;
+    case K::kStep:
+      if (!paused_) {
+        result = {{"ok", false}, {"message", "step: only while paused (send pause first)"}};
+      } else if (steps_pending_ > 0) {
+        result = {{"ok", false}, {"message", "step: the previous step has not finished"}};
+      } else if (diverged_) {
+        result = {{"ok", false}, {"message", "step: the run diverged; reset it"}};
+      } else {
+        steps_pending_ = c.periods;
+        step_done_ = std::move(c.done);  // acknowledged when the periods are done
+        return;
+      }
+      break;
+    case K::kReplace: {
+      replace(std::move(c.worlds));
+      event(c.event);
+      break;
+    }
+    case K::kLiveParams: {
+      std::string why = worlds_.main->apply_live_params(c.supervision, c.gains);
+      if (why.empty() && worlds_.compare) why = worlds_.compare->apply_live_params(c.supervision, c.gains);
+      if (!why.empty()) {
+        result = {{"ok", false}, {"message", why}};
+      } else if (c.scene) {
+        std::lock_guard lock(scene_mutex_);
+        scene_ = c.scene;
+      }
+      break;
+    }
+    case K::kPush:
+      push_active_ = true;
+      push_body_ = c.body;
+      push_force_N_ = c.force_N;
+      push_until_ = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                       std::chrono::duration<double>(config_.push_timeout_s));
+      worlds_.main->set_user_push(c.body, c.force_N, c.point_m);
+      if (worlds_.compare) worlds_.compare->set_user_push(c.body, c.force_N, c.point_m);
+      break;
+    case K::kPushEnd:
+      push_active_ = false;
+      worlds_.main->clear_user_push();
+      if (worlds_.compare) worlds_.compare->clear_user_push();
+      break;
+    case K::kRecordStart: {
+      std::lock_guard lock(record_mutex_);
+      recording_.clear();
+      recording_.reserve(recording_cap_);
+      recording_on_ = true;
+      recording_started_ = true;
+      result["cap_s"] = config_.record_cap_s;
+      break;
+    }
+    case K::kRecordStop: {
+      std::lock_guard lock(record_mutex_);
+      if (!recording_on_ && !recording_started_)
+        result = {{"ok", false}, {"message", "record_stop: no recording was started (record_start)"}};
+      recording_on_ = false;
+      result["samples"] = recording_.size();
+      break;
+    }
+    case K::kTimeScale:
+      time_scale_ = c.time_scale;
+      break;
+  }
+  result["t"] = worlds_.main->time_s();
+  if (c.done) c.done(result);
+}
+
+void SimRunner::record_sample(const Sample& sample) {
+  if (record_counter_++ % config_.record_every != 0) return;
+  std::lock_guard lock(record_mutex_);
+  ring_[ring_next_] = sample;
+  ring_next_ = (ring_next_ + 1) % ring_.size();
+  ring_count_ = std::min(ring_count_ + 1, ring_.size());
+  if (recording_on_) {
+    if (recording_.size() < recording_cap_) {
+      recording_.push_back(sample);  // within the reserved capacity
+    } else {
+      recording_on_ = false;
+      // Queued by the handler; the control path only hands it the name.
+      if (on_event_) on_event_("recording_full", sample.t_s);
+    }
+  }
+}
+
+void SimRunner::step_worlds() {
+  Session& main = *worlds_.main;
+  if (push_active_ && Clock::now() > push_until_) {
+    push_active_ = false;
+    main.clear_user_push();
+    if (worlds_.compare) worlds_.compare->clear_user_push();
+  }
+  const bool ok = main.step();
+  if (worlds_.compare) worlds_.compare->step();
+  record_sample(main.last_sample());
+  time_s_ = main.time_s();
+  if (!ok && main.plant().status().diverged && !diverged_) {
+    diverged_ = true;
+    paused_ = true;
+    event("diverged");
+  }
+  if (!run_over_sent_ && main.time_s() >= main.scenario().duration_s - 1e-9) {
+    run_over_sent_ = true;
+    event("run_over");
+    if (config_.loop) {
+      auto scene = std::make_shared<SceneInfo>(*scene_);
+      scene->generation += 1;
+      LiveWorlds next;
+      next.main = make_live_session(scene->scenario);
+      if (worlds_.compare) next.compare = make_live_session(worlds_.compare->scenario());
+      next.scene = std::move(scene);
+      const bool compare_paused = paused_;
+      replace(std::move(next));
+      paused_ = compare_paused;
+      event("reset");
+    }
+  }
+}
+
+void SimRunner::fill(Session& s, const SceneInfo& scene, WorldFrame* f) {
+  const Sample& x = s.last_sample();
+  const GroundTruth& truth = s.plant().truth();
+  f->q_rad = x.q_rad;
+  f->theta_rad = x.theta_j_rad;
+  f->q_d_rad = x.q_d_rad;
+  f->tau_m_Nm = x.tau_m_Nm;
+  f->tau_el_hat_Nm = x.tau_el_hat_Nm;
+  f->tau_ext_hat_Nm = x.tau_ext_hat_Nm;
+  f->f_ext_hat_N = x.f_ext_hat_N;
+  f->f_contact_true_N = x.f_contact_true_N;
+  f->ee_m = x.tool_m;
+  f->ee_d_m = x.tool_d_m;
+  f->contact_mode = x.contact_mode;
+  f->in_contact = x.in_contact;
+  const SupervisorParams& p = s.supervisor().params();
+  f->threshold_N = p.contact_threshold_N;
+  f->release_N = p.contact_threshold_N - p.hysteresis_N;
+  f->diverged = s.plant().status().diverged;
+  f->contacts.clear();
+  for (const ContactPoint& c : truth.contacts) {
+    if (f->contacts.size() >= kMaxContacts) break;
+    ContactFrame cf;
+    const bool a_link = c.body_a >= 0 && c.body_a < static_cast<int>(scene.body_is_link.size()) &&
+                        scene.body_is_link[c.body_a];
+    const bool b_link = c.body_b >= 0 && c.body_b < static_cast<int>(scene.body_is_link.size()) &&
+                        scene.body_is_link[c.body_b];
+    // The normal points from B towards A: into A.
+    if (b_link && !a_link) {
+      cf.body = c.body_b;
+      cf.other = c.body_a;
+      cf.n = -c.normal;
+    } else {
+      cf.body = c.body_a;
+      cf.other = c.body_b;
+      cf.n = c.normal;
+    }
+    cf.p_m = c.position_m;
+    cf.f_N = c.normal_force_N;
+    f->contacts.push_back(cf);
+  }
+  const std::size_t n = std::min(scene.obstacle_ids.size(), f->object_p_m.size());
+  for (std::size_t k = 0; k < n; ++k) {
+    const int id = scene.obstacle_ids[k];
+    if (id < 0 || id >= static_cast<int>(truth.body_poses.size())) continue;
+    f->object_p_m[k] = truth.body_poses[id].translation();
+    f->object_q[k] = Eigen::Quaterniond(truth.body_poses[id].rotation());
+  }
+}
+
+void SimRunner::publish() {
+  std::lock_guard lock(mailbox_mutex_);
+  Frame& f = slots_[write_];
+  f.seq = ++seq_;
+  f.t_s = worlds_.main->time_s();
+  f.periods = worlds_.main->periods_done();
+  f.paused = paused_;
+  f.time_scale = time_scale_;
+  f.real_time_factor = rtf_;
+  f.generation = scene_->generation;
+  f.push_active = push_active_;
+  f.push_body = push_body_;
+  f.push_force_N = push_force_N_;
+  fill(*worlds_.main, *scene_, &f.main);
+  f.has_compare = worlds_.compare != nullptr;
+  if (worlds_.compare) fill(*worlds_.compare, *scene_, &f.compare);
+  std::swap(write_, ready_);
+  fresh_ = true;
+}
+
+std::string SimRunner::recording_csv() const {
+  std::vector<Sample> samples;
+  int dof = 0;
+  {
+    std::lock_guard lock(record_mutex_);
+    if (recording_started_) {
+      samples = recording_;
+    } else {
+      samples.reserve(ring_count_);
+      const std::size_t first = (ring_next_ + ring_.size() - ring_count_) % ring_.size();
+      for (std::size_t k = 0; k < ring_count_; ++k) samples.push_back(ring_[(first + k) % ring_.size()]);
+    }
+    dof = static_cast<int>(ring_.front().q_rad.size());
+  }
+  std::ostringstream out;
+  write_timeseries_csv(samples, dof, 1, &out);
+  return out.str();
+}
+
+std::vector<double> SimRunner::take_pacing_errors() {
+  std::lock_guard lock(pacing_mutex_);
+  std::vector<double> out = pacing_errors_s_;
+  pacing_errors_s_.clear();
+  return out;
+}
+
+void SimRunner::loop() {
+  // Pacing: simulated time since `sim_origin` runs at time_scale x the wall
+  // time since `wall_origin`; both are rebased whenever the pace changes
+  // (pause, step, time scale, reset) or the simulation falls far behind.
+  Clock::time_point wall_origin = Clock::now();
+  double sim_origin = worlds_.main->time_s();
+  double scale_at_origin = time_scale_;
+  rtf_wall_ = wall_origin;
+  rtf_sim_ = sim_origin;
+  const auto rebase = [&] {
+    wall_origin = Clock::now();
+    sim_origin = worlds_.main->time_s();
+    scale_at_origin = time_scale_;
+  };
+  publish();
+  for (;;) {
+    {
+      std::lock_guard lock(queue_mutex_);
+      if (stop_) return;
+      applying_.swap(queue_);
+    }
+    if (!applying_.empty()) {
+      const long generation = scene_->generation;
+      for (SimCommand& c : applying_) apply(c);
+      applying_.clear();
+      if (scene_->generation != generation) rebase();
+      publish();
+    }
+    const bool stepping = paused_ && steps_pending_ > 0;
+    if ((paused_ && !stepping) || diverged_) {
+      std::unique_lock lock(queue_mutex_);
+      queue_cv_.wait_for(lock, std::chrono::milliseconds(50), [this] { return stop_ || !queue_.empty(); });
+      lock.unlock();
+      rebase();
+      continue;
+    }
+    if (time_scale_ != scale_at_origin) rebase();
+    if (!stepping) {
+      const double period_s = worlds_.main->scenario().control_period_s;
+      const double sim_ahead_s = worlds_.main->time_s() + period_s - sim_origin;
+      const Clock::time_point due =
+          wall_origin + std::chrono::duration_cast<Clock::duration>(
+                            std::chrono::duration<double>(sim_ahead_s / scale_at_origin));
+      const Clock::time_point now = Clock::now();
+      if (now < due) {
+        std::unique_lock lock(queue_mutex_);
+        if (queue_cv_.wait_until(lock, due, [this] { return stop_ || !queue_.empty(); })) continue;
+      } else if (now - due > std::chrono::milliseconds(200)) {
+        rebase();  // far behind (too slow for this time scale): go on from here, no burst
+      }
+      const double error_s = std::chrono::duration<double>(Clock::now() - due).count();
+      std::lock_guard lock(pacing_mutex_);
+      if (pacing_errors_s_.size() < pacing_errors_s_.capacity()) pacing_errors_s_.push_back(error_s);
+    }
+    step_worlds();
+    if (stepping) {
+      steps_pending_ = diverged_ ? 0 : steps_pending_ - 1;
+      if (steps_pending_ == 0 && step_done_) {
+        if (diverged_)
+          step_done_({{"ok", false}, {"message", "step: the run diverged while stepping; reset it"}});
+        else
+          step_done_({{"ok", true}, {"t", worlds_.main->time_s()}, {"periods", worlds_.main->periods_done()}});
+        step_done_ = nullptr;
+      }
+    }
+    const Clock::time_point now = Clock::now();
+    const double wall_s = std::chrono::duration<double>(now - rtf_wall_).count();
+    if (wall_s >= 1.0) {
+      rtf_ = (worlds_.main->time_s() - rtf_sim_) / wall_s;
+      rtf_wall_ = now;
+      rtf_sim_ = worlds_.main->time_s();
+    }
+    publish();
+  }
+}
+
+}  // namespace seabed::web

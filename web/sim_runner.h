@@ -1,0 +1,221 @@
+#pragma once
+// The simulation thread of `seabed serve`. It owns the live Session (and the
+// compare session), steps it at real time x time_scale, and talks to the rest
+// of the server only through
+//   - a command queue: commands validated by the server are queued and applied
+//     at the start of the next control period, then acknowledged through the
+//     command's `done` callback (called on this thread; it must only queue);
+//   - a latest-only frame mailbox: after every control period the thread
+//     copies the newest state into a preallocated plain-data Frame and swaps
+//     it in (three slots; no allocation, no waiting on a reader);
+//   - a bounded recording: every 10th period into a ring of the last 60 s,
+//     and between record_start and record_stop into a capped buffer.
+// Sessions are built by the caller (off this thread) and handed over.
+
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "app/session.h"
+
+namespace seabed::web {
+
+// What the viewer needs to know about a loaded scenario that does not change
+// while it runs (immutable once built; shared by the threads).
+struct SceneInfo {
+  Scenario scenario;                     // as validated (with the overrides)
+  std::vector<std::string> overrides;    // what it was loaded with
+  std::vector<std::string> body_names;   // by BodyId
+  std::vector<bool> body_is_link;        // by BodyId
+  std::vector<int> obstacle_ids;         // BodyIds of the obstacles, in order
+  std::vector<std::string> joints, links;
+  nlohmann::json objects;                // hello's OBJECT list
+  nlohmann::json path;                   // hello's planned tool path
+  int dof = 0;
+  long generation = 0;                   // counts loads and resets
+};
+
+struct ContactFrame {
+  int body = -1, other = -1;             // BodyIds; body is the arm's when one is
+  Eigen::Vector3d p_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d n = Eigen::Vector3d::Zero();  // into `body`
+  double f_N = 0.0;                      // normal force
+};
+
+// One world's state after a control period (preallocated; copied into).
+struct WorldFrame {
+  JointVector q_rad, theta_rad, q_d_rad, tau_m_Nm, tau_el_hat_Nm, tau_ext_hat_Nm;
+  Eigen::Vector3d f_ext_hat_N = Eigen::Vector3d::Zero();
+  Eigen::Vector3d f_contact_true_N = Eigen::Vector3d::Zero();
+  Eigen::Vector3d ee_m = Eigen::Vector3d::Zero(), ee_d_m = Eigen::Vector3d::Zero();
+  bool contact_mode = false, in_contact = false;
+  double threshold_N = 0.0, release_N = 0.0;
+  std::vector<ContactFrame> contacts;    // capacity kMaxContacts
+  std::vector<Eigen::Vector3d> object_p_m;
+  std::vector<Eigen::Quaterniond> object_q;
+  bool diverged = false;
+};
+
+struct Frame {
+  long seq = 0;
+  double t_s = 0.0;
+  long periods = 0;
+  bool paused = false;
+  double time_scale = 1.0;
+  double real_time_factor = 0.0;         // sim time over wall time of the last second
+  long generation = 0;
+  bool push_active = false;
+  int push_body = -1;
+  Eigen::Vector3d push_force_N = Eigen::Vector3d::Zero();
+  WorldFrame main;
+  bool has_compare = false;
+  std::string compare_controller;        // "basic" | "extended" (set at hand-over, not per period)
+  WorldFrame compare;
+};
+
+inline constexpr std::size_t kMaxContacts = 64;
+
+// A live session ready to run, built off the simulation thread.
+struct LiveWorlds {
+  std::unique_ptr<Session> main;
+  std::unique_ptr<Session> compare;      // null: compare off
+  std::shared_ptr<const SceneInfo> scene;
+};
+
+// Builds the open-ended session and the scene description (throws InputError).
+std::unique_ptr<Session> make_live_session(const Scenario& scenario);
+std::shared_ptr<SceneInfo> describe_scene(Session& session, std::vector<std::string> overrides,
+                                          long generation);
+
+struct SimCommand {
+  enum class Kind {
+    kPause, kResume, kStep, kReplace, kLiveParams, kPush, kPushEnd,
+    kRecordStart, kRecordStop, kTimeScale,
+  };
+  Kind kind = Kind::kPause;
+  int periods = 1;                       // kStep
+  LiveWorlds worlds;                     // kReplace
+  std::string event;                     // kReplace: "reset" | "scenario_loaded"
+  SupervisorParams supervision;          // kLiveParams
+  ControllerGains gains;                 // kLiveParams
+  std::shared_ptr<const SceneInfo> scene;  // kLiveParams: the scene with the new values
+  int body = -1;                         // kPush
+  Eigen::Vector3d force_N = Eigen::Vector3d::Zero(), point_m = Eigen::Vector3d::Zero();
+  double time_scale = 1.0;               // kTimeScale
+  // Called on the simulation thread once applied: {"ok": true, ...extras}
+  // or {"ok": false, "message": why}.
+  std::function<void(const nlohmann::json&)> done;
+};
+
+struct SimRunnerConfig {
+  double time_scale = 1.0;
+  bool loop = false;                     // restart at the end of the scenario
+  int record_every = 10;                 // control periods per recorded sample
+  double ring_s = 60.0;                  // the ring holds this much simulated time
+  double record_cap_s = 300.0;           // an explicit recording stops here
+  double push_timeout_s = 0.5;           // wall time without a repeated push
+};
+
+class SimRunner {
+ public:
+  SimRunner(SimRunnerConfig config, LiveWorlds initial);
+  ~SimRunner();
+  SimRunner(const SimRunner&) = delete;
+  SimRunner& operator=(const SimRunner&) = delete;
+
+  void start();
+  void stop();
+
+  // Thread-safe: queue for the start of the next control period.
+  void submit(SimCommand command);
+
+  // For exactly one reader thread: the newest frame if one was published
+  // since the last call, else null. The pointer stays valid until the next call.
+  const Frame* take_frame();
+
+  // Events (paused, resumed, reset, scenario_loaded, run_over, diverged,
+  // recording_full) as they happen, on the simulation thread: must only queue.
+  void set_event_handler(std::function<void(const std::string& name, double t_s)> handler);
+
+  std::shared_ptr<const SceneInfo> scene() const;
+  bool paused() const { return paused_.load(); }
+  double time_scale() const { return time_scale_.load(); }
+  double time_s() const { return time_s_.load(); }
+  bool compare_on() const { return compare_on_.load(); }
+
+  // timeseries.csv of the recording (or of the ring when none was started).
+  std::string recording_csv() const;
+  // Simulated-minus-wall-time deviations of the paced periods [s] since the
+  // last call (for the load bench); at most the last 100000.
+  std::vector<double> take_pacing_errors();
+
+ private:
+  void loop();
+  void apply(SimCommand& command);
+  void step_worlds();
+  void publish();
+  void fill(Session& session, const SceneInfo& scene, WorldFrame* frame);
+  void record_sample(const Sample& sample);
+  void replace(LiveWorlds worlds);
+  void event(const std::string& name);
+
+  SimRunnerConfig config_;
+  LiveWorlds worlds_;
+  std::shared_ptr<const SceneInfo> scene_;
+  mutable std::mutex scene_mutex_;
+
+  std::thread thread_;
+  std::mutex queue_mutex_;
+  std::condition_variable queue_cv_;
+  std::deque<SimCommand> queue_;
+  std::deque<SimCommand> applying_;
+  bool stop_ = false;
+
+  std::mutex mailbox_mutex_;
+  Frame slots_[3];
+  int write_ = 0, ready_ = 1, read_ = 2;
+  bool fresh_ = false;
+  long seq_ = 0;
+
+  std::function<void(const std::string&, double)> on_event_;
+
+  std::atomic<bool> paused_{false};
+  std::atomic<double> time_scale_{1.0};
+  std::atomic<double> time_s_{0.0};
+  std::atomic<bool> compare_on_{false};
+  int steps_pending_ = 0;
+  std::function<void(const nlohmann::json&)> step_done_;
+  bool run_over_sent_ = false;
+  bool diverged_ = false;
+
+  bool push_active_ = false;
+  int push_body_ = -1;
+  Eigen::Vector3d push_force_N_ = Eigen::Vector3d::Zero();
+  std::chrono::steady_clock::time_point push_until_;
+
+  // Real-time factor over about the last second of wall time.
+  std::chrono::steady_clock::time_point rtf_wall_;
+  double rtf_sim_ = 0.0;
+  double rtf_ = 0.0;
+
+  mutable std::mutex record_mutex_;
+  std::vector<Sample> ring_;
+  std::size_t ring_next_ = 0, ring_count_ = 0;
+  std::vector<Sample> recording_;
+  bool recording_on_ = false, recording_started_ = false;
+  std::size_t recording_cap_ = 0;
+  long record_counter_ = 0;
+
+  std::mutex pacing_mutex_;
+  std::vector<double> pacing_errors_s_;
+};
+
+}  // namespace seabed::web
