@@ -13,6 +13,9 @@
 #include <sstream>
 #include <thread>
 
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <nlohmann/json.hpp>
 
 #include "app/scenario_loader.h"
@@ -145,6 +148,7 @@ struct Server::Impl {
   std::vector<std::string> overrides;
   Scenario scenario;
   ServerParams server_params;
+  bool compare = false;                  // the compare world is on (or will be, once applied)
   std::atomic<double> stream_hz{60.0};
   long generation = 0;
 
@@ -323,10 +327,10 @@ struct Server::Impl {
 
   // New worlds for `s` (and the compare world with the other controller).
   LiveWorlds build_worlds(const Scenario& s, const fs::path& f, const std::vector<std::string>& o,
-                          bool compare) {
+                          bool with_compare) {
     LiveWorlds w;
     w.main = make_live_session(s);
-    if (compare) {
+    if (with_compare) {
       std::vector<std::string> other = o;
       other.push_back(std::string("control.controller=") +
                       (s.controller.kind == ControllerKind::kBasic ? "extended" : "basic"));
@@ -380,7 +384,7 @@ struct Server::Impl {
     LiveWorlds worlds;
     if (reset) {
       try {
-        worlds = build_worlds(validated, file, next, runner->compare_on());
+        worlds = build_worlds(validated, file, next, compare);
       } catch (const InputError& e) {
         return reply(refused(e.what()));
       }
@@ -394,12 +398,6 @@ struct Server::Impl {
     for (const auto& [path, value] : changes.items()) {
       const Json as_applied = lookup_param(document, path);
       applied[path] = as_applied.is_null() ? value : as_applied;
-    }
-    std::shared_ptr<SceneInfo> live_scene;
-    if (!reset && !scenario_paths.empty()) {
-      live_scene = std::make_shared<SceneInfo>(*runner->scene());
-      live_scene->scenario = scenario;
-      live_scene->overrides = overrides;
     }
     lock.unlock();
 
@@ -429,7 +427,6 @@ struct Server::Impl {
       c.kind = SimCommand::Kind::kLiveParams;
       c.supervision = validated.supervisor;
       c.gains = validated.controller.gains;
-      c.scene = std::move(live_scene);
       c.done = finish;
       runner->submit(std::move(c));
     } else if (new_scale <= 0) {
@@ -465,7 +462,7 @@ struct Server::Impl {
       Scenario s = scenario;
       fs::path f = file;
       std::vector<std::string> o = overrides;
-      bool compare = runner->compare_on();
+      bool compare_next = compare;
       c.event = "reset";
       if (name == "load_scenario") {
         if (!args.contains("file") || !args["file"].is_string())
@@ -488,19 +485,20 @@ struct Server::Impl {
         if (!args.contains("on") || !args["on"].is_boolean())
           return reply(refused("compare: \"on\": expected true or false, got " +
                                (args.contains("on") ? describe(args["on"]) : std::string("nothing"))));
-        compare = args["on"].get<bool>();
+        compare_next = args["on"].get<bool>();
       }
       try {
-        c.worlds = build_worlds(s, f, o, compare);
+        c.worlds = build_worlds(s, f, o, compare_next);
       } catch (const InputError& e) {
         return reply(refused(e.what()));
       }
       scenario = s;
       file = f;
       overrides = o;
+      compare = compare_next;
       c.kind = K::kReplace;
       if (name == "compare") {
-        const Json other = compare ? Json(s.controller.kind == ControllerKind::kBasic ? "extended" : "basic")
+        const Json other = compare_next ? Json(s.controller.kind == ControllerKind::kBasic ? "extended" : "basic")
                                    : Json(nullptr);
         c.done = [reply, other](const Json& result) {
           Json r = result;
@@ -730,6 +728,41 @@ struct Server::Impl {
     }
   }
 
+  // Figures for monitoring and the load bench (docs/serve.md). The pacing
+  // errors are those since the previous call.
+  Json stats() {
+    Json st = {{"clients", ws ? ws->client_count() : 0},
+               {"frames_serialised", frames_serialised.load()},
+               {"bytes_serialised", bytes_serialised.load()},
+               {"sends", sends.load()},
+               {"drops", drops.load()}};
+    const std::uint64_t frames = frames_serialised.load();
+    st["bytes_per_frame"] = frames > 0 ? static_cast<double>(bytes_serialised.load()) / static_cast<double>(frames) : 0.0;
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    const auto seconds = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+    st["cpu_user_s"] = seconds(usage.ru_utime);
+    st["cpu_system_s"] = seconds(usage.ru_stime);
+    long pages = 0, resident = 0;
+    std::ifstream statm("/proc/self/statm");
+    statm >> pages >> resident;
+    st["rss_bytes"] = resident * sysconf(_SC_PAGESIZE);
+    if (runner) {
+      std::vector<double> e = runner->take_pacing_errors();
+      st["sim_time_s"] = runner->time_s();
+      Json pacing = {{"periods", e.size()}};
+      if (!e.empty()) {
+        std::sort(e.begin(), e.end());
+        const auto at = [&](double q) { return e[std::min(e.size() - 1, static_cast<std::size_t>(q * static_cast<double>(e.size())))]; };
+        pacing["p50_s"] = at(0.5);
+        pacing["p99_s"] = at(0.99);
+        pacing["max_s"] = e.back();
+      }
+      st["pacing_error"] = pacing;
+    }
+    return st;
+  }
+
   // ---- HTTP ----
 
   static void json_response(httplib::Response& res, int status, const Json& body) {
@@ -857,6 +890,9 @@ struct Server::Impl {
       if (!r.value("ok", false)) return error_response(res, 400, r.value("message", ""));
       json_response(res, 200, r);
     });
+    http.Get("/api/stats", [this](const httplib::Request&, httplib::Response& res) {
+      json_response(res, 200, stats());
+    });
     http.Get("/api/scenarios", [this](const httplib::Request&, httplib::Response& res) {
       json_response(res, 200, {{"scenarios", scenarios}});
     });
@@ -936,11 +972,14 @@ Server::Server(ServeOptions options) : impl_(std::make_unique<Impl>(std::move(op
   LiveWorlds worlds = m.build_worlds(m.scenario, m.file, m.overrides, false);
   SimRunnerConfig config;
   config.time_scale = m.options.time_scale;
-  config.loop = m.options.loop;
   m.runner = std::make_unique<SimRunner>(config, std::move(worlds));
   m.runner->set_event_handler([&m](const std::string& name, double t) {
     m.broadcast(event_message(name, t));
     if (name == "reset" || name == "scenario_loaded") m.post({0, "", true});
+    // --loop: the worker builds the restart from the current parameters, off
+    // the simulation thread, as for a reset command.
+    if (name == "run_over" && m.options.loop)
+      m.run_on_worker([&m] { m.command("reset", Json::object(), [](const Json&) {}); });
   });
   if (m.options.start_paused) {
     SimCommand c;

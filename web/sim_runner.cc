@@ -235,12 +235,7 @@ void SimRunner::apply(SimCommand& c) {
     case K::kLiveParams: {
       std::string why = worlds_.main->apply_live_params(c.supervision, c.gains);
       if (why.empty() && worlds_.compare) why = worlds_.compare->apply_live_params(c.supervision, c.gains);
-      if (!why.empty()) {
-        result = {{"ok", false}, {"message", why}};
-      } else if (c.scene) {
-        std::lock_guard lock(scene_mutex_);
-        scene_ = c.scene;
-      }
+      if (!why.empty()) result = {{"ok", false}, {"message", why}};
       break;
     }
     case K::kPush:
@@ -318,18 +313,6 @@ void SimRunner::step_worlds() {
   if (!run_over_sent_ && main.time_s() >= main.scenario().duration_s - 1e-9) {
     run_over_sent_ = true;
     event("run_over");
-    if (config_.loop) {
-      auto scene = std::make_shared<SceneInfo>(*scene_);
-      scene->generation += 1;
-      LiveWorlds next;
-      next.main = make_live_session(scene->scenario);
-      if (worlds_.compare) next.compare = make_live_session(worlds_.compare->scenario());
-      next.scene = std::move(scene);
-      const bool compare_paused = paused_;
-      replace(std::move(next));
-      paused_ = compare_paused;
-      event("reset");
-    }
   }
 }
 

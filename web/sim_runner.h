@@ -106,7 +106,6 @@ struct SimCommand {
   std::string event;                     // kReplace: "reset" | "scenario_loaded"
   SupervisorParams supervision;          // kLiveParams
   ControllerGains gains;                 // kLiveParams
-  std::shared_ptr<const SceneInfo> scene;  // kLiveParams: the scene with the new values
   int body = -1;                         // kPush
   Eigen::Vector3d force_N = Eigen::Vector3d::Zero(), point_m = Eigen::Vector3d::Zero();
   double time_scale = 1.0;               // kTimeScale
@@ -117,7 +116,6 @@ struct SimCommand {
 
 struct SimRunnerConfig {
   double time_scale = 1.0;
-  bool loop = false;                     // restart at the end of the scenario
   int record_every = 10;                 // control periods per recorded sample
   double ring_s = 60.0;                  // the ring holds this much simulated time
   double record_cap_s = 300.0;           // an explicit recording stops here
@@ -142,7 +140,8 @@ class SimRunner {
   const Frame* take_frame();
 
   // Events (paused, resumed, reset, scenario_loaded, run_over, diverged,
-  // recording_full) as they happen, on the simulation thread: must only queue.
+  // recording_full) as they happen, on the simulation thread: must only
+  // queue. (--loop is the server's: it answers run_over with a reset.)
   void set_event_handler(std::function<void(const std::string& name, double t_s)> handler);
 
   std::shared_ptr<const SceneInfo> scene() const;

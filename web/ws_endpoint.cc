@@ -230,7 +230,8 @@ struct WsClient::Impl {
   mutable std::mutex mutex;
   std::condition_variable changed;
   std::deque<std::string> inbox;
-  std::size_t received = 0;
+  std::size_t received = 0, received_bytes = 0;
+  bool discard = false;
   enum class Phase { kIdle, kConnecting, kOpen, kFailed, kClosed } phase = Phase::kIdle;
   int status = 0;
   int close_code = 0;
@@ -273,8 +274,10 @@ WsClient::WsClient() : impl_(std::make_unique<Impl>()) {
   m.client.set_message_handler([&m](Handle, WsClientEndpoint::message_ptr msg) {
     std::unique_lock<std::mutex> lock(m.mutex);
     m.changed.wait(lock, [&m] { return !m.paused; });
-    m.inbox.push_back(msg->get_payload());
     ++m.received;
+    m.received_bytes += msg->get_payload().size();
+    if (m.discard) return;
+    m.inbox.push_back(msg->get_payload());
     m.changed.notify_all();
   });
 }
@@ -351,6 +354,17 @@ void WsClient::resume_reading() {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   impl_->paused = false;
   impl_->changed.notify_all();
+}
+
+void WsClient::discard_messages(bool discard) {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->discard = discard;
+  if (discard) impl_->inbox.clear();
+}
+
+std::size_t WsClient::received_bytes() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->received_bytes;
 }
 
 int WsClient::handshake_status() const {

@@ -92,6 +92,10 @@ class WsClient {
   void pause_reading();
   void resume_reading();
 
+  // Counts arriving messages without keeping them (a load-test client).
+  void discard_messages(bool discard);
+  std::size_t received_bytes() const;
+
   int handshake_status() const;
   std::string error() const;
   std::string close_reason() const;

@@ -7,3 +7,10 @@ seabed_test(web_tests
           ${PROJECT_SOURCE_DIR}/tests/app/cli_runner.cc
   LIBS seabed_server PkgConfig::HTTPLIB_TEST)
 add_dependencies(web_tests seabed)
+
+# Load figures for docs/serve.md: built, not run by ctest.
+add_executable(serve_load_bench serve_load_bench.cc)
+target_link_libraries(serve_load_bench PRIVATE seabed_ws PkgConfig::HTTPLIB_TEST nlohmann_json::nlohmann_json
+  Threads::Threads seabed_warnings)
+target_compile_definitions(serve_load_bench PRIVATE SEABED_BINARY_ROOT="${PROJECT_BINARY_DIR}")
+add_dependencies(serve_load_bench seabed)

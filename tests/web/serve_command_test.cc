@@ -45,12 +45,30 @@ TEST(ServeCommand, RefusesBadOptionsWithExit2NamingTheOption) {
   EXPECT_EQ(controller.exit_code, 2);
 }
 
+// The child process, stopped with SIGTERM (once) and reaped whatever the test does.
+struct Child {
+  pid_t pid = -1;
+  int status = 0;
+  bool reaped = false;
+  int stop() {
+    if (!reaped) {
+      ::kill(pid, SIGTERM);
+      ::waitpid(pid, &status, 0);
+      reaped = true;
+    }
+    return status;
+  }
+  ~Child() { stop(); }
+};
+
 TEST(ServeCommand, PrintsItsAddressesServesAndStopsCleanlyOnSigterm) {
   const fs::path dir = work_dir("serve_run");
   const fs::path out = dir / "stdout.txt";
+  fs::remove(out);  // no addresses of an earlier run
   const fs::path binary = fs::path(SEABED_BINARY_ROOT) / "app/seabed";
-  const pid_t pid = ::fork();
-  if (pid == 0) {
+  Child child;
+  child.pid = ::fork();
+  if (child.pid == 0) {
     const int fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     ::dup2(fd, STDOUT_FILENO);
     ::execl(binary.c_str(), binary.c_str(), "serve", "--port", "0", static_cast<char*>(nullptr));
@@ -59,24 +77,21 @@ TEST(ServeCommand, PrintsItsAddressesServesAndStopsCleanlyOnSigterm) {
   std::smatch match;
   std::string text;
   const std::regex line(R"(seabed serve: http://127\.0\.0\.1:(\d+)/ \(WebSocket ws://127\.0\.0\.1:(\d+)/\))");
-  const bool printed = eventually([&] {
+  ASSERT_TRUE(eventually([&] {
     text = read_file(out);
     return std::regex_search(text, match, line);
-  }, 60000);
-  if (printed) {
-    httplib::Client http("127.0.0.1", std::stoi(match[1]));
-    auto health = http.Get("/healthz");
-    ASSERT_TRUE(health);
-    EXPECT_EQ(health->status, 200);
-    web::WsClient client;
-    EXPECT_TRUE(client.connect("ws://127.0.0.1:" + match[2].str() + "/", 10000));
-  }
-  ::kill(pid, SIGTERM);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  ASSERT_TRUE(printed) << text;
+  }, 60000)) << text;
+  httplib::Client http("127.0.0.1", std::stoi(match[1]));
+  http.set_read_timeout(20, 0);
+  auto health = http.Get("/healthz");
+  ASSERT_TRUE(health);
+  EXPECT_EQ(health->status, 200);
+  web::WsClient client;
+  EXPECT_TRUE(client.connect("ws://127.0.0.1:" + match[2].str() + "/", 10000));
+  const int status = child.stop();
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 0);
+  EXPECT_NE(read_file(out).find("stopped by signal 15"), std::string::npos);
 }
 
 }  // namespace
