@@ -750,6 +750,7 @@ struct Server::Impl {
     if (runner) {
       std::vector<double> e = runner->take_pacing_errors();
       st["sim_time_s"] = runner->time_s();
+      st["periods_total"] = runner->periods_total();
       Json pacing = {{"periods", e.size()}};
       if (!e.empty()) {
         std::sort(e.begin(), e.end());
@@ -1018,6 +1019,9 @@ void Server::start() {
   m.ws_port = m.ws->start();
   m.started = true;
   m.http_thread = std::thread([&m] { m.http.listen_after_bind(); });
+  // httplib's stop() does nothing until the listening thread is running (it
+  // would then block in accept() for ever): wait for it.
+  while (!m.http.is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   m.worker_thread = std::thread([&m] { m.worker_loop(); });
   m.stream_thread = std::thread([&m] { m.stream_loop(); });
   if (m.runner) m.runner->start();

@@ -305,6 +305,7 @@ void SimRunner::step_worlds() {
   if (worlds_.compare) worlds_.compare->step();
   record_sample(main.last_sample());
   time_s_ = main.time_s();
+  periods_total_.fetch_add(1, std::memory_order_relaxed);
   if (!ok && main.plant().status().diverged && !diverged_) {
     diverged_ = true;
     paused_ = true;

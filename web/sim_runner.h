@@ -148,6 +148,8 @@ class SimRunner {
   bool paused() const { return paused_.load(); }
   double time_scale() const { return time_scale_.load(); }
   double time_s() const { return time_s_.load(); }
+  // Control periods stepped since start, over every reset and load.
+  long periods_total() const { return periods_total_.load(); }
   bool compare_on() const { return compare_on_.load(); }
 
   // timeseries.csv of the recording (or of the ring when none was started).
@@ -189,6 +191,7 @@ class SimRunner {
   std::atomic<bool> paused_{false};
   std::atomic<double> time_scale_{1.0};
   std::atomic<double> time_s_{0.0};
+  std::atomic<long> periods_total_{0};
   std::atomic<bool> compare_on_{false};
   int steps_pending_ = 0;
   std::function<void(const nlohmann::json&)> step_done_;

@@ -3,8 +3,10 @@
 # parses the JUnit files.
 pkg_check_modules(TINYXML REQUIRED IMPORTED_TARGET tinyxml)
 seabed_test(app_tests
-  SOURCES scenario_loader_test.cc recorder_test.cc run_test.cc sweep_test.cc cli_runner.cc
+  SOURCES scenario_loader_test.cc recorder_test.cc run_test.cc sweep_test.cc cli_runner.cc session_test.cc
+          ${PROJECT_SOURCE_DIR}/tests/support/allocation_counter.cc
   LIBS seabed_app PkgConfig::TINYXML)
+target_include_directories(app_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 add_dependencies(app_tests seabed)  # the malformed-scenario, run and sweep tests run the built CLI
 
 # The JSON Schema against the scenario files and the malformed corpus

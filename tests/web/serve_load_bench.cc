@@ -148,7 +148,9 @@ int main(int argc, char** argv) {
     if (!res) continue;
     const Json s = Json::parse(res->body);
     if (k == 0) first_stats = s;
-    rows.push_back({std::chrono::duration<double>(Clock::now() - start).count(), s["sim_time_s"].get<double>(),
+    // Simulated time over every --loop restart: periods x 1 ms.
+    rows.push_back({std::chrono::duration<double>(Clock::now() - start).count(),
+                    1e-3 * static_cast<double>(s["periods_total"].get<long>()),
                     s["cpu_user_s"].get<double>() + s["cpu_system_s"].get<double>(),
                     s["rss_bytes"].get<double>() / 1048576.0,
                     1e3 * s["pacing_error"].value("p99_s", 0.0), 1e3 * s["pacing_error"].value("max_s", 0.0),
@@ -163,7 +165,7 @@ int main(int argc, char** argv) {
   for (std::size_t k = 0; k < readers.size(); ++k)
     rates.push_back(static_cast<double>(readers[k]->received() - received_at_start[k]) / wall_s);
 
-  std::printf("| t [s] | sim t [s] | CPU [s] | RSS [MiB] | pacing error p99 / max [ms] | drops |\n|---|---|---|---|---|---|\n");
+  std::printf("| t [s] | simulated [s] | CPU [s] | RSS [MiB] | pacing error p99 / max [ms] | drops |\n|---|---|---|---|---|---|\n");
   for (const Row& r : rows)
     std::printf("| %.0f | %.1f | %.2f | %.1f | %.3f / %.3f | %llu |\n", r.t_s, r.sim_s, r.cpu_s, r.rss_mb,
                 r.pacing_p99_ms, r.pacing_max_ms, static_cast<unsigned long long>(r.drops));
