@@ -21,6 +21,7 @@
 #include "app/sweep.h"
 #include "description/input_error.h"
 #include "engine/plant.h"
+#include "web/serve_command.h"
 
 namespace {
 
@@ -187,6 +188,7 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--sweep-runs", bench.sweep_runs, "Runs of the sweep-scaling figure (0: skip it)")
       ->check(CLI::Range(0, 1000));
   bench_cmd->add_flag("--json", bench.json, "One JSON object instead of the table");
+  seabed::web::ServeCommand serve(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
@@ -195,6 +197,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*hold_cmd) return run_hold(hold);
+    if (serve.selected()) return serve.run();
     if (*validate_cmd) return run_validate(validate);
     if (*merge_cmd) {
       std::vector<std::filesystem::path> inputs(merge_inputs.begin(), merge_inputs.end());
