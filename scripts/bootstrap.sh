@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Installs what a fresh Debian 12 machine lacks to build and test seabed:
-# Debian's packages, then the browser packages of web/package.json (uPlot,
-# which the build inlines into the HTML reports) with `npm ci` from the
+# Debian's packages (Chromium for the browser tests among them), then the
+# browser packages of web/package.json (uPlot, which the build inlines into the
+# HTML reports; three.js, urdf-loader and lil-gui, which seabed serve hands to
+# the viewer; playwright-core for the browser tests) with `npm ci` from the
 # committed package-lock.json. Idempotent: quick when everything is there.
 set -euo pipefail
 
@@ -10,7 +12,7 @@ packages=(
   libbullet-dev libeigen3-dev liburdfdom-dev liburdfdom-tools libassimp-dev
   libcpp-httplib-dev nlohmann-json3-dev libwebsocketpp-dev libasio-dev
   liborocos-kdl-dev libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libspdlog-dev
-  libtinyxml-dev python3-jsonschema
+  libtinyxml-dev python3-jsonschema chromium
 )
 
 # Node.js and npm only if there is no npm yet (a machine may have a newer
@@ -32,14 +34,16 @@ else
   echo "bootstrap: all system packages present"
 fi
 
-# web/node_modules from web/package-lock.json, unless it already holds the
-# locked uPlot.
+# web/node_modules from web/package-lock.json, unless it was installed from
+# this very lock: `npm ci` leaves the lock's hash in node_modules, and a
+# changed lock, a missing node_modules or an interrupted install installs again.
 root="$(cd "$(dirname "$0")/.." && pwd)"
-locked="$(node -p "require('$root/web/package-lock.json').packages['node_modules/uplot'].version")"
-installed="$(node -p "try { require('$root/web/node_modules/uplot/package.json').version } catch (e) { '' }")"
-if [ "$locked" != "$installed" ]; then
-  echo "bootstrap: npm ci in web/ (uplot $locked)"
+stamp="$root/web/node_modules/.seabed-lock.sha256"
+lock_hash="$(sha256sum "$root/web/package-lock.json" | cut -d' ' -f1)"
+if [ "$(cat "$stamp" 2>/dev/null)" != "$lock_hash" ]; then
+  echo "bootstrap: npm ci in web/ (package-lock.json ${lock_hash:0:12})"
   (cd "$root/web" && npm ci --no-audit --no-fund)
+  echo "$lock_hash" > "$stamp"
 else
-  echo "bootstrap: web/node_modules up to date (uplot $installed)"
+  echo "bootstrap: web/node_modules matches package-lock.json"
 fi
