@@ -1,0 +1,232 @@
+// The control panel (lil-gui). Each parameter control shows the value the
+// server acknowledged: a change is sent as a `set`, shown as the ack's value,
+// reverted (with the server's error text) on `error`, and follows the
+// `params` broadcasts of changes made by other clients.
+
+import GUI from 'lil-gui';
+
+// Known parameters (docs/protocol.md): folder, label with unit, slider range.
+const kParams = {
+  'control.contact_threshold_N': { folder: 'Contact supervisor', label: 'threshold (N)', min: 0.5, max: 50, step: 0.5 },
+  'control.contact_hysteresis_N': { folder: 'Contact supervisor', label: 'hysteresis (N)', min: 0, max: 20, step: 0.5 },
+  'control.contact_min_dwell_s': { folder: 'Contact supervisor', label: 'min dwell (s)', min: 0, max: 2, step: 0.01 },
+  'control.contact_release_distance_m': { folder: 'Contact supervisor', label: 'release distance (m)', min: 0, max: 0.1, step: 0.001 },
+  'control.contact_release_blend_s': { folder: 'Contact supervisor', label: 'release blend (s)', min: 0, max: 2, step: 0.01 },
+  'control.contact_mode': { folder: 'Contact supervisor', label: 'supervisor on' },
+  'control.controller': { folder: 'Scenario', label: 'controller', options: ['basic', 'extended'] },
+  'control.gains.k_theta_Nm_per_rad': { folder: 'Gains', label: 'k_θ (Nm/rad)', step: 1 },
+  'control.gains.d_theta_Nms_per_rad': { folder: 'Gains', label: 'd_θ (Nms/rad)', step: 0.1 },
+  'control.gains.k_q_Nm_per_rad': { folder: 'Gains', label: 'k_q (Nm/rad)', step: 1 },
+  'control.gains.d_q_Nms_per_rad': { folder: 'Gains', label: 'd_q (Nms/rad)', step: 0.1 },
+  'control.gains.k_i_Nm_per_rad_s': { folder: 'Gains', label: 'k_i (Nm/(rad s))', step: 1 },
+  'control.gains.integral_zone_m': { folder: 'Gains', label: 'integral zone (m)', min: 0, max: 0.1, step: 0.001 },
+  'server.time_scale': { folder: 'Simulation', label: 'time scale (×)', min: 0.1, max: 10, step: 0.1 },
+  'server.stream_hz': { folder: 'Simulation', label: 'stream rate (Hz)', min: 1, max: 240, step: 1 },
+  'model_errors.motor_offset_deg': { folder: 'Model errors', label: 'motor offset (deg)', min: -10, max: 10, step: 0.1 },
+  'model_errors.gravity_scale': { folder: 'Model errors', label: 'gravity ×', min: 0.5, max: 1.5, step: 0.01 },
+  'model_errors.stiffness_scale': { folder: 'Model errors', label: 'stiffness ×', min: 0.5, max: 1.5, step: 0.01 },
+  'model_errors.transmission_scale': { folder: 'Model errors', label: 'transmission ×', min: 0.5, max: 1.5, step: 0.01 },
+  'model_errors.friction_scale': { folder: 'Model errors', label: 'friction ×', min: 0, max: 3, step: 0.01 },
+};
+const kFolderOrder = ['Simulation', 'Scenario', 'Contact supervisor', 'Gains', 'Model errors', 'Recording', 'View', 'Other'];
+
+function same(a, b) {
+  return JSON.stringify(a) === JSON.stringify(b);
+}
+
+export class Controls {
+  // actions: {set(path, value) -> Promise<ack>, command(name, args) ->
+  // Promise<ack>, message(text, isError), download(), onView(key, value)}.
+  constructor(container, actions) {
+    this.actions = actions;
+    this.gui = new GUI({ container, title: 'seabed controls' });
+    this.folders = {};
+    for (const name of kFolderOrder) {
+      this.folders[name] = this.gui.addFolder(name);
+      if (name === 'Gains' || name === 'Model errors' || name === 'Other') this.folders[name].close();
+    }
+    this.params = new Map(); // path -> {confirmed, holder, controllers, pending}
+    this.commandButtons();
+  }
+
+  commandButtons() {
+    const sim = this.folders['Simulation'];
+    const a = this.actions;
+    const run = (name, args) => () => a.command(name, args)
+      .catch((e) => a.message(`${name}: ${e.message}`, true));
+    this.buttons = {
+      pause: run('pause'),
+      resume: run('resume'),
+      step: () => a.command('step', { periods: this.buttons.periods })
+        .catch((e) => a.message(`step: ${e.message}`, true)),
+      periods: 10,
+      reset: run('reset'),
+      record_start: () => a.command('record_start').then(() => a.message('recording…', false))
+        .catch((e) => a.message(`record_start: ${e.message}`, true)),
+      record_stop: () => a.command('record_stop').then(() => a.message('recording stopped', false))
+        .catch((e) => a.message(`record_stop: ${e.message}`, true)),
+      download: () => a.download(),
+      scenario: '',
+      compare: false,
+      pushGain: 150,
+      torqueJoint: 1,
+    };
+    const b = this.buttons;
+    this.controllers = {};
+    this.controllers.pause = sim.add(b, 'pause').name('pause');
+    this.controllers.resume = sim.add(b, 'resume').name('resume');
+    this.controllers.step = sim.add(b, 'step').name('step (while paused)');
+    this.controllers.periods = sim.add(b, 'periods', 1, 10000, 1).name('step: control periods');
+    this.controllers.reset = sim.add(b, 'reset').name('reset scenario');
+
+    const scenario = this.folders['Scenario'];
+    this.onScenarioPicked = (file) => {
+      if (!file || file === this.currentScenario) return;
+      a.command('load_scenario', { file }).catch((e) => {
+        a.message(`load_scenario: ${e.message}`, true);
+        b.scenario = this.currentScenario;
+        this.controllers.scenario.updateDisplay();
+      });
+    };
+    this.controllers.scenario = scenario.add(b, 'scenario', []).name('scenario');
+    this.controllers.scenario.domElement.dataset.path = 'scenario';
+    this.controllers.scenario.onFinishChange(this.onScenarioPicked);
+    this.controllers.compare = scenario.add(b, 'compare').name('compare with the other controller');
+    this.controllers.compare.domElement.dataset.path = 'compare';
+    this.controllers.compare.onFinishChange((on) => {
+      a.command('compare', { on }).catch((e) => {
+        a.message(`compare: ${e.message}`, true);
+        b.compare = !on;
+        this.controllers.compare.updateDisplay();
+      });
+    });
+
+    const rec = this.folders['Recording'];
+    this.controllers.record_start = rec.add(b, 'record_start').name('start recording');
+    this.controllers.record_stop = rec.add(b, 'record_stop').name('stop recording');
+    this.controllers.download = rec.add(b, 'download').name('download recording (CSV)');
+
+    const view = this.folders['View'];
+    view.add(b, 'pushGain', 10, 500, 10).name('push gain (N/m of drag)')
+      .onChange((v) => a.onView('pushGain', v));
+    this.onTorqueJoint = (v) => a.onView('torqueJoint', v);
+    this.controllers.torqueJoint = view.add(b, 'torqueJoint', { 'joint 1': 0 }).name('torque plot')
+      .onChange(this.onTorqueJoint);
+  }
+
+  setScenarios(list, current) {
+    const options = {};
+    for (const s of list) options[`${s.name} (${s.duration_s} s)`] = s.file;
+    const old = this.controllers.scenario;
+    const replacement = this.folders['Scenario'].add(this.buttons, 'scenario', options).name('scenario');
+    replacement.domElement.dataset.path = 'scenario';
+    replacement.onFinishChange(this.onScenarioPicked);
+    old.destroy();
+    // Keep the picker first in its folder.
+    replacement.domElement.parentElement.prepend(replacement.domElement);
+    this.controllers.scenario = replacement;
+    this.setCurrentScenario(current);
+  }
+
+  setCurrentScenario(file) {
+    this.currentScenario = file;
+    this.buttons.scenario = file;
+    this.controllers.scenario.updateDisplay();
+  }
+
+  setJoints(joints, torqueJoint) {
+    const options = {};
+    joints.forEach((name, i) => { options[name] = i; });
+    const old = this.controllers.torqueJoint;
+    this.buttons.torqueJoint = torqueJoint;
+    const c = this.folders['View'].add(this.buttons, 'torqueJoint', options).name('torque plot');
+    c.onChange(this.onTorqueJoint);
+    old.destroy();
+    this.controllers.torqueJoint = c;
+  }
+
+  setCompare(on) {
+    this.buttons.compare = on;
+    this.controllers.compare.updateDisplay();
+  }
+
+  // All parameters from a hello or GET /api/params: builds missing controls,
+  // shows the values.
+  setParams(params) {
+    for (const [path, value] of Object.entries(params)) {
+      if (!this.params.has(path)) this.addParam(path, value);
+      this.confirm(path, value);
+    }
+  }
+
+  addParam(path, value) {
+    const meta = kParams[path] || { folder: 'Other', label: path };
+    const folder = this.folders[meta.folder] || this.folders['Other'];
+    const entry = { confirmed: value, holder: {}, controllers: [], pending: false, isArray: Array.isArray(value) };
+    const keys = entry.isArray ? value.map((_, i) => i) : ['v'];
+    const send = () => this.send(path);
+    for (const key of keys) {
+      const v = entry.isArray ? value[key] : value;
+      entry.holder[key] = v;
+      const label = entry.isArray ? `${meta.label} [joint ${key + 1}]` : meta.label;
+      let c;
+      if (meta.options) c = folder.add(entry.holder, key, meta.options);
+      else if (typeof v === 'number' && meta.min !== undefined) c = folder.add(entry.holder, key, meta.min, meta.max, meta.step);
+      else if (typeof v === 'number') c = folder.add(entry.holder, key).step(meta.step || 0.01);
+      else c = folder.add(entry.holder, key);
+      c.name(label);
+      c.domElement.dataset.path = entry.isArray ? `${path}.${key}` : path;
+      c.onFinishChange(send);
+      entry.controllers.push(c);
+    }
+    this.params.set(path, entry);
+  }
+
+  value(path) {
+    const e = this.params.get(path);
+    if (!e) return undefined;
+    return e.isArray ? e.controllers.map((_, i) => e.holder[i]) : e.holder.v;
+  }
+
+  show(path, value) {
+    const e = this.params.get(path);
+    if (e.isArray && Array.isArray(value)) value.forEach((v, i) => { e.holder[i] = v; });
+    else if (!e.isArray) e.holder.v = value;
+    e.controllers.forEach((c) => c.updateDisplay());
+  }
+
+  confirm(path, value) {
+    const e = this.params.get(path);
+    if (!e) return;
+    e.confirmed = value;
+    if (!e.pending) this.show(path, value);
+  }
+
+  send(path) {
+    const e = this.params.get(path);
+    const value = this.value(path);
+    if (same(value, e.confirmed)) return;
+    e.pending = true;
+    e.controllers.forEach((c) => c.domElement.classList.add('pending'));
+    const done = () => {
+      e.pending = false;
+      e.controllers.forEach((c) => c.domElement.classList.remove('pending'));
+    };
+    this.actions.set(path, value).then((ack) => {
+      done();
+      this.confirm(path, ack.value !== undefined ? ack.value : value);
+      if (ack.reset) this.actions.message(`${path} = ${JSON.stringify(ack.value)}: the scenario restarted`, false);
+    }).catch((err) => {
+      done();
+      this.show(path, e.confirmed);
+      this.actions.message(`${path}: ${err.message}`, true);
+    });
+  }
+
+  // Replay: the simulation cannot be changed; only the view settings stay.
+  setSimulationEnabled(on) {
+    for (const [name, folder] of Object.entries(this.folders)) {
+      if (name !== 'View') folder.controllersRecursive().forEach((c) => c.enable(on));
+    }
+  }
+}
