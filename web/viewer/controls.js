@@ -219,7 +219,7 @@ export class Controls {
     }).catch((err) => {
       done();
       this.show(path, e.confirmed);
-      this.actions.message(`${path}: ${err.message}`, true);
+      this.actions.message(err.message.includes(path) ? err.message : `${path}: ${err.message}`, true);
     });
   }
 

@@ -14,8 +14,8 @@ const el = (id) => document.getElementById(id);
 const scene = new Scene3D(el('canvas-host'));
 const plots = new Plots({ jointError: el('plot-joint-error'), force: el('plot-force'), torque: el('plot-torque') });
 el('scale-label').textContent =
-  `grid: ${kGridSpacing_m * 100} cm squares · force arrows: ${kForceArrow_m_per_N * 100} cm per N ` +
-  '(red: contacts, cyan: estimate at the tool, yellow: your push)';
+  `grid: ${kGridSpacing_m * 100} cm squares · forces: ${kForceArrow_m_per_N * 100} cm per N ` +
+  '(red contact, cyan estimate, yellow push)';
 
 let hello = null;
 let lastState = null;

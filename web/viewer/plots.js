@@ -48,7 +48,9 @@ class RollingPlot {
   }
 
   resize() {
-    this.plot.setSize({ width: Math.max(200, this.host.clientWidth), height: this.plotHeight() });
+    const width = Math.max(200, this.host.clientWidth);
+    const height = this.plotHeight();
+    if (width !== this.plot.width || height !== this.plot.height) this.plot.setSize({ width, height });
   }
 
   push(frame) {
@@ -71,6 +73,8 @@ class RollingPlot {
   }
 
   draw() {
+    // The legend's height settles only once the page is laid out.
+    this.resize();
     this.plot.setData(this.columns);
   }
 

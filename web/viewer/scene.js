@@ -14,7 +14,7 @@ import { withToken } from './connection.js';
 export const kGridSpacing_m = 0.1;
 const kGridSize_m = 2.0;
 export const kForceArrow_m_per_N = 0.01;
-const kContactTint = new THREE.Color(0.9, 0.15, 0.05);
+const kContactTint = new THREE.Color(0.55, 0.06, 0.02);
 const kArrowPool = 16;
 
 function vec(a) {
