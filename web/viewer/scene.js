@@ -8,6 +8,7 @@
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { OBJLoader } from 'three/addons/loaders/OBJLoader.js';
+import { CSS2DRenderer, CSS2DObject } from 'three/addons/renderers/CSS2DRenderer.js';
 import URDFLoader from 'urdf-loader';
 import { withToken } from './connection.js';
 
@@ -93,6 +94,10 @@ export class Scene3D {
     this.renderer.setPixelRatio(window.devicePixelRatio);
     host.appendChild(this.renderer.domElement);
     this.canvas = this.renderer.domElement;
+    // Names of the stop points and objects, as HTML over the canvas.
+    this.labels = new CSS2DRenderer();
+    this.labels.domElement.className = 'labels';
+    host.appendChild(this.labels.domElement);
 
     this.scene = new THREE.Scene();
     this.scene.background = new THREE.Color(0x2a2e35);
@@ -162,6 +167,7 @@ export class Scene3D {
     const w = Math.max(1, this.host.clientWidth);
     const h = Math.max(1, this.host.clientHeight);
     this.renderer.setSize(w, h, false);
+    this.labels.setSize(w, h);
     this.camera.aspect = w / h;
     this.camera.updateProjectionMatrix();
   }
@@ -170,6 +176,7 @@ export class Scene3D {
     for (const f of this.beforeRender) f();
     this.controls.update();
     this.renderer.render(this.scene, this.camera);
+    this.labels.render(this.scene, this.camera);
     if (this.ready) this.frameCount++;
   }
 
@@ -231,6 +238,7 @@ export class Scene3D {
     for (const obj of hello.objects || []) {
       const mesh = objectMesh(obj, manager);
       setPose(mesh, obj.p, obj.q);
+      mesh.add(this.label(obj.name));
       this.objectsGroup.add(mesh);
       this.objects.set(obj.name, mesh);
     }
@@ -249,8 +257,19 @@ export class Scene3D {
       const tolerance = new THREE.Mesh(new THREE.SphereGeometry(stop.tolerance_m, 24, 12),
         new THREE.MeshBasicMaterial({ color: 0x40e070, transparent: true, opacity: 0.18, depthWrite: false }));
       tolerance.position.copy(dot.position);
-      this.pathGroup.add(dot, tolerance);
+      const label = this.label(`${stop.name} (±${(stop.tolerance_m * 1000).toFixed(0)} mm)`);
+      label.position.copy(dot.position);
+      this.pathGroup.add(dot, tolerance, label);
     }
+  }
+
+  label(text) {
+    const div = document.createElement('div');
+    div.className = 'label';
+    div.textContent = text;
+    const label = new CSS2DObject(div);
+    label.center.set(-0.1, 1.2);
+    return label;
   }
 
   setJoints(robot, q) {
