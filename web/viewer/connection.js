@@ -104,6 +104,7 @@ export class Connection {
       const { resolve, reject, timer } = this.pending.get(msg.id);
       clearTimeout(timer);
       this.pending.delete(msg.id);
+      msg.answered = true;
       if (msg.type === 'ack') resolve(msg);
       else reject(new Error(msg.message));
     }

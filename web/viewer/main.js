@@ -109,12 +109,13 @@ function onInfo(info) {
 
 async function startServerReplay() {
   try {
-    const response = await fetch(withToken('/api/replay/timeseries.csv'));
+    const url = (hello.replay && hello.replay.timeseries_url) || '/api/replay/timeseries.csv';
+    const response = await fetch(withToken(url));
     if (!response.ok) throw new Error(`HTTP ${response.status}`);
     const { frames } = parseTimeseries(await response.text(), 'the server\'s timeseries.csv');
     replay.load(frames, hello.scenario ? hello.scenario.name : 'recording', false);
   } catch (e) {
-    showMessage(`/api/replay/timeseries.csv: ${e.message}`);
+    showMessage(`the recording to replay: ${e.message}`);
   }
 }
 
@@ -164,9 +165,12 @@ function onMessage(msg) {
       if (msg.name === 'run_over') showMessage(`the scenario is over at t = ${msg.t.toFixed(2)} s (reset to run it again)`, false);
       else if (msg.name === 'diverged') showMessage(`the simulation diverged at t = ${msg.t.toFixed(3)} s`);
       else if (msg.name === 'scenario_loaded') showMessage('scenario loaded', false);
+      else if (msg.name === 'recording_full') showMessage('the recording is full and stopped (300 s): download it', false);
       break;
     case 'error':
-      if (msg.id == null) showMessage(`server: ${msg.message}`);
+      // Errors of requests with a caller were shown by it; the rest (pushes,
+      // messages the server could not read) here.
+      if (!msg.answered) showMessage(`server: ${msg.message}`);
       break;
     default:
       break;
@@ -193,6 +197,7 @@ window.seabedViewer = {
   controls,
   connection,
   replay,
+  push,
   get hello() { return hello; },
   get state() { return lastState; },
   get ready() { return scene.ready; },

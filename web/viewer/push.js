@@ -79,7 +79,9 @@ export class PushTool {
   force() {
     const dragWorld = this.scene.toWorldFrame(this.drag.cursor.clone().sub(this.anchor()));
     const f = dragWorld.multiplyScalar(this.gain_N_per_m);
-    if (f.length() > kMaxPushForce_N) f.setLength(kMaxPushForce_N);
+    // Just under the limit: the server refuses a norm that rounds above it.
+    const max = kMaxPushForce_N * (1 - 1e-9);
+    if (f.length() > max) f.setLength(max);
     return f;
   }
 
@@ -108,7 +110,7 @@ export class PushTool {
       arrow.visible = true;
     }
     this.label.textContent = `push ${this.drag.link.urdfName || this.drag.link.name}: ${f.length().toFixed(1)} N` +
-      (f.length() >= kMaxPushForce_N - 1e-9 ? ' (max)' : '');
+      (f.length() >= kMaxPushForce_N * (1 - 1e-6) ? ' (max)' : '');
     this.label.classList.remove('hidden');
   }
 }

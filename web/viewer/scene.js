@@ -64,13 +64,19 @@ function objectMesh(obj, manager) {
       break;
     case 'mesh': {
       const holder = new THREE.Group();
+      holder.name = obj.name;
+      // The server hands out meshes under assets/robots only; others come
+      // without a URL and show as their name alone.
+      if (!obj.mesh_url) return holder;
       new OBJLoader(manager).load(obj.mesh_url, (group) => {
         group.traverse((child) => {
           if (child.isMesh) child.material = material;
         });
+        const s = obj.mesh_scale;
+        if (Array.isArray(s)) group.scale.set(s[0], s[1], s[2]);
+        else if (typeof s === 'number') group.scale.setScalar(s);
         holder.add(group);
       });
-      holder.name = obj.name;
       return holder;
     }
     default:
@@ -233,6 +239,10 @@ export class Scene3D {
   setHello(hello) {
     this.joints = hello.joints || [];
     const manager = makeManager();
+    // The labels' elements leave the page only with their own removal.
+    this.objectsGroup.traverse((o) => {
+      if (o.isCSS2DObject) o.element.remove();
+    });
     this.objectsGroup.clear();
     this.objects.clear();
     for (const obj of hello.objects || []) {
