@@ -1,17 +1,12 @@
 // End-to-end test of the browser viewer: the real `seabed serve` and a real
 // headless Chromium (Debian's, driven by playwright-core, WebGL through
-// SwiftShader). Checks, each with its own time limit:
-//   1. the page draws the arm (canvas not blank, and differs with the arm hidden);
-//   2. picking table_contact in the scenario picker loads it and the
-//      contact-mode badge turns on when the arm presses on the table;
-//   3. the lil-gui threshold slider changes GET /api/params to the value shown;
-//   4. dragging a link pushes the arm off the path it follows unpushed;
-//   5. a change made in one page shows in a second page;
-//   6. a refused value snaps back and the page shows the server's reason;
-//   7. with --token, the page opened with ?token= loads and streams;
-//   8. a timeseries.csv written by `seabed run` replays: the slider puts the
-//      arm at the file's joint angles and the badge at its contact mode;
-//   9. the page reconnects by itself when the server restarts.
+// SwiftShader). Checks, each with its own time limit (docs/viewer.md lists
+// them): the arm is drawn; the scenario picker loads table_contact and the
+// contact-mode badge turns on; the threshold slider reaches GET /api/params;
+// dragging a link pushes the arm off its unpushed path; compare mode; pause,
+// step and resume; two pages stay in step; a refused value snaps back;
+// --token; replay of a seabed run timeseries.csv; reconnection after a
+// server restart.
 // A console error or an uncaught exception on a page fails the test.
 //
 // node viewer_test.mjs --seabed PATH --source-root DIR --artifacts DIR
@@ -423,6 +418,49 @@ async function main() {
       const last = withPush[withPush.length - 1].push.force;
       return `max joint deviation ${deviation.toFixed(3)} rad (two unpushed runs: ${noise.toExponential(1)} rad); ${withPush.length} frames with a push, ` +
         `force [${last.map((x) => x.toFixed(1)).join(', ')}] N`;
+    });
+
+    await check('compare mode draws the second world\'s arm and series', 20000, async () => {
+      const box = page.locator('[data-path="compare"] input');
+      await box.check();
+      const other = await until(10000, 'no state with a compare world after ticking compare', () => page.evaluate(() => {
+        const v = window.seabedViewer;
+        const c = v.state.compare;
+        return c && c.q && v.scene.compareRobot.visible && v.plots.compare ? c.controller : null;
+      }));
+      // The translucent arm stands at the compare world's joint angles.
+      const mismatch = await page.evaluate(() => {
+        const v = window.seabedViewer;
+        const q = v.state.compare.q;
+        return Math.max(...v.hello.joints.map((j, i) => Math.abs(v.scene.compareRobot.joints[j].angle - q[i])));
+      });
+      if (mismatch > 1e-9) throw new Error(`the compare arm is ${mismatch} rad off the compare world's q`);
+      await page.screenshot({ path: path.join(artifacts, 'compare.png') });
+      await box.uncheck();
+      await until(10000, 'the compare arm stayed after unticking compare', () => page.evaluate(() =>
+        !window.seabedViewer.state.compare && !window.seabedViewer.scene.compareRobot.visible));
+      return `second world with the ${other} controller, then off again`;
+    });
+
+    await check('pause, step and resume from the panel', 15000, async () => {
+      const button = (name) => page.locator(`[data-path="command.${name}"] button`);
+      await button('pause').click();
+      const paused = await until(5000, 'the state did not report paused after "pause"',
+        () => page.evaluate(() => (window.seabedViewer.state.paused ? window.seabedViewer.state : null)));
+      await page.waitForTimeout(300);
+      const still = await page.evaluate(() => window.seabedViewer.state);
+      if (still.periods !== paused.periods) throw new Error(`paused, yet the run went on from ${paused.periods} to ${still.periods} periods`);
+      await button('step').click();
+      // The panel steps 10 control periods; the run then stands still again.
+      await until(5000, 'no new state after "step"', () => page.evaluate((n) =>
+        window.seabedViewer.state.periods !== n, still.periods));
+      await page.waitForTimeout(300);
+      const stepped = await page.evaluate(() => window.seabedViewer.state);
+      if (stepped.periods - still.periods !== 10) throw new Error(`"step" advanced ${stepped.periods - still.periods} periods, not 10`);
+      await button('resume').click();
+      await until(5000, 'the state still reports paused after "resume"',
+        () => page.evaluate(() => !window.seabedViewer.state.paused));
+      return `paused at ${still.periods} periods, stepped to ${stepped.periods}, resumed`;
     });
 
     await check('a change in one page shows in another', 50000, async () => {

@@ -101,6 +101,8 @@ export class Controls {
       });
     });
 
+    for (const name of ['pause', 'resume', 'step', 'reset']) this.controllers[name].domElement.dataset.path = `command.${name}`;
+
     const rec = this.folders['Recording'];
     this.controllers.record_start = rec.add(b, 'record_start').name('start recording');
     this.controllers.record_stop = rec.add(b, 'record_stop').name('stop recording');

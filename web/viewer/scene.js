@@ -120,6 +120,7 @@ export class Scene3D {
     this.scene.add(sun);
 
     const grid = new THREE.GridHelper(kGridSize_m, Math.round(kGridSize_m / kGridSpacing_m), 0x8090a0, 0x4a5058);
+    grid.position.y = -0.001; // just under tables standing on the floor
     this.scene.add(grid);
 
     this.root = new THREE.Group();
