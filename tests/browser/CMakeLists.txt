@@ -13,4 +13,6 @@ add_test(NAME browser.viewer
           --seabed $<TARGET_FILE:seabed>
           --source-root ${PROJECT_SOURCE_DIR}
           --artifacts ${CMAKE_CURRENT_BINARY_DIR}/artifacts)
-set_tests_properties(browser.viewer PROPERTIES TIMEOUT 240 SKIP_RETURN_CODE 77 LABELS browser)
+# Alone: Chromium's software WebGL and the real-time simulation need the CPU,
+# and the time limits are for a machine that is not also running other tests.
+set_tests_properties(browser.viewer PROPERTIES TIMEOUT 450 RUN_SERIAL TRUE SKIP_RETURN_CODE 77 LABELS browser)
