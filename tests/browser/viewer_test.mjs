@@ -373,12 +373,14 @@ async function main() {
       const reference = await recordRun(page, tEnd);
       const repeat = await recordRun(page, tEnd);
       let pushes = 0;
+      let tGrab = null;
       const pushed = await recordRun(page, tEnd, async () => {
         await until(5000, 'the run did not reach t = 0.3 s', () =>
           page.evaluate(() => window.seabedViewer.state.t >= 0.3));
         // Grabbed while paused: the thin link does not slip away between
         // finding it on the screen and pressing the button.
-        await page.evaluate(() => window.seabedViewer.connection.command('pause'));
+        const paused = await page.evaluate(() => window.seabedViewer.connection.command('pause'));
+        tGrab = paused.t;
         await page.waitForTimeout(150); // frames sent before the pause are drawn by now
         const at = await page.evaluate(() => window.seabedViewer.linkScreenPoint('link3'));
         if (!at) throw new Error('link3 is not on the screen');
@@ -405,8 +407,9 @@ async function main() {
       const withPush = pushed.filter((f) => f.push);
       if (!withPush.length) throw new Error('no state frame reported the push: the server did not apply it');
       if (withPush.some((f) => f.push.body !== 'link3')) throw new Error(`the push went to ${withPush[0].push.body}`);
-      const noise = maxDeviation(reference, repeat, 0, tEnd);
-      const deviation = maxDeviation(reference, pushed, 0, tEnd);
+      // Compared from the grab on: before it the runs are the same run.
+      const noise = maxDeviation(reference, repeat, tGrab, tEnd);
+      const deviation = maxDeviation(reference, pushed, tGrab, tEnd);
       // Unpushed, the run repeats itself (fixed step, deterministic: noise is
       // what the two unpushed runs differ by). A push of tens of N on the soft
       // arm moves it by tenths of a radian; 0.02 rad is ~1 cm at the tool.
@@ -416,7 +419,7 @@ async function main() {
           `(needs ${tolerance_rad.toFixed(4)}; two unpushed runs differ by ${noise.toFixed(4)} rad)`);
       }
       const last = withPush[withPush.length - 1].push.force;
-      return `max joint deviation ${deviation.toFixed(3)} rad (two unpushed runs: ${noise.toExponential(1)} rad); ${withPush.length} frames with a push, ` +
+      return `grabbed at t = ${tGrab.toFixed(2)} s; max joint deviation ${deviation.toFixed(3)} rad (two unpushed runs: ${noise.toExponential(1)} rad); ${withPush.length} frames with a push, ` +
         `force [${last.map((x) => x.toFixed(1)).join(', ')}] N`;
     });
 
