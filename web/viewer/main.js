@@ -94,6 +94,7 @@ const replay = new ReplayBar(
   () => {
     push.enabled = true;
     plots.clear();
+    el('help').textContent = 'drag a link to push it · drag elsewhere to orbit · wheel to zoom';
   });
 
 function onInfo(info) {
@@ -136,6 +137,9 @@ function onHello(msg) {
   const replaying = msg.mode === 'replay';
   controls.setSimulationEnabled(!replaying);
   push.enabled = !replaying;
+  el('help').textContent = replaying
+    ? 'replaying a recorded run: move the time slider below · drag to orbit · wheel to zoom'
+    : 'drag a link to push it · drag elsewhere to orbit · wheel to zoom';
   if (replaying) startServerReplay();
 }
 
@@ -184,6 +188,7 @@ el('replay-file').addEventListener('change', async (e) => {
     const { frames } = parseTimeseries(await file.text(), file.name);
     push.enabled = false;
     replay.load(frames, file.name, !(hello && hello.mode === 'replay'));
+    el('help').textContent = `replaying ${file.name}: move the time slider below · "back to live" returns`;
   } catch (err) {
     showMessage(err.message);
   }
