@@ -10,6 +10,7 @@ import { PushTool } from './push.js';
 import { ReplayBar, parseTimeseries } from './replay.js';
 
 const el = (id) => document.getElementById(id);
+const kHelpLive = 'drag a link to push it · drag elsewhere to orbit · wheel to zoom';
 
 const scene = new Scene3D(el('canvas-host'));
 const plots = new Plots({ jointError: el('plot-joint-error'), force: el('plot-force'), torque: el('plot-torque') });
@@ -94,7 +95,7 @@ const replay = new ReplayBar(
   () => {
     push.enabled = true;
     plots.clear();
-    el('help').textContent = 'drag a link to push it · drag elsewhere to orbit · wheel to zoom';
+    el('help').textContent = kHelpLive;
   });
 
 function onInfo(info) {
@@ -139,7 +140,7 @@ function onHello(msg) {
   push.enabled = !replaying;
   el('help').textContent = replaying
     ? 'replaying a recorded run: move the time slider below · drag to orbit · wheel to zoom'
-    : 'drag a link to push it · drag elsewhere to orbit · wheel to zoom';
+    : kHelpLive;
   if (replaying) startServerReplay();
 }
 
