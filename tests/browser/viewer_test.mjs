@@ -349,12 +349,13 @@ async function main() {
       await postParams(base, { 'server.time_scale': 3 });
       await until(5000, 'the time-scale control did not follow the params broadcast to 3',
         () => page.evaluate(() => window.seabedViewer.controls.value('server.time_scale') === 3));
-      const badge = page.locator('#contact-mode');
-      await until(30000, 'the #contact-mode badge did not turn on',
-        async () => (await badge.getAttribute('class')).split(' ').includes('on'));
-      const t = await page.evaluate(() => window.seabedViewer.state.t);
+      const seen = await until(30000, 'the #contact-mode badge did not turn on', () => page.evaluate(() => {
+        const badge = document.getElementById('contact-mode');
+        return badge.className.split(' ').includes('on')
+          ? { text: badge.textContent, t: window.seabedViewer.state.t } : null;
+      }), 20);
       await page.screenshot({ path: path.join(artifacts, 'contact_mode.png') });
-      return `badge "${await badge.textContent()}" at t = ${t.toFixed(2)} s`;
+      return `badge "${seen.text}" at t = ${seen.t.toFixed(2)} s`;
     });
 
     await check('the threshold slider sets control.contact_threshold_N', 15000, async () => {
@@ -464,6 +465,28 @@ async function main() {
       await until(5000, 'the state still reports paused after "resume"',
         () => page.evaluate(() => !window.seabedViewer.state.paused));
       return `paused at ${still.periods} periods, stepped to ${stepped.periods}, resumed`;
+    });
+
+    await check('record, stop and download the recording as CSV', 20000, async () => {
+      const button = (name) => page.locator(`[data-path="command.${name}"] button`);
+      const t0 = await page.evaluate(() => window.seabedViewer.state.t);
+      await button('record_start').click();
+      await until(10000, 'the run did not go on by 0.5 s after "start recording"',
+        () => page.evaluate((t) => window.seabedViewer.state.t > t + 0.5, t0));
+      await button('record_stop').click();
+      await page.waitForTimeout(300);
+      const [download] = await Promise.all([page.waitForEvent('download'), button('download').click()]);
+      const file = path.join(artifacts, 'recording.csv');
+      await download.saveAs(file);
+      const lines = fs.readFileSync(file, 'utf8').trim().split('\n');
+      const header = lines[0].split(',');
+      for (const column of ['t_s', 'q1_rad', 'tau_m1_Nm', 'f_ext_hat_x_N', 'tool_x_m', 'contact_mode']) {
+        if (!header.includes(column)) throw new Error(`the downloaded CSV has no ${column} column: ${lines[0].slice(0, 120)}`);
+      }
+      const ts = lines.slice(1).map((l) => Number(l.split(',')[0]));
+      // Every 10th control period of 1 ms: about 100 rows per simulated second.
+      if (ts.length < 40) throw new Error(`the downloaded CSV has ${ts.length} rows for more than 0.5 s recorded`);
+      return `${ts.length} rows from t = ${ts[0]} s to ${ts[ts.length - 1]} s (${file})`;
     });
 
     await check('a change in one page shows in another', 50000, async () => {

@@ -107,6 +107,7 @@ export class Controls {
     this.controllers.record_start = rec.add(b, 'record_start').name('start recording');
     this.controllers.record_stop = rec.add(b, 'record_stop').name('stop recording');
     this.controllers.download = rec.add(b, 'download').name('download recording (CSV)');
+    for (const name of ['record_start', 'record_stop', 'download']) this.controllers[name].domElement.dataset.path = `command.${name}`;
 
     const view = this.folders['View'];
     view.add(b, 'pushGain', 10, 500, 10).name('push gain (N/m of drag)')
