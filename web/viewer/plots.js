@@ -24,7 +24,7 @@ class RollingPlot {
       width: Math.max(200, host.clientWidth),
       height: this.plotHeight(),
       scales: { x: { time: false } },
-      axes: [{ label: 't (s)' }, { label: yLabel, size: 60 }],
+      axes: [{ label: 't (s)' }, { label: yLabel, size: 60, space: 20 }],
       legend: { live: true },
       series: [
         { label: 't (s)', value: (u, v) => (v == null ? '–' : v.toFixed(2)) },
