@@ -484,9 +484,13 @@ async function main() {
         if (!header.includes(column)) throw new Error(`the downloaded CSV has no ${column} column: ${lines[0].slice(0, 120)}`);
       }
       const ts = lines.slice(1).map((l) => Number(l.split(',')[0]));
-      // Every 10th control period of 1 ms: about 100 rows per simulated second.
-      if (ts.length < 40) throw new Error(`the downloaded CSV has ${ts.length} rows for more than 0.5 s recorded`);
-      return `${ts.length} rows from t = ${ts[0]} s to ${ts[ts.length - 1]} s (${file})`;
+      // Every 10th control period of 1 ms: one row per 10 ms of simulated time.
+      const span_s = ts[ts.length - 1] - ts[0];
+      if (span_s < 0.3) throw new Error(`the downloaded CSV spans ${span_s.toFixed(3)} s, not the 0.5 s recorded`);
+      if (Math.abs(ts.length - 1 - span_s / 0.01) > 2) {
+        throw new Error(`the downloaded CSV has ${ts.length} rows over ${span_s.toFixed(3)} s, not one per 10 ms`);
+      }
+      return `${ts.length} rows over ${span_s.toFixed(2)} s of simulated time (${file})`;
     });
 
     await check('a change in one page shows in another', 50000, async () => {
