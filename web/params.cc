@@ -78,7 +78,12 @@ nlohmann::json lookup_param(const nlohmann::json& document, const std::string& p
   const std::string base = without_index(path);
   if (base == path || !document.contains(base)) return nullptr;
   const nlohmann::json& whole = document[base];
-  const std::size_t index = std::stoul(path.substr(base.size() + 1));
+  std::size_t index = 0;
+  try {
+    index = std::stoul(path.substr(base.size() + 1));
+  } catch (const std::exception&) {
+    return nullptr;  // an index too large for any array
+  }
   if (whole.is_array() && index < whole.size()) return whole[index];
   if (whole.is_number()) return whole;  // a single value broadcast to every joint
   return nullptr;

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <cstdio>
 #include <deque>
 #include <fstream>
 #include <future>
@@ -321,7 +322,13 @@ struct Server::Impl {
         job = std::move(worker_queue.front());
         worker_queue.pop_front();
       }
-      job();
+      try {
+        job();
+      } catch (const std::exception& e) {
+        // A bug of ours, not bad input (that is answered inside the job):
+        // keep serving, say what happened.
+        std::fprintf(stderr, "seabed serve: internal error in the control worker: %s\n", e.what());
+      }
     }
   }
 
@@ -349,6 +356,9 @@ struct Server::Impl {
     bool reset = false;
     double new_scale = -1.0, new_hz = -1.0;
     for (const auto& [path, value] : changes.items()) {
+      if (path.empty() || path.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.") !=
+                              std::string::npos)
+        return reply(refused("\"" + path + "\": expected a dotted parameter path, e.g. control.contact_threshold_N"));
       const ParamKind kind = param_kind(path);
       if (kind == ParamKind::kServer) {
         const bool scale = path == "server.time_scale";
@@ -370,7 +380,10 @@ struct Server::Impl {
     std::vector<std::string> next = overrides;
     for (const std::string& path : scenario_paths) {
       // The newest value of a path replaces the older override of it.
-      std::erase_if(next, [&](const std::string& o) { return o.rfind(path + "=", 0) == 0; });
+      // (and of its elements, when the whole array is set).
+      std::erase_if(next, [&](const std::string& o) {
+        return o.rfind(path + "=", 0) == 0 || o.rfind(path + ".", 0) == 0;
+      });
       next.push_back(override_text(path, changes[path]));
     }
     Scenario validated = scenario;

@@ -143,6 +143,12 @@ std::uint16_t WsEndpoint::start() {
   s.init_asio();
   s.set_reuse_addr(true);
   s.set_max_message_size(m.config.max_message_bytes);
+  // Small frames (acks, errors) must not wait for the peer's delayed ACK
+  // behind Nagle's algorithm (40 ms on Linux).
+  s.set_socket_init_handler([](Handle, asio::ip::tcp::socket& socket) {
+    asio::error_code ignored;
+    socket.set_option(asio::ip::tcp::no_delay(true), ignored);
+  });
   s.set_validate_handler([&m](Handle h) { return m.validate(h); });
   s.set_open_handler([&m](Handle h) { m.open(h); });
   s.set_close_handler([&m](Handle h) { m.closed(h); });
@@ -244,6 +250,10 @@ WsClient::WsClient() : impl_(std::make_unique<Impl>()) {
   m.client.clear_access_channels(websocketpp::log::alevel::all);
   m.client.clear_error_channels(websocketpp::log::elevel::all);
   m.client.init_asio();
+  m.client.set_socket_init_handler([](Handle, asio::ip::tcp::socket& socket) {
+    asio::error_code ignored;
+    socket.set_option(asio::ip::tcp::no_delay(true), ignored);
+  });
   m.client.set_open_handler([&m](Handle) {
     std::lock_guard<std::mutex> lock(m.mutex);
     m.phase = Impl::Phase::kOpen;

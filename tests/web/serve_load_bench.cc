@@ -5,7 +5,7 @@
 // interval reads /api/stats (pacing error of the simulation thread, CPU, RSS,
 // frames, drops). Prints a markdown table.
 //
-//   serve_load_bench [--clients 32] [--seconds 120] [--stream-hz 60] [--interval 10]
+//   serve_load_bench [--clients 32] [--seconds 120] [--stream-hz 60] [--interval 10] [--no-loop]
 
 #include <signal.h>
 #include <sys/wait.h>
@@ -54,8 +54,18 @@ std::string read_all(const fs::path& p) {
 int main(int argc, char** argv) {
   int clients = 32, seconds = 120, interval = 10;
   double stream_hz = 60.0;
-  for (int i = 1; i + 1 < argc; i += 2) {
+  bool loop = true;
+  for (int i = 1; i < argc; i += 2) {
     const std::string key = argv[i];
+    if (key == "--no-loop") {
+      loop = false;
+      --i;
+      continue;
+    }
+    if (i + 1 >= argc) {
+      std::fprintf(stderr, "serve_load_bench: %s needs a value\n", key.c_str());
+      return 2;
+    }
     if (key == "--clients") clients = std::stoi(argv[i + 1]);
     else if (key == "--seconds") seconds = std::stoi(argv[i + 1]);
     else if (key == "--stream-hz") stream_hz = std::stod(argv[i + 1]);
@@ -73,9 +83,15 @@ int main(int argc, char** argv) {
   if (pid == 0) {
     const int fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     ::dup2(fd, STDOUT_FILENO);
-    // --loop: table_contact is 7.5 s; the bench runs minutes.
-    ::execl(binary.c_str(), binary.c_str(), "serve", "--port", "0", "--loop", "--stream-hz", hz.c_str(),
-            "--max-clients", max_clients.c_str(), static_cast<char*>(nullptr));
+    // --loop: table_contact is 7.5 s; the bench runs minutes. (--no-loop: it
+    // goes on holding the last reference.)
+    std::vector<std::string> args = {binary.string(), "serve", "--port", "0", "--stream-hz", hz,
+                                     "--max-clients", max_clients};
+    if (loop) args.push_back("--loop");
+    std::vector<char*> argv_c;
+    for (std::string& a : args) argv_c.push_back(a.data());
+    argv_c.push_back(nullptr);
+    ::execv(argv_c[0], argv_c.data());
     ::_exit(127);
   }
   const std::regex line(R"(http://127\.0\.0\.1:(\d+)/ \(WebSocket ws://127\.0\.0\.1:(\d+)/\))");
