@@ -145,9 +145,12 @@ std::uint16_t WsEndpoint::start() {
   s.set_max_message_size(m.config.max_message_bytes);
   // Small frames (acks, errors) must not wait for the peer's delayed ACK
   // behind Nagle's algorithm (40 ms on Linux).
-  s.set_socket_init_handler([](Handle, asio::ip::tcp::socket& socket) {
+  // (After accept: the socket-init handler runs before the socket is open.)
+  s.set_tcp_pre_init_handler([&s](Handle h) {
+    websocketpp::lib::error_code ec;
+    WsServer::connection_ptr con = s.get_con_from_hdl(h, ec);
     asio::error_code ignored;
-    socket.set_option(asio::ip::tcp::no_delay(true), ignored);
+    if (con) con->get_raw_socket().set_option(asio::ip::tcp::no_delay(true), ignored);
   });
   s.set_validate_handler([&m](Handle h) { return m.validate(h); });
   s.set_open_handler([&m](Handle h) { m.open(h); });
@@ -250,9 +253,11 @@ WsClient::WsClient() : impl_(std::make_unique<Impl>()) {
   m.client.clear_access_channels(websocketpp::log::alevel::all);
   m.client.clear_error_channels(websocketpp::log::elevel::all);
   m.client.init_asio();
-  m.client.set_socket_init_handler([](Handle, asio::ip::tcp::socket& socket) {
+  m.client.set_tcp_pre_init_handler([&m](Handle h) {
+    websocketpp::lib::error_code ec;
+    WsClientEndpoint::connection_ptr con = m.client.get_con_from_hdl(h, ec);
     asio::error_code ignored;
-    socket.set_option(asio::ip::tcp::no_delay(true), ignored);
+    if (con) con->get_raw_socket().set_option(asio::ip::tcp::no_delay(true), ignored);
   });
   m.client.set_open_handler([&m](Handle) {
     std::lock_guard<std::mutex> lock(m.mutex);
