@@ -692,7 +692,8 @@ struct Server::Impl {
         targets = greeted_clients();
       }
       for (ClientId id : targets) {
-        // Hellos are never dropped: the client cannot make sense of states without one.
+        // A hello is refused like any frame when the client's buffer is full
+        // (the bound holds for everything); that client then has stale scene data.
         if (ws->send(id, hello(id).dump()) == WsEndpoint::SendResult::kDropped) ++drops;
         std::lock_guard lock(clients_mutex);
         const auto it = clients.find(id);
