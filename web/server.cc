@@ -819,9 +819,18 @@ struct Server::Impl {
     return true;
   }
 
+  // Through a provider of known length: httplib compresses only plain bodies,
+  // and its on-the-fly brotli took 2.5-3.5 s for three.js (a 9.5 s page load,
+  // against 2 s uncompressed on loopback).
   void serve_file(const fs::path& f, httplib::Response& res) {
+    auto content = std::make_shared<std::string>(read_text(f));
     res.status = 200;
-    res.set_content(read_text(f), mime_type(f).c_str());
+    res.set_header("Cache-Control", "no-cache");
+    res.set_content_provider(content->size(), mime_type(f),
+                             [content](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
+                               sink.write(content->data() + offset, length);
+                               return true;
+                             });
   }
 
   void setup_http() {
