@@ -39,6 +39,17 @@ void world_fields(const WorldFrame& w, const SceneInfo& scene, nlohmann::json* j
                         {"n", vec(c.n)},
                         {"f", c.f_N}});
   m["contacts"] = std::move(contacts);
+  nlohmann::json phantoms = nlohmann::json::array();
+  for (std::size_t k = 0; k < scene.phantoms.size() && k < w.phantom_force_N.size(); ++k) {
+    const PhantomInfo& ph = scene.phantoms[k];
+    phantoms.push_back({{"name", ph.name},
+                        {"region", ph.region},
+                        {"kind", ph.kind},
+                        {"force_N", w.phantom_force_N[k]},
+                        {"limit_N", ph.limit_N},
+                        {"over_limit", w.phantom_force_N[k] > ph.limit_N}});
+  }
+  m["phantoms"] = std::move(phantoms);
   nlohmann::json objects = nlohmann::json::array();
   for (std::size_t k = 0; k < w.object_p_m.size() && k < scene.scenario.obstacles.size(); ++k) {
     const Eigen::Quaterniond& q = w.object_q[k];

@@ -544,7 +544,7 @@ struct Server::Impl {
       if (!args.contains("force") || !finite_vector3(args["force"], &c.force_N))
         return reply(refused("push: \"force\": expected [x, y, z] in N (world frame), got " +
                              (args.contains("force") ? describe(args["force"]) : std::string("nothing"))));
-      if (c.force_N.norm() > 50.0)
+      if (c.force_N.norm() > 50.0 * (1.0 + 1e-9))  // 50 N itself, as [30, 40, 0] gives it, is allowed
         return reply(refused("push: \"force\": at most 50 N, got " + std::to_string(c.force_N.norm()) + " N"));
       if (args.contains("point")) {
         if (!finite_vector3(args["point"], &c.point_m) || c.point_m.norm() > 2.0)

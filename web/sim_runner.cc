@@ -14,7 +14,7 @@ using Clock = std::chrono::steady_clock;
 
 nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
-void prepare(WorldFrame* f, int dof, std::size_t objects) {
+void prepare(WorldFrame* f, int dof, std::size_t objects, std::size_t phantoms) {
   for (JointVector* v : {&f->q_rad, &f->theta_rad, &f->q_d_rad, &f->tau_m_Nm, &f->tau_el_hat_Nm,
                          &f->tau_ext_hat_Nm})
     v->setZero(dof);
@@ -22,6 +22,7 @@ void prepare(WorldFrame* f, int dof, std::size_t objects) {
   f->contacts.reserve(kMaxContacts);
   f->object_p_m.assign(objects, Eigen::Vector3d::Zero());
   f->object_q.assign(objects, Eigen::Quaterniond::Identity());
+  f->phantom_force_N.assign(phantoms, 0.0);
 }
 
 }  // namespace
@@ -43,6 +44,15 @@ std::shared_ptr<SceneInfo> describe_scene(Session& session, std::vector<std::str
   for (const JointDescription& j : robot.joints) scene->joints.push_back(j.name);
   for (const LinkDescription& l : robot.links) scene->links.push_back(l.name);
   const World& world = session.plant().world();
+  for (const PhantomSpec& ph : scene->scenario.phantoms) {
+    PhantomInfo info;
+    info.name = ph.name;
+    info.region = ph.region.name;
+    info.kind = ph.clamped ? "quasi_static" : "transient";
+    info.body = world.find_body(ph.name);
+    info.limit_N = ph.clamped ? ph.region.quasi_static_force_N : ph.region.transient_force_N();
+    scene->phantoms.push_back(info);
+  }
   for (const BodyInfo& b : world.bodies()) {
     scene->body_names.push_back(b.name);
     scene->body_is_link.push_back(b.kind == BodyInfo::Kind::kLink);
@@ -172,8 +182,8 @@ void SimRunner::replace(LiveWorlds worlds) {
   {
     std::lock_guard lock(mailbox_mutex_);
     for (Frame& f : slots_) {
-      prepare(&f.main, scene.dof, scene.obstacle_ids.size());
-      prepare(&f.compare, scene.dof, scene.obstacle_ids.size());
+      prepare(&f.main, scene.dof, scene.obstacle_ids.size(), scene.phantoms.size());
+      prepare(&f.compare, scene.dof, scene.obstacle_ids.size(), scene.phantoms.size());
       f.has_compare = worlds_.compare != nullptr;
       f.compare_controller =
           worlds_.compare && worlds_.compare->scenario().controller.kind == ControllerKind::kBasic ? "basic"
@@ -229,6 +239,9 @@ void SimRunner::apply(SimCommand& c) {
       break;
     case K::kReplace: {
       replace(std::move(c.worlds));
+      // The real-time factor measures the new session from its start.
+      rtf_wall_ = Clock::now();
+      rtf_sim_ = worlds_.main->time_s();
       event(c.event);
       break;
     }
@@ -357,6 +370,11 @@ void SimRunner::fill(Session& s, const SceneInfo& scene, WorldFrame* f) {
     cf.p_m = c.position_m;
     cf.f_N = c.normal_force_N;
     f->contacts.push_back(cf);
+  }
+  for (std::size_t k = 0; k < scene.phantoms.size() && k < f->phantom_force_N.size(); ++k) {
+    const int id = scene.phantoms[k].body;
+    f->phantom_force_N[k] =
+        id >= 0 && id < static_cast<int>(truth.peak_normal_force_N.size()) ? truth.peak_normal_force_N[id] : 0.0;
   }
   const std::size_t n = std::min(scene.obstacle_ids.size(), f->object_p_m.size());
   for (std::size_t k = 0; k < n; ++k) {

@@ -30,6 +30,13 @@ namespace seabed::web {
 
 // What the viewer needs to know about a loaded scenario that does not change
 // while it runs (immutable once built; shared by the threads).
+// A body-region phantom of the scenario, for the stream.
+struct PhantomInfo {
+  std::string name, region, kind;        // kind: "quasi_static" (clamped) | "transient" (free)
+  int body = -1;                         // BodyId
+  double limit_N = 0.0;                  // ISO/TS 15066 limit for that kind
+};
+
 struct SceneInfo {
   Scenario scenario;                     // as validated (with the overrides)
   std::vector<std::string> overrides;    // what it was loaded with
@@ -39,6 +46,7 @@ struct SceneInfo {
   std::vector<std::string> joints, links;
   nlohmann::json objects;                // hello's OBJECT list
   nlohmann::json path;                   // hello's planned tool path
+  std::vector<PhantomInfo> phantoms;
   int dof = 0;
   long generation = 0;                   // counts loads and resets
 };
@@ -61,6 +69,7 @@ struct WorldFrame {
   std::vector<ContactFrame> contacts;    // capacity kMaxContacts
   std::vector<Eigen::Vector3d> object_p_m;
   std::vector<Eigen::Quaterniond> object_q;
+  std::vector<double> phantom_force_N;   // per scene phantom: largest normal force in the period
   bool diverged = false;
 };
 

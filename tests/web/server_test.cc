@@ -102,6 +102,32 @@ TEST(Server, StreamsStateFramesWithEveryFieldAtMostAtTheStreamRate) {
   EXPECT_GE(frames, 3);
 }
 
+TEST(Server, StreamsEachPhantomsForceAgainstItsIsoLimit) {
+  web::ServeOptions o = loopback_options();
+  o.scenario = std::filesystem::path(SEABED_SOURCE_ROOT) / "assets/scenarios/hand_clamp.json";
+  o.time_scale = 4.0;
+  LiveServer live(o);
+  auto client = connect(live);
+  ASSERT_TRUE(client);
+  // The gripper reaches the hand about 1.5 s into the run.
+  const Json pressing = next_of_type(*client, "state", 60000, [](const Json& m) {
+    return m["phantoms"].size() == 1 && m["phantoms"][0]["force_N"].get<double>() > 1.0;
+  });
+  ASSERT_FALSE(pressing.is_null()) << "no frame with the hand phantom pressed";
+  const Json& hand = pressing["phantoms"][0];
+  EXPECT_EQ(hand["region"], "hand");
+  EXPECT_EQ(hand["kind"], "quasi_static");
+  EXPECT_DOUBLE_EQ(hand["limit_N"].get<double>(), 140.0);
+  EXPECT_EQ(hand["over_limit"].get<bool>(), hand["force_N"].get<double>() > 140.0);
+  // The same force seen through the contact list: the phantom's largest
+  // force over the period's substeps is at least that of its last substep.
+  double last_step_N = 0.0;
+  for (const Json& c : pressing["contacts"])
+    if (c["other"] == hand["name"] || c["body"] == hand["name"]) last_step_N += c["f"].get<double>();
+  EXPECT_GT(last_step_N, 0.0);
+  EXPECT_GE(hand["force_N"].get<double>(), last_step_N - 1e-9);
+}
+
 TEST(Server, SetAcksTheAppliedValueShowsItInParamsAndTellsTheOtherClients) {
   LiveServer live;
   auto a = connect(live);
