@@ -58,6 +58,13 @@ Session::Session(const Scenario& scenario)
   last_sample_.q_d_rad = last_sample_.theta_j_rad = last_sample_.tau_m_Nm = last_sample_.tau_c_Nm =
       last_sample_.q_rad;
   last_sample_.tau_el_true_Nm = last_sample_.tau_el_hat_Nm = last_sample_.tau_ext_hat_Nm = last_sample_.q_rad;
+  // Before the first period: the start pose, held (what a live viewer shows
+  // after a reset or a paused start).
+  const GroundTruth& start = plant_->truth();
+  last_sample_.q_rad = last_sample_.q_d_rad = start.q_rad;
+  last_sample_.theta_j_rad = start.theta_j_rad;
+  last_sample_.tau_el_true_Nm = start.tau_el_Nm;
+  last_sample_.tool_m = last_sample_.tool_d_m = start.tool_pose.translation();
   wall_start_ = std::chrono::steady_clock::now();
 }
 

@@ -699,6 +699,15 @@ struct Server::Impl {
         const auto it = clients.find(id);
         if (it != clients.end()) it->second.greeted = true;
       }
+      // A client that joins while paused gets no new frame: the newest one now.
+      if (m.to != 0) {
+        std::string latest;
+        {
+          std::lock_guard lock(state_mutex);
+          latest = latest_state;
+        }
+        if (!latest.empty()) send_counted(m.to, latest);
+      }
       return;
     }
     if (m.to != 0) {

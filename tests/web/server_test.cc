@@ -264,6 +264,24 @@ TEST(Server, RateLimitsEachClientAndAppliesNothingBeyondTheLimit) {
   EXPECT_LE(limited, kSent - 200);
 }
 
+TEST(Server, AClientJoiningWhilePausedGetsTheStartPoseNotZeros) {
+  LiveServer live(paused_options());
+  auto first = connect(live);
+  ASSERT_TRUE(first);
+  ASSERT_EQ(command(*first, "pause")["type"], "ack");
+  auto late = connect(live);
+  ASSERT_TRUE(late);
+  const Json state = next_of_type(*late, "state", 5000);
+  ASSERT_FALSE(state.is_null()) << "no state for a client that joined while paused";
+  // table_contact starts at q = (0, 17, 92, 71) deg (its start_q_deg), the tool well off the origin.
+  const Json hello_q = state["q"];
+  double norm = 0.0;
+  for (const Json& v : hello_q) norm += v.get<double>() * v.get<double>();
+  EXPECT_GT(std::sqrt(norm), 0.5) << state["q"].dump();
+  EXPECT_GT(std::abs(state["ee"]["p"][0].get<double>()), 0.1) << state["ee"].dump();
+  EXPECT_EQ(state["ee"]["p"], state["ee"]["p_d"]);
+}
+
 TEST(Server, PauseAndStepAdvanceExactlyTheRequestedPeriods) {
   LiveServer live(paused_options());
   auto client = connect(live);
