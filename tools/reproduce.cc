@@ -6,7 +6,6 @@
 //   build/tools/seabed_reproduce [DOCS_DIR]     (default: <source>/docs)
 
 #include <cmath>
-#include <cstdarg>
 #include <cstdio>
 #include <fstream>
 #include <functional>
@@ -14,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "app/text_format.h"
 #include "app/scenario_loader.h"
 #include "app/session.h"
 #include "svg_plot.h"
@@ -48,15 +48,6 @@ double rms_norm(const Metrics& m) {
   double s = 0.0;
   for (double e : m.joint_error_rms_rad) s += e * e;
   return std::sqrt(s);
-}
-
-[[gnu::format(printf, 1, 2)]] std::string fmt(const char* format, ...) {
-  char text[256];
-  va_list args;
-  va_start(args, format);
-  std::vsnprintf(text, sizeof text, format, args);
-  va_end(args);
-  return text;
 }
 
 struct Claim {
@@ -99,12 +90,12 @@ int reproduce(const std::filesystem::path& docs) {
     bool all = true;
     for (std::size_t k = 1; k < errors.size(); ++k) {
       const double ratio = rms_norm(basic[k].metrics) / rms_norm(basic[0].metrics);
-      figures << errors[k].first << " " << fmt("%.1fx", ratio) << "; ";
+      figures << errors[k].first << " " << printf_string("%.1fx", ratio) << "; ";
       all = all && ratio > 1.5;
     }
     claims.push_back({"Pick, basic controller: every model error raises the RMS joint error "
                       "(here: above 1.5x nominal " +
-                          fmt("%.4f rad", rms_norm(basic[0].metrics)) + ")",
+                          printf_string("%.4f rad", rms_norm(basic[0].metrics)) + ")",
                       figures.str(), all});
   }
   {
@@ -113,7 +104,7 @@ int reproduce(const std::filesystem::path& docs) {
     for (std::size_t k = 1; k <= 3; ++k) {
       const double ratio = rms_norm(extended[k].metrics) / rms_norm(extended[0].metrics);
       const double final_mm = 1e3 * extended[k].metrics.cartesian_error_final_m;
-      figures << errors[k].first << " " << fmt("%+.1f %%, final %.2f mm", 100 * (ratio - 1), final_mm)
+      figures << errors[k].first << " " << printf_string("%+.1f %%, final %.2f mm", 100 * (ratio - 1), final_mm)
               << "; ";
       all = all && ratio < 1.10 && final_mm < 2.0;
     }
@@ -125,9 +116,9 @@ int reproduce(const std::filesystem::path& docs) {
     const Metrics& b = basic[4].metrics;
     const Metrics& e = extended[4].metrics;
     claims.push_back({"Pick, n_t +20 %: the extended controller's error peak decays faster",
-                      fmt("peak %.1f vs %.1f mm; final %.2f mm (extended) vs ", 1e3 * e.cartesian_error_max_m,
+                      printf_string("peak %.1f vs %.1f mm; final %.2f mm (extended) vs ", 1e3 * e.cartesian_error_max_m,
                           1e3 * b.cartesian_error_max_m, 1e3 * e.cartesian_error_final_m) +
-                          fmt("%.1f mm (basic)", 1e3 * b.cartesian_error_final_m),
+                          printf_string("%.1f mm (basic)", 1e3 * b.cartesian_error_final_m),
                       e.cartesian_error_final_m < 0.005 &&
                           b.cartesian_error_final_m > 10 * e.cartesian_error_final_m});
   }
@@ -146,7 +137,7 @@ int reproduce(const std::filesystem::path& docs) {
     }
     claims.push_back({"Pick, extended: offset [-20, 20] deg, gravity and stiffness x[0.5, 2] leave "
                       "the performance unchanged (here: RMS within 0.8x..1.5x nominal, final < 5 mm)",
-                      fmt("RMS %.2fx .. %.2fx nominal, worst final %.2f mm", lo, hi, 1e3 * worst_final),
+                      printf_string("RMS %.2fx .. %.2fx nominal, worst final %.2f mm", lo, hi, 1e3 * worst_final),
                       lo > 0.8 && hi < 1.5 && worst_final < 0.005});
   }
 
@@ -158,7 +149,7 @@ int reproduce(const std::filesystem::path& docs) {
     const ContactMetrics& c = table_basic.metrics.contact;
     claims.push_back({"Table contact, basic: the control torque keeps rising in contact (here: "
                       "the contact force it produces rises by > 5 %/s)",
-                      fmt("contact force %+.1f %%/s; norm of tau_c %+.2f %%/s (pressing down relieves the "
+                      printf_string("contact force %+.1f %%/s; norm of tau_c %+.2f %%/s (pressing down relieves the "
                           "shoulder of gravity load, so the norm falls)",
                           100 * c.contact_force_drift_per_s, 100 * c.control_torque_drift_per_s),
                       c.contact_force_drift_per_s > 0.05});
@@ -166,10 +157,10 @@ int reproduce(const std::filesystem::path& docs) {
     claims.push_back(
         {"Table contact, extended: contact mode within 20 ms of the first contact, then control "
          "torque, joint torque and contact force drift < 2 %/s",
-         fmt("mode after %.0f ms; drift: control torque %+.2f %%/s, joint torque %+.2f %%/s, ",
+         printf_string("mode after %.0f ms; drift: control torque %+.2f %%/s, joint torque %+.2f %%/s, ",
              1e3 * (e.mode_entered_s - e.first_true_contact_s), 100 * e.control_torque_drift_per_s,
              100 * e.joint_torque_drift_per_s) +
-             fmt("force %+.2f %%/s (without contact mode: %+.1f %%/s)", 100 * e.contact_force_drift_per_s,
+             printf_string("force %+.2f %%/s (without contact mode: %+.1f %%/s)", 100 * e.contact_force_drift_per_s,
                  100 * table_free.metrics.contact.contact_force_drift_per_s),
          e.mode_entered_s >= 0.0 && e.mode_entered_s - e.first_true_contact_s < 0.02 &&
              std::abs(e.control_torque_drift_per_s) < 0.02 &&
@@ -181,8 +172,8 @@ int reproduce(const std::filesystem::path& docs) {
   const auto stops = [](const Metrics& m) {
     std::ostringstream out;
     for (const StopPointRecord& s : m.stop_points)
-      out << s.name << " " << (s.reached_s < 0 ? std::string("never") : fmt("%.2f s", s.reached_s))
-          << fmt(" (planned %.2f); ", s.planned_s);
+      out << s.name << " " << (s.reached_s < 0 ? std::string("never") : printf_string("%.2f s", s.reached_s))
+          << printf_string(" (planned %.2f); ", s.planned_s);
     return out.str();
   };
   const Metrics lift_basic = run("payload_lift", with("basic", false)).metrics;
@@ -213,7 +204,7 @@ int reproduce(const std::filesystem::path& docs) {
     };
     claims.push_back({"Inch-foot-inch through P1-P6 at 1 mm: the extended controller's total time "
                       "is closer to the planned time than the basic one's",
-                      fmt("planned %.2f s; extended %.2f s, basic %.2f s", planned,
+                      printf_string("planned %.2f s; extended %.2f s, basic %.2f s", planned,
                           ifi_extended.execution_time_s, ifi_basic.execution_time_s),
                       late(ifi_extended) < late(ifi_basic)});
   }
@@ -281,7 +272,7 @@ int reproduce(const std::filesystem::path& docs) {
          "offset, n_t): a model error looks like an external force although nothing touches the "
          "arm. Largest |F_ext_hat| during the free pick, extended controller:\n\n"
          "| model error | largest force estimate [N] |\n|---|---|\n";
-  for (const auto& [name, force] : false_forces) doc << "| " << name << " | " << fmt("%.1f", force) << " |\n";
+  for (const auto& [name, force] : false_forces) doc << "| " << name << " | " << printf_string("%.1f", force) << " |\n";
   doc << "\nA threshold must lie above these for the errors a setup may have: the 10 N default "
          "copes with the nominal model; gravity x2, stiffness x2 and a 20 % transmission error "
          "need about 30 N; offsets of 20 deg about 70 N, which is no longer a safety threshold. "

@@ -5,7 +5,6 @@
 //   build/tools/seabed_safety_figures [--docs DIR]
 
 #include <algorithm>
-#include <cstdarg>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -15,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "app/text_format.h"
 #include "app/scenario_loader.h"
 #include "app/session.h"
 #include "app/sweep.h"
@@ -58,16 +58,7 @@ std::vector<Result> run_sweep(const fs::path& file) {
   return results;
 }
 
-[[gnu::format(printf, 1, 2)]] std::string fmt(const char* format, ...) {
-  char text[128];
-  va_list args;
-  va_start(args, format);
-  std::vsnprintf(text, sizeof text, format, args);
-  va_end(args);
-  return text;
-}
-
-std::string ms_or_never(double s) { return s < 0.0 ? "never" : fmt("%.0f ms", 1e3 * s); }
+std::string ms_or_never(double s) { return s < 0.0 ? "never" : printf_string("%.0f ms", 1e3 * s); }
 
 std::vector<std::string> controller(const std::string& kind) {
   if (kind == "basic") return {"control.controller=basic", "control.contact_mode=false"};
@@ -88,7 +79,7 @@ void scenarios_table() {
                   name, kind == std::string("basic") ? "basic, no contact mode" : "extended",
                   c.body_region.c_str(), c.kind.c_str(), c.impact_speed_m_per_s, c.peak_force_N,
                   c.quasi_static_force_N, c.limit_N, c.energy_J,
-                  c.hic15 < 0.0 ? "-" : fmt("%.2f", c.hic15).c_str(),
+                  c.hic15 < 0.0 ? "-" : printf_string("%.2f", c.hic15).c_str(),
                   ms_or_never(d.detection_delay_s).c_str(), d.peak_force_before_detection_N,
                   d.false_triggers, c.pass ? "pass" : ("**fail**: " + c.verdict).c_str());
     }
