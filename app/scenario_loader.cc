@@ -62,6 +62,7 @@ constexpr const char* kFormat = R"({
     "controller": "string", "contact_mode": "bool", "contact_threshold_N": "number",
     "contact_hysteresis_N": "number", "contact_min_dwell_s": "number",
     "contact_release_distance_m": "number", "contact_release_blend_s": "number",
+    "contact_hold_friction": "bool",
     "gains": {
       "k_theta_Nm_per_rad": "per_joint", "d_theta_Nms_per_rad": "per_joint",
       "k_q_Nm_per_rad": "per_joint", "d_q_Nms_per_rad": "per_joint",
@@ -1005,6 +1006,7 @@ void read_control(const Node& node, int dof, Scenario* s) {
   p.release_distance_m =
       node["contact_release_distance_m"].any_number_or(p.release_distance_m, "a distance in m");
   p.release_blend_s = node["contact_release_blend_s"].any_number_or(p.release_blend_s, "a time in s");
+  p.hold_friction = node["contact_hold_friction"].boolean_or(p.hold_friction);
   // validate() names the scenario key first: "contact_hysteresis_N: expected ...".
   const std::string why = p.validate();
   if (!why.empty()) {

@@ -32,6 +32,7 @@ ContactSupervisor::ContactSupervisor(const SupervisorParams& params,
     : params_(params), limits_(torque_limits_Nm) {
   assert(params_.validate().empty());
   state_.held_tau_c_Nm.setZero(limits_.size());
+  state_.held_tau_friction_Nm.setZero(limits_.size());
   state_.tau_m_Nm.setZero(limits_.size());
 }
 
@@ -39,6 +40,12 @@ std::string ContactSupervisor::set_params(const SupervisorParams& params) {
   std::string why = params.validate();
   if (why.empty()) params_ = params;
   return why;
+}
+
+double ContactSupervisor::held_share(double time_s) const {
+  if (state_.contact_mode) return 1.0;
+  if (state_.left_s < 0.0 || params_.release_blend_s <= 0.0) return 0.0;
+  return std::max(0.0, 1.0 - (time_s - state_.left_s) / params_.release_blend_s);
 }
 
 const SupervisorState& ContactSupervisor::apply(double time_s, const ControlOutput& control,
@@ -54,10 +61,18 @@ const SupervisorState& ContactSupervisor::apply(double time_s, const ControlOutp
     state_.contact_mode = false;
   } else if (!state_.contact_mode) {
     if (force > params_.contact_threshold_N && state_.armed) {
+      // Hold what is commanded now: within the blend out of an earlier hold
+      // that is the blend, not the controller's torque (which may have wound
+      // up against the contact meanwhile).
+      const double share = held_share(time_s);
+      state_.held_tau_c_Nm = share * state_.held_tau_c_Nm + (1.0 - share) * control.tau_c_Nm;
+      state_.held_tau_friction_Nm = params_.hold_friction
+                                        ? share * state_.held_tau_friction_Nm +
+                                              (1.0 - share) * control.tau_friction_Nm
+                                        : control.tau_friction_Nm;
       state_.contact_mode = true;
       state_.entered_s = time_s;
       ++state_.entries;
-      state_.held_tau_c_Nm = control.tau_c_Nm;
     }
   } else if (time_s - state_.entered_s >= params_.min_dwell_s) {
     const bool force_gone = force < release_N;
@@ -75,19 +90,16 @@ const SupervisorState& ContactSupervisor::apply(double time_s, const ControlOutp
       state_.armed = force_gone;
     }
   }
-  // Share of the held torque still in the command after an exit.
-  double held_share = 0.0;
-  if (state_.contact_mode) {
-    held_share = 1.0;
-  } else if (state_.left_s >= 0.0 && params_.release_blend_s > 0.0) {
-    held_share = std::max(0.0, 1.0 - (time_s - state_.left_s) / params_.release_blend_s);
-  }
+  const double share = held_share(time_s);
+  const double friction_share = params_.hold_friction ? share : 0.0;
   const Eigen::Index n = limits_.size();
   state_.saturated = false;
   for (Eigen::Index i = 0; i < n; ++i) {
     const double tau_c =
-        held_share * state_.held_tau_c_Nm(i) + (1.0 - held_share) * control.tau_c_Nm(i);
-    const double wanted = tau_c + control.tau_damping_Nm(i) + control.tau_friction_Nm(i);
+        share * state_.held_tau_c_Nm(i) + (1.0 - share) * control.tau_c_Nm(i);
+    const double tau_f = friction_share * state_.held_tau_friction_Nm(i) +
+                         (1.0 - friction_share) * control.tau_friction_Nm(i);
+    const double wanted = tau_c + control.tau_damping_Nm(i) + tau_f;
     const double limited = std::clamp(wanted, -limits_(i), limits_(i));
     state_.saturated = state_.saturated || limited != wanted;
     state_.tau_m_Nm(i) = limited;

@@ -10,6 +10,7 @@ constexpr std::array kLivePaths = {
     "control.contact_threshold_N",        "control.contact_hysteresis_N",
     "control.contact_min_dwell_s",        "control.contact_release_distance_m",
     "control.contact_release_blend_s",    "control.contact_mode",
+    "control.contact_hold_friction",
     "control.gains.k_theta_Nm_per_rad",   "control.gains.d_theta_Nms_per_rad",
     "control.gains.k_q_Nm_per_rad",       "control.gains.d_q_Nms_per_rad",
     "control.gains.k_i_Nm_per_rad_s",     "control.gains.integral_zone_m",
@@ -51,6 +52,7 @@ nlohmann::json params_document(const Scenario& s, const ServerParams& server) {
   d["control.contact_release_distance_m"] = p.release_distance_m;
   d["control.contact_release_blend_s"] = p.release_blend_s;
   d["control.contact_mode"] = p.enabled;
+  d["control.contact_hold_friction"] = p.hold_friction;
   d["control.gains.k_theta_Nm_per_rad"] = per_joint(g.k_theta_Nm_per_rad);
   d["control.gains.d_theta_Nms_per_rad"] = per_joint(g.d_theta_Nms_per_rad);
   d["control.gains.k_q_Nm_per_rad"] = per_joint(g.k_q_Nm_per_rad);

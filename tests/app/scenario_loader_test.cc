@@ -199,6 +199,7 @@ TEST(ScenarioLoader, ConvertsEverySectionOfTheFullFixture) {
   EXPECT_EQ(s.supervisor.min_dwell_s, 0.1);
   EXPECT_EQ(s.supervisor.release_distance_m, 0.01);
   EXPECT_EQ(s.supervisor.release_blend_s, 0.3);
+  EXPECT_FALSE(s.supervisor.hold_friction);
   const ControllerGains& g = s.controller.gains;
   EXPECT_EQ(g.k_theta_Nm_per_rad, JointVector(Eigen::Vector4d(110, 120, 50, 25)));
   EXPECT_EQ(g.d_theta_Nms_per_rad, JointVector(Eigen::Vector4d::Constant(2.5)));  // one for all

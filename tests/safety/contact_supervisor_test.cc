@@ -79,7 +79,54 @@ TEST_F(SupervisorTest, DoesNotReenterTheContactItIsPullingOffUntilTheForceHasFal
   EXPECT_TRUE(supervisor.state().armed);
   EXPECT_TRUE(supervisor.apply(0.3, output_with(11.0, pulling), pressing_).contact_mode);
   EXPECT_EQ(supervisor.state().entries, 2);
-  EXPECT_EQ(supervisor.state().held_tau_c_Nm, pulling);
+  EXPECT_TRUE(supervisor.state().held_tau_c_Nm.isApprox(pulling, 1e-12));  // the blend is over
+}
+
+TEST_F(SupervisorTest, EntersWithinTheReleaseBlendHoldingTheBlendNotTheControllersTorque) {
+  // hand_clamp at 15 N: the controller's torque had wound up against the
+  // contact while contact mode held; a re-entry 5 ms into the blend held that
+  // torque (a jump to the limits) and flung the arm off and back onto the
+  // hand at 446 N. The command must be continuous at an entry.
+  ContactSupervisor supervisor(params_, limits_);  // blend 0.2 s, release level 7 N
+  const JointVector held = JointVector::Constant(4, 1.0), wound = JointVector::Constant(4, 9.0);
+  supervisor.apply(0.0, output_with(12.0, held), pressing_);
+  ASSERT_FALSE(supervisor.apply(0.1, output_with(5.0, wound), pressing_).contact_mode);
+  // 50 ms into the blend: a quarter of the way from 1 to 9 Nm.
+  const JointVector before = supervisor.apply(0.15, output_with(6.0, wound), pressing_).tau_m_Nm;
+  EXPECT_TRUE(before.isApprox(JointVector::Constant(4, 3.0), 1e-12)) << before.transpose();
+  const SupervisorState& s = supervisor.apply(0.151, output_with(11.0, wound), pressing_);
+  ASSERT_TRUE(s.contact_mode);
+  const JointVector expected = JointVector::Constant(4, 1.0 + 8.0 * 0.051 / 0.2);
+  EXPECT_TRUE(s.held_tau_c_Nm.isApprox(expected, 1e-12)) << s.held_tau_c_Nm.transpose();
+  EXPECT_LT((s.tau_m_Nm - before).cwiseAbs().maxCoeff(), 0.05);
+  // Once the blend is over an entry holds the controller's torque again.
+  ContactSupervisor later(params_, limits_);
+  later.apply(0.0, output_with(12.0, held), pressing_);
+  later.apply(0.1, output_with(5.0, wound), pressing_);
+  EXPECT_TRUE(later.apply(0.31, output_with(11.0, wound), pressing_).held_tau_c_Nm.isApprox(wound, 1e-12));
+}
+
+TEST_F(SupervisorTest, HoldsTheFrictionCompensationTooUnlessTold) {
+  const JointVector tau = JointVector::Constant(4, 1.0);
+  ControlOutput entry = output_with(12.0, tau);
+  entry.tau_friction_Nm = JointVector::Constant(4, 0.5);
+  ControlOutput later = output_with(12.0, tau);
+  later.tau_friction_Nm = JointVector::Constant(4, 2.0);  // the observer integrating on
+  ContactSupervisor holding(params_, limits_);
+  holding.apply(0.0, entry, pressing_);
+  EXPECT_EQ(holding.apply(0.1, later, pressing_).tau_m_Nm, JointVector::Constant(4, 1.5));
+  SupervisorParams going_on = params_;
+  going_on.hold_friction = false;
+  ContactSupervisor paper(going_on, limits_);
+  paper.apply(0.0, entry, pressing_);
+  EXPECT_EQ(paper.apply(0.1, later, pressing_).tau_m_Nm, JointVector::Constant(4, 3.0));
+  // Out of contact mode the friction compensation blends back in with the rest.
+  const JointVector out = holding.apply(0.2, output_with(1.0, tau), pressing_).tau_m_Nm;
+  ASSERT_FALSE(holding.state().contact_mode);
+  EXPECT_TRUE(out.isApprox(JointVector::Constant(4, 1.5), 1e-12)) << out.transpose();
+  const JointVector half = holding.apply(0.3, later, pressing_).tau_m_Nm;
+  EXPECT_TRUE(half.isApprox(JointVector::Constant(4, 1.0 + 0.5 * 0.5 + 0.5 * 2.0), 1e-12))
+      << half.transpose();
 }
 
 TEST_F(SupervisorTest, TorqueLimitsApplyLastAndAreReported) {
@@ -121,13 +168,16 @@ TEST_F(SupervisorTest, HeldTorqueNeverGrowsInContactModeOverRandomisedRuns) {
         p.contact_threshold_N = 5.0 + 10.0 * coin(rng);
         supervisor.set_params(p);
       }
-      JointVector tau(4);
-      for (int i = 0; i < 4; ++i) tau(i) = torque(rng);
-      const SupervisorState& s = supervisor.apply(k * 1e-3, output_with(force(rng), tau), pressing_);
+      JointVector tau(4), friction(4);
+      for (int i = 0; i < 4; ++i) tau(i) = torque(rng), friction(i) = 0.2 * torque(rng);
+      ControlOutput out = output_with(force(rng), tau);
+      out.tau_friction_Nm = friction;
+      const SupervisorState& s = supervisor.apply(k * 1e-3, out, pressing_);
       if (s.contact_mode && previous_mode) {
         ASSERT_EQ(s.held_tau_c_Nm, previous_held) << "run " << run << " period " << k;
-        // What reaches the drives is the held torque (no damping or friction here).
-        ASSERT_EQ(s.tau_m_Nm, s.held_tau_c_Nm.cwiseMax(-limits_).cwiseMin(limits_));
+        // What reaches the drives is the held torque and the held friction
+        // compensation (no damping here).
+        ASSERT_EQ(s.tau_m_Nm, (s.held_tau_c_Nm + s.held_tau_friction_Nm).cwiseMax(-limits_).cwiseMin(limits_));
         ++held_periods;
       }
       previous_mode = s.contact_mode;

@@ -85,6 +85,36 @@ double predicted_peak_N(const testing::Run& run) {
   return F;
 }
 
+// The hazard the supervisor had: after a hold, a release or re-entry took
+// the controller's torque, which had wound up against the hand (the reference
+// stays 7 cm inside it; the joint errors reach 1 rad), and the arm was flung
+// off and back onto the hand: 901, 446 and 981 N at 8, 15 and 20 N thresholds.
+// Now the command is continuous at an entry and the friction compensation is
+// held: the largest force is the first impact (49 N), the same at every
+// threshold, checked on Bullet's contact force, not the estimate.
+TEST(SafetyScenarios, NoThresholdOfTheWindowAndAboveLetsTheArmStrikeTheClampedHandAgain) {
+  const double first_impact_N = cached("hand_clamp", "extended").metrics.safety.at(0).peak_force_N;
+  for (const char* threshold : {"8", "15", "20"}) {
+    SCOPED_TRACE(threshold);
+    const testing::Run run = run_scenario(
+        "hand_clamp", {"control.controller=extended",
+                       std::string("control.contact_threshold_N=") + threshold});
+    const Metrics& m = run.metrics;
+    ASSERT_TRUE(m.diverged.empty()) << m.diverged;
+    print(std::string("threshold ") + threshold + " N", m);
+    double peak_after_detection = 0.0;
+    for (const Sample& s : run.session->samples())
+      if (s.t_s > m.detection.contact_mode_entered_s + 0.05)
+        peak_after_detection = std::max(peak_after_detection, s.f_contact_true_N.norm());
+    std::printf("  largest true force once contact mode holds: %.1f N\n", peak_after_detection);
+    EXPECT_GE(m.detection.contact_mode_entered_s, 0.0);
+    // Once contact mode holds, the force stays near the held clamp (measured
+    // 25-31 N), below the first impact and far below the 140 N of the hand.
+    EXPECT_LT(peak_after_detection, first_impact_N);
+    EXPECT_LT(m.safety.at(0).peak_force_N, 1.1 * first_impact_N);
+  }
+}
+
 // One test for the three hand clamps (the paper's basic controller, the
 // extended one with contact mode and without it), so that each runs once.
 TEST(SafetyScenarios, HandClampStaysBelowTheHandLimitsAndContactModeHoldsTheClampLowest) {

@@ -52,11 +52,30 @@ TEST(TableContactReproduction, ContactModeHoldsTorqueAndForceNearlyConstant) {
   // The held torque does not change (the property test in tests/safety says
   // so exactly; here through the whole loop, within 0.1 %/s).
   EXPECT_LT(std::abs(c.control_torque_drift_per_s), 0.001);
-  // Joint torque and contact force: measured 2.1 to 2.4 %/s, just above the
-  // paper-derived 2 %/s of docs/paper-reproduction.md (claim 6, reported as
-  // not reproduced); bounded here at 5 %/s against +22 %/s without contact mode.
-  EXPECT_LT(std::abs(c.joint_torque_drift_per_s), 0.05);
-  EXPECT_LT(std::abs(c.contact_force_drift_per_s), 0.05);
+  // Joint torque and contact force: under 2 %/s (claim 6 of
+  // docs/paper-reproduction.md), against +22 %/s without contact mode.
+  // Measured +0.1 and -0.2 %/s; 2.9 and -3.6 %/s when the friction
+  // compensation goes on in contact mode (the next test).
+  EXPECT_LT(std::abs(c.joint_torque_drift_per_s), 0.02);
+  EXPECT_LT(std::abs(c.contact_force_drift_per_s), 0.02);
+}
+
+TEST(TableContactReproduction, FrictionCompensationGoingOnInContactModeLetsTheForceDrift) {
+  // The friction observer fed back integrates the held torque minus the
+  // spring torques: with it going on under a held tau_c the motors move and
+  // the arm drifts on the table (docs/controllers.md). This is why the
+  // supervisor holds it by default; the figures are the cross-check.
+  const testing::Run held = table("extended", true);
+  const testing::Run going_on = run_scenario(
+      "table_contact", {"control.controller=\"extended\"", "control.contact_hold_friction=false"});
+  const ContactMetrics& h = held.metrics.contact;
+  const ContactMetrics& g = going_on.metrics.contact;
+  std::printf("force drift: held %+.2f %%/s, going on %+.2f %%/s; joint torque %+.2f / %+.2f %%/s\n",
+              100 * h.contact_force_drift_per_s, 100 * g.contact_force_drift_per_s,
+              100 * h.joint_torque_drift_per_s, 100 * g.joint_torque_drift_per_s);
+  ASSERT_GE(g.mode_entered_s, 0.0);
+  EXPECT_GT(std::abs(g.contact_force_drift_per_s), 5.0 * std::abs(h.contact_force_drift_per_s));
+  EXPECT_GT(std::abs(g.joint_torque_drift_per_s), 5.0 * std::abs(h.joint_torque_drift_per_s));
 }
 
 TEST(TableContactReproduction, ObserverForceEstimateFollowsTheTrueContactForce) {

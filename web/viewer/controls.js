@@ -13,6 +13,7 @@ const kParams = {
   'control.contact_release_distance_m': { folder: 'Contact supervisor', label: 'release distance (m)', min: 0, max: 0.1, step: 0.001 },
   'control.contact_release_blend_s': { folder: 'Contact supervisor', label: 'release blend (s)', min: 0, max: 2, step: 0.01 },
   'control.contact_mode': { folder: 'Contact supervisor', label: 'supervisor on' },
+  'control.contact_hold_friction': { folder: 'Contact supervisor', label: 'hold friction comp.' },
   'control.controller': { folder: 'Scenario', label: 'controller', options: ['basic', 'extended'] },
   'control.gains.k_theta_Nm_per_rad': { folder: 'Gains', label: 'k_θ (Nm/rad)', step: 1 },
   'control.gains.d_theta_Nms_per_rad': { folder: 'Gains', label: 'd_θ (Nms/rad)', step: 0.1 },
