@@ -278,19 +278,68 @@ int reproduce(const std::filesystem::path& docs) {
          "need about 30 N; offsets of 20 deg about 70 N, which is no longer a safety threshold. "
          "The table-contact scenario uses 4 N because its true contact force is only about 5 N "
          "(the arm is soft: 1 cm into the table at the joint-side stiffness).\n"
-         "\n## Analysis of what does not reproduce\n\n"
-         "Claims 7 and 8 fail for one reason: the extended controller closes the last millimetre "
-         "slowly. Its elastic-torque estimates are low-pass filtered with 1 s, because faster "
-         "filters make the equilibrium-controlled stiffness unstable on this plant "
-         "(`docs/controllers.md`); after each motion the equilibrium settles with that time "
-         "constant: in the inch-foot-inch run a 1 mm stop gate opens about 2 s after the end "
-         "of a long segment (0.03 to 0.23 s after the inch moves), where the basic controller's "
-         "integral (active within 1 cm) needs 0.04 to 0.5 s. In the payload lift the extended "
-         "controller is still above the object at the timed grasp (3.0 s), so the fixed "
-         "constraint takes it with the gap. The paper's real-robot runs met the planned times; "
-         "reaching that here needs a faster equilibrium path that stays stable (for instance the "
-         "model's gravity as a feed-forward with tau_el_hat as a slow correction), which is open "
-         "work, not a change of the metric.\n";
+         "\n";
+  doc << R"(## Claim 6 and the held friction compensation
+
+Contact mode holds tau_c, the state feedback and gravity parts. If the friction
+compensation goes on under it, the friction observer fed back integrates the
+held torque minus the spring torques (with tau_el_hat it "acts like an
+integrational term", paper section VI). The motors then move until the springs
+carry the held torque, and the arm drifts where the table does not hold it:
+joint errors grow to 0.6 rad in 3.5 s, and the contact force drifts by -3.6 %/s
+(joint torque +2.9 %/s). The supervisor therefore holds the friction
+compensation at its entry value too (`control.contact_hold_friction`, default
+true; `docs/controllers.md`). The drifts in the table above are with it held.
+`tests/scenarios/table_contact_test.cc` asserts both: under 2 %/s held, and
+more than 5 times that with the compensation going on.
+
+## Analysis of what does not reproduce
+
+Claims 7 and 8 fail for one reason: the extended controller closes the last
+millimetre at the rate of its elastic-torque filters (1 s), not its gains.
+
+- **Quasi-static error.** In one joint, with the friction observer forcing
+  tau_c = tau_el_hat (eq. 11), the joint error is
+  e = [(x - f) + (K_theta/k)(x - s)] / (K_theta + K_q). Here x is the raw
+  tau_el_hat, f its gravity filter and s its equilibrium filter. The filter
+  states are the extended controller's only integral, and e decays as
+  exp(-t/T), whatever K, D or L are.
+- **Why the gates open late.** On joint 2 the weight is
+  (1 + 100/40)/160 = 0.022 rad/Nm, and a 1 mm gate needs the filter residual
+  under about 0.08 Nm. The 500 g payload (2.2 Nm) starts about 29 mm off:
+  ln 29 = 3.4 s at T = 1 s, which is the top at 10.1 s instead of 5.3 s. The
+  gate logic of `control/trajectory.cc` is not the cause.
+- **Why T is 1 s.** A linearised single-joint model (rotor, spring, link, both
+  filters, velocity and theta_d_dot filters, friction observer) puts the
+  link-on-spring mode at 1.75 Hz with damping ratio 0.06 at T = 1 s. K_theta
+  (100) is stiffer than the spring (40 Nm/rad), so D_q hardly reaches the
+  link. The slowest pole's real part is -0.63 /s at T = 1 s; +0.22 with the
+  equilibrium filter at 0.3 s; +1.75 at 0.1 s; +0.26 with the gravity filter
+  at 0.02 s; +2.8 with both at 0.1 s. Both paths destabilise, the theta_d path
+  more. On the plant, the equilibrium filter at 0.3 s passes P1-P3 of the
+  inch-foot-inch run and then oscillates at 2 Hz with a growing amplitude.
+- **Faster filters need about five times D_q on joints 1-2.** The closest
+  tuning found is D_q 15/15/4/0.6, both filters 0.1 s, L = 30. Its pick RMS is
+  0.0051 rad nominal (against 0.0235), its lift top 5.74 s (planned 5.30), and
+  its inch-foot-inch 6.66 s (planned 6.30). It breaks three things:
+  - claim 4: an offset of +-20 deg gives 2.3x the nominal RMS in the first
+    0.5 s, while the friction observer catches up with the offset in
+    tau_el_hat;
+  - claim 6: drifts of 7-8 %/s;
+  - claim 8 itself: D_q is a gain of both controllers, and with it the basic
+    controller does the inch-foot-inch in 6.38 s, faster than the extended one.
+  Claim 8 could pass only with separate gains for the two controllers, which
+  would tune the comparison rather than reproduce it. The stable region is
+  narrow (D_q on joint 3 between 4 and 6, L between 20 and 30), and n_t +20 %
+  goes unstable at 4 Hz outside it. So the defaults stay as they are.
+- **Untested idea.** Feed theta_d from a static load estimate (the model
+  gravity plus the momentum observer's residual) instead of tau_el_hat. That
+  removes the fast theta -> theta_d positive feedback, but it departs further
+  from Fig. 4.
+
+The paper's real-robot runs met the planned times. These figures say that
+here the same structure cannot, at a stable tuning of this plant.
+)";
   doc << "\n## Fig. 5: pick with model errors\n\n"
          "![basic](figures/fig5_pick_basic.svg)\n\n![extended](figures/fig5_pick_extended.svg)\n\n"
          "## Fig. 6: table contact\n\n"
