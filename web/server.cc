@@ -64,6 +64,9 @@ bool finite_vector3(const Json& v, Eigen::Vector3d* out) {
   return true;
 }
 
+// Size of the per-address HTTP rate table from which idle entries are dropped.
+constexpr std::size_t kRateTablePruneAt = 256;
+
 // A token bucket: `rate` messages per second, bursts up to `rate`.
 struct RateBucket {
   double tokens = 0.0;
@@ -847,6 +850,15 @@ struct Server::Impl {
     http.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
       {
         std::lock_guard lock(http_rate_mutex);
+        // A bucket idle for a second is full again: the same as a fresh one.
+        // Drop those once the table grows, so that many addresses over a long
+        // run (with --bind) do not pile up.
+        if (http_rate.size() >= kRateTablePruneAt) {
+          const Clock::time_point now = Clock::now();
+          std::erase_if(http_rate, [now](const auto& item) {
+            return now - item.second.last > std::chrono::seconds(1);
+          });
+        }
         const auto [entry, fresh] = http_rate.try_emplace(req.remote_addr);
         RateBucket& bucket = entry->second;
         if (fresh) bucket.tokens = options.rate_limit_per_s;
