@@ -125,8 +125,8 @@ bool Session::step() {
   if (user_push_body_ >= 0) plant_->add_push(user_push_body_, user_push_force_N_, user_push_point_m_);
 
   const SensorReadings& readings = plant_->readings();
-  const Eigen::Vector3d tool_estimate = controller_->model().tool_pose(readings.joint_position_rad).translation();
-  const Reference& reference = trajectory_->update(t, tool_estimate);
+  const ControlOutput& estimates = controller_->estimate(readings);
+  const Reference& reference = trajectory_->update(t, estimates.tool_position_m);
   const ControlOutput& control = controller_->update(readings, reference);
   const SupervisorState& supervision = supervisor_->apply(t, control, reference);
   controller_->to_motor_command(supervision.tau_m_Nm, &command_);

@@ -27,7 +27,7 @@ void ExtendedControllerPeriod(benchmark::State& state) {
   std::size_t k = 0;
   for (auto _ : state) {
     const SensorReadings& r = readings[k % readings.size()];
-    const Reference& ref = trajectory.update(r.time_s, controller.model().tool_pose(r.joint_position_rad).translation());
+    const Reference& ref = trajectory.update(r.time_s, controller.estimate(r).tool_position_m);
     const ControlOutput& out = controller.update(r, ref);
     const SupervisorState& s = supervisor.apply(r.time_s, out, ref);
     controller.to_motor_command(s.tau_m_Nm, &command);

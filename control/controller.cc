@@ -61,7 +61,7 @@ void Controller::to_motor_command(const JointVector& tau_reflected_Nm,
   command->motor_torque_Nm = tau_reflected_Nm.cwiseQuotient(reduction_hat_);
 }
 
-void Controller::estimate(const SensorReadings& readings) {
+void Controller::run_estimators(const SensorReadings& readings) {
   const double dt = config_.period_s;
   const ControllerGains& g = config_.gains;
   const JointVector& q = readings.joint_position_rad;
@@ -96,11 +96,12 @@ void Controller::estimate(const SensorReadings& readings) {
 
 void Controller::reset(const SensorReadings& readings) {
   initialised_ = false;
+  estimated_ = false;
   q_dot_.setZero();
   theta_dot_.setZero();
   integral_.setZero();
   theta_d_dot_.setZero();
-  estimate(readings);
+  run_estimators(readings);
   initialised_ = true;
   // The arm starts at rest: zero velocities, zero momentum.
   friction_observer_.reset(JointVector::Zero(n_));
@@ -136,13 +137,26 @@ void Controller::run_momentum_observer() {
   out_.f_ext_hat_N = jjt.ldlt().solve(jv * residual);
 }
 
+const ControlOutput& Controller::estimate(const SensorReadings& readings) {
+  assert(initialised_ && !estimated_);
+  run_estimators(readings);
+  estimated_ = true;
+  estimated_at_s_ = readings.time_s;
+  return out_;
+}
+
 const ControlOutput& Controller::update(const SensorReadings& readings,
                                         const Reference& reference) {
   assert(initialised_);
   const double dt = config_.period_s;
   const ControllerGains& gains = config_.gains;
   const bool extended = config_.kind == ControllerKind::kExtended;
-  estimate(readings);
+  if (estimated_) {
+    assert(readings.time_s == estimated_at_s_);
+    estimated_ = false;
+  } else {
+    run_estimators(readings);
+  }
   const JointVector& q = out_.q_hat_rad;
   const JointVector& theta = out_.theta_j_hat_rad;
   const JointMatrix& jt = coupling_;

@@ -105,7 +105,15 @@ class Controller {
   // Initialises the estimators from the first readings (arm at rest).
   void reset(const SensorReadings& readings);
 
-  // One control period. Returns the controller's output (reflected torques).
+  // The first half of a control period: the estimates from this period's
+  // readings (q_hat, q_dot_hat, tau_el_hat, the tool point from the joint
+  // encoders), for a caller that needs them before it has the reference (the
+  // trajectory's stop-point gates take the tool point). Then call update()
+  // with the same readings; it does not estimate again.
+  const ControlOutput& estimate(const SensorReadings& readings);
+
+  // One control period (estimating first, unless estimate() was called for
+  // these readings). Returns the controller's output (reflected torques).
   const ControlOutput& update(const SensorReadings& readings, const Reference& reference);
 
   // Converts reflected torques to motor shaft torques with the model's reduction.
@@ -115,7 +123,7 @@ class Controller {
   ControllerGains& gains() { return config_.gains; }
 
  private:
-  void estimate(const SensorReadings& readings);
+  void run_estimators(const SensorReadings& readings);
   void run_momentum_observer();
 
   ControllerConfig config_;
@@ -127,6 +135,8 @@ class Controller {
   std::vector<FrictionParams> friction_hat_;
   // Estimator state.
   bool initialised_ = false;
+  bool estimated_ = false;        // estimate() ran for this period, update() has not
+  double estimated_at_s_ = 0.0;   // the readings' time it ran for
   JointVector q_prev_, theta_prev_, q_dot_, theta_dot_, tau_el_raw_, tau_el_filt_, tau_el_slow_;
   JointVector theta_d_prev_, theta_d_dot_, integral_;
   FrictionObserver friction_observer_;

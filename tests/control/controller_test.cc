@@ -76,6 +76,32 @@ TEST_F(ControllerTest, MotorOffsetErrorShiftsTheEstimatedMotorPositionsByThatAng
   EXPECT_LT((shift - JointVector::Constant(4, 2.0 * std::numbers::pi / 180.0)).cwiseAbs().maxCoeff(), 1e-12);
 }
 
+TEST_F(ControllerTest, EstimatingBeforeTheUpdateGivesTheSameOutputAsTheUpdateAlone) {
+  // The session estimates first (the trajectory needs the tool point), then
+  // updates: the same arithmetic as one update, so the outputs are equal, not
+  // just close.
+  for (const ControllerKind kind : {ControllerKind::kBasic, ControllerKind::kExtended}) {
+    ControllerConfig config;
+    config.kind = kind;
+    Controller one_call(robot_, config), two_calls(robot_, config);
+    SensorReadings r = at_rest(q_);
+    one_call.reset(r);
+    two_calls.reset(r);
+    const Reference ref = hold(q_);
+    for (int k = 1; k < 50; ++k) {
+      r.time_s = k * 1e-3;
+      r.joint_position_rad(1) += 1e-4;
+      const Eigen::Vector3d tool = two_calls.estimate(r).tool_position_m;
+      const ControlOutput& a = one_call.update(r, ref);
+      const ControlOutput& b = two_calls.update(r, ref);
+      EXPECT_EQ(tool, a.tool_position_m);
+      EXPECT_EQ(a.tau_m_Nm, b.tau_m_Nm) << "period " << k;
+      EXPECT_EQ(a.tau_ext_hat_Nm, b.tau_ext_hat_Nm) << "period " << k;
+      EXPECT_EQ(a.q_dot_hat_rad_per_s, b.q_dot_hat_rad_per_s) << "period " << k;
+    }
+  }
+}
+
 TEST_F(ControllerTest, ControlPeriodDoesNotAllocate) {
   if (!testing::AllocationCounter::available())
     GTEST_SKIP() << "allocation counting needs glibc and no sanitizer";
@@ -101,7 +127,11 @@ TEST_F(ControllerTest, ControlPeriodDoesNotAllocate) {
     for (int k = 1; k < 1000; ++k) {
       r.time_s = k * 1e-3;
       r.joint_position_rad(1) += 1e-5;  // something to react to
-      const Reference& ref = trajectory.update(r.time_s, Eigen::Vector3d::Zero());
+      // Both ways of running a period: as the session does (estimate, then the
+      // trajectory with the estimated tool point, then update) and in one call.
+      const Eigen::Vector3d tool =
+          k % 2 == 0 ? controller.estimate(r).tool_position_m : Eigen::Vector3d::Zero();
+      const Reference& ref = trajectory.update(r.time_s, tool);
       controller.to_motor_command(controller.update(r, ref).tau_m_Nm, &command);
     }
     EXPECT_EQ(counter.stop(), 0) << (kind == ControllerKind::kBasic ? "basic" : "extended");
