@@ -14,10 +14,19 @@ double low_pass(double previous, double input, double dt_s, double t_s) {
   return previous + (dt_s / (t_s + dt_s)) * (input - previous);
 }
 
+// The model's gravity carries the gravity model error: G_hat = scale x G.
+RobotModelParams model_params(const ModelErrors& errors) {
+  RobotModelParams params;
+  params.gravity_m_per_s2 *= errors.gravity_scale;
+  return params;
+}
+
 }  // namespace
 
 Controller::Controller(const RobotDescription& description, const ControllerConfig& config)
-    : config_(config), model_(description), n_(description.dof()) {
+    : config_(config),
+      model_(description, model_params(config.model_errors)),
+      n_(description.dof()) {
   const ModelErrors& e = config_.model_errors;
   assert(e.motor_offset_deg.size() == 1 || e.motor_offset_deg.size() == n_);
   k_hat_.resize(n_);
@@ -111,24 +120,23 @@ void Controller::reset(const SensorReadings& readings) {
 }
 
 void Controller::run_momentum_observer() {
-  // r = K_O (M q_dot - int(tau + C^T q_dot - g + r) dt - p(0)), driven by the
-  // spring torques on the links tau = J_t^T tau_el_hat (De Luca 2006).
+  // r = K_O (M q_dot - int(tau - beta + r) dt - p(0)), driven by the spring
+  // torques on the links tau = J_t^T tau_el_hat (De Luca 2006).
   const double dt = config_.period_s;
   const JointVector& q = out_.q_hat_rad;
-  model_.gravity(q, &g_);
-  g_ *= config_.model_errors.gravity_scale;
-  // C^T q_dot = Mdot q_dot - C q_dot, with Mdot from the mass matrices of
-  // this and the last period (a backward difference along the estimated path;
+  // beta = g - C^T q_dot = (C q_dot + g) - Mdot q_dot (Mdot = C + C^T), the
+  // bracket in one Newton-Euler pass, Mdot from the mass matrices of this and
+  // the last period (a backward difference along the estimated path;
   // RobotModel::coriolis_transpose_times_velocity would cost two more).
   model_.mass_matrix(q, &mass_);
   if (mass_prev_.rows() != n_) mass_prev_ = mass_;
-  model_.coriolis(q, q_dot_, &scratch_);
-  scratch_ = ((mass_ - mass_prev_) / dt) * q_dot_ - scratch_;
+  model_.bias_torque(q, q_dot_, &scratch_);
+  scratch_ -= ((mass_ - mass_prev_) / dt) * q_dot_;
   mass_prev_ = mass_;
   tau_joint_hat_.noalias() = coupling_.transpose() * tau_el_raw_;
   scratch2_.noalias() = mass_ * q_dot_;
   momentum_observer_.set_gain(config_.gains.momentum_observer_gain_per_s);
-  const JointVector& residual = momentum_observer_.update(dt, scratch2_, tau_joint_hat_, scratch_, g_);
+  const JointVector& residual = momentum_observer_.update(dt, scratch2_, tau_joint_hat_, scratch_);
   out_.tau_ext_hat_Nm = residual;
   // F_ext from tau_ext = J_v^T F by damped least squares.
   model_.tool_jacobian(q, &jacobian_);
@@ -168,7 +176,6 @@ const ControlOutput& Controller::update(const SensorReadings& readings,
       theta_d(i) = reference.q_d_rad(i) - deflection_for_torque(k_hat_(i), tau_el_slow_(i));
   } else {
     model_.gravity(reference.q_d_rad, &g_);
-    g_ *= config_.model_errors.gravity_scale;
     spring_torques_for(jt, g_, &scratch_);
     for (int i = 0; i < n_; ++i)
       theta_d(i) = reference.q_d_rad(i) - deflection_for_torque(k_hat_(i), scratch_(i));
@@ -207,7 +214,6 @@ const ControlOutput& Controller::update(const SensorReadings& readings,
     out_.tau_gravity_Nm = tau_el_filt_;
   } else {
     model_.gravity(q, &g_);
-    g_ *= config_.model_errors.gravity_scale;
     spring_torques_for(jt, g_, &out_.tau_gravity_Nm);
   }
   out_.tau_c_Nm = out_.tau_feedback_Nm + out_.tau_gravity_Nm;

@@ -99,6 +99,8 @@ class Controller {
   Controller(const RobotDescription& description, const ControllerConfig& config);
 
   const ControllerConfig& config() const { return config_; }
+  // The controller's own model: the description, its gravity scaled by
+  // model_errors.gravity_scale.
   const RobotModel& model() const { return model_; }
   ControllerKind kind() const { return config_.kind; }
 

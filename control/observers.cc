@@ -40,10 +40,9 @@ void MomentumObserver::reset(const JointVector& p0) {
 
 const JointVector& MomentumObserver::update(double dt_s, const JointVector& momentum,
                                             const JointVector& tau_Nm,
-                                            const JointVector& coriolis_transpose_q_dot_Nm,
-                                            const JointVector& gravity_Nm) {
+                                            const JointVector& beta_Nm) {
   assert(dt_s > 0.0 && gain_ > 0.0);
-  integral_ += dt_s * (tau_Nm + coriolis_transpose_q_dot_Nm - gravity_Nm + residual_);
+  integral_ += dt_s * (tau_Nm - beta_Nm + residual_);
   residual_ = gain_ * (momentum - integral_ - p0_);
   return residual_;
 }

@@ -11,8 +11,8 @@
 // the opposite sign; with it the estimate would run away.)
 //
 // MomentumObserver (generalised-momentum residual, De Luca 2006): with
-// p = M(q) q_dot,
-//   r = K_O (p - int(tau + C^T q_dot - g + r) dt - p(0)),
+// p = M(q) q_dot and beta = g(q) - C(q, q_dot)^T q_dot,
+//   r = K_O (p - int(tau - beta + r) dt - p(0)),
 // r follows the external joint torque through a first-order low-pass of time
 // constant 1/K_O. `tau` is the actuation on the links (here J_t^T tau_el_hat).
 //
@@ -49,8 +49,7 @@ class MomentumObserver {
   // p0: the momentum at the start (zero at rest).
   void reset(const JointVector& p0);
   const JointVector& update(double dt_s, const JointVector& momentum, const JointVector& tau_Nm,
-                            const JointVector& coriolis_transpose_q_dot_Nm,
-                            const JointVector& gravity_Nm);
+                            const JointVector& beta_Nm);
   const JointVector& residual() const { return residual_; }
   void set_gain(double gain_per_s) { gain_ = gain_per_s; }
 

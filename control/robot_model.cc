@@ -5,6 +5,7 @@
 
 #include <kdl/chain.hpp>
 #include <kdl/chaindynparam.hpp>
+#include <kdl/chainidsolver_recursive_newton_euler.hpp>
 #include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/chainjnttojacsolver.hpp>
 #include <kdl/frames.hpp>
@@ -61,22 +62,30 @@ struct RobotModel::Kdl {
   Kdl(KDL::Chain kdl_chain, const Eigen::Vector3d& gravity, unsigned int n)
       : chain(std::move(kdl_chain)),
         dynamics(chain, to_kdl(gravity)),
+        inverse_dynamics(chain, to_kdl(gravity)),
         jacobian_solver(chain),
         fk_solver(chain),
         q(n),
         q_dot(n),
+        zero(n),
+        no_wrenches(chain.getNrOfSegments(), KDL::Wrench::Zero()),
         torque(n),
         mass(n),
         mass_minus(n),
-        jacobian(n) {}
+        jacobian(n) {
+    zero.data.setZero();
+  }
 
   // Declared first: the solvers below keep a reference to it.
   KDL::Chain chain;
   KDL::ChainDynParam dynamics;
+  KDL::ChainIdSolver_RNE inverse_dynamics;
   KDL::ChainJntToJacSolver jacobian_solver;
   KDL::ChainFkSolverPos_recursive fk_solver;
   KDL::JntArray q;
   KDL::JntArray q_dot;
+  KDL::JntArray zero;  // joint accelerations of bias_torque
+  KDL::Wrenches no_wrenches;
   KDL::JntArray torque;
   KDL::JntSpaceInertiaMatrix mass;
   KDL::JntSpaceInertiaMatrix mass_minus;
@@ -121,6 +130,16 @@ void RobotModel::coriolis(const JointVector& q, const JointVector& q_dot, JointV
       kdl_->dynamics.JntToCoriolis(kdl_->q, kdl_->q_dot, kdl_->torque);
   assert(error == KDL::SolverI::E_NOERROR);
   *c = kdl_->torque.data;
+}
+
+void RobotModel::bias_torque(const JointVector& q, const JointVector& q_dot, JointVector* n) const {
+  assert(n != nullptr && q.size() == dof_ && q_dot.size() == dof_);
+  kdl_->q.data = q;
+  kdl_->q_dot.data = q_dot;
+  [[maybe_unused]] const int error = kdl_->inverse_dynamics.CartToJnt(
+      kdl_->q, kdl_->q_dot, kdl_->zero, kdl_->no_wrenches, kdl_->torque);
+  assert(error == KDL::SolverI::E_NOERROR);
+  *n = kdl_->torque.data;
 }
 
 void RobotModel::coriolis_transpose_times_velocity(const JointVector& q, const JointVector& q_dot,

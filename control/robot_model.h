@@ -64,6 +64,11 @@ class RobotModel {
   // Coriolis and centrifugal torque C(q, q_dot) q_dot [Nm].
   void coriolis(const JointVector& q, const JointVector& q_dot, JointVector* c) const;
 
+  // C(q, q_dot) q_dot + G(q) [Nm] in one pass: the inverse dynamics at zero
+  // acceleration (one recursive Newton-Euler pass instead of the two of
+  // coriolis() and gravity(); equal to their sum up to rounding).
+  void bias_torque(const JointVector& q, const JointVector& q_dot, JointVector* n) const;
+
   // C(q, q_dot)^T q_dot [Nm], for the momentum observer (DESIGN.md section 4),
   // with C from the Christoffel symbols of M, for which Mdot = C + C^T:
   //   C^T q_dot = Mdot(q, q_dot) q_dot - C(q, q_dot) q_dot.

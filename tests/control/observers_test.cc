@@ -50,7 +50,7 @@ TEST(MomentumObserver, ConvergesToAStepExternalTorqueWithItsTimeConstant) {
   for (int k = 1; k <= 2000; ++k) {
     q_dot += dt / m * (0.5 + 2.0);
     const double r = observer.update(dt, JointVector::Constant(1, m * q_dot),
-                                     JointVector::Constant(1, 0.5), zero, zero)(0);
+                                     JointVector::Constant(1, 0.5), zero)(0);
     // Within 1 % of the step: the rectangle rule lags by about K_O dt / 2.
     EXPECT_NEAR(r, 2.0 * (1.0 - std::exp(-gain * k * dt)), 0.01 * 2.0);
   }

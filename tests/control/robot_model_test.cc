@@ -642,6 +642,37 @@ TEST(BioRobModel, CoriolisMatchesTheChristoffelSymbolsOfTheMassMatrix) {
   }
 }
 
+TEST(BioRobModel, BiasTorqueIsCoriolisPlusGravityInOnePass) {
+  // One Newton-Euler pass with gravity and velocity against ChainDynParam's two
+  // (velocity without gravity, gravity without velocity), also for a model
+  // with a gravity error (the controller's). The recursion is linear in the
+  // base acceleration and the two passes share everything else, so they differ
+  // by rounding only: 1e-12 Nm on torques of up to ~50 Nm (eps x 50 = 1e-14,
+  // times the few dozen operations of the 5-segment recursion).
+  RobotModelParams heavier;
+  heavier.gravity_m_per_s2 = {0.0, 0.0, -1.2 * kG};
+  const RobotModel nominal(biorob()), scaled(biorob(), heavier);
+  std::mt19937 rng(61);
+  double largest_c_Nm = 0.0, largest_g_Nm = 0.0;
+  for (const RobotModel* model : {&nominal, &scaled}) {
+    for (int trial = 0; trial < 20; ++trial) {
+      const JointVector q = random_pose(biorob(), &rng);
+      const JointVector q_dot = random_velocity(biorob(), &rng);
+      JointVector c, g, n;
+      model->coriolis(q, q_dot, &c);
+      model->gravity(q, &g);
+      model->bias_torque(q, q_dot, &n);
+      ASSERT_EQ(n.size(), 4);
+      EXPECT_LE((n - (c + g)).cwiseAbs().maxCoeff(), 1e-12) << "q = " << q.transpose();
+      largest_c_Nm = std::max(largest_c_Nm, c.cwiseAbs().maxCoeff());
+      largest_g_Nm = std::max(largest_g_Nm, g.cwiseAbs().maxCoeff());
+    }
+  }
+  // Both parts are present, so neither is checked against zero.
+  EXPECT_GT(largest_c_Nm, 0.1);
+  EXPECT_GT(largest_g_Nm, 1.0);
+}
+
 TEST(BioRobModel, CoriolisTermsVanishAtRest) {
   const RobotModel model(biorob());
   const JointVector q = joints({0.2, 0.5, -0.3, 0.8});
@@ -672,13 +703,14 @@ TEST(BioRobModel, EvaluatingTheModelDoesNotAllocate) {
   const RobotModel model(biorob());
   const JointVector q = joints({0.3, 0.8, -0.5, 0.6});
   const JointVector q_dot = joints({0.5, -1.0, 1.5, 2.0});
-  JointVector g, c, c_transpose_q_dot;
+  JointVector g, c, n, c_transpose_q_dot;
   JointMatrix m;
   ToolJacobian jacobian;
   double sink = 0.0;
   testing::AllocationCounter counter;
   for (int repeat = 0; repeat < 3; ++repeat) {
     model.gravity(q, &g);
+    model.bias_torque(q, q_dot, &n);
     model.mass_matrix(q, &m);
     model.coriolis(q, q_dot, &c);
     model.coriolis_transpose_times_velocity(q, q_dot, &c_transpose_q_dot);
