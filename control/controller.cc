@@ -100,7 +100,10 @@ void Controller::run_estimators(const SensorReadings& readings) {
   out_.q_hat_rad = q;
   out_.q_dot_hat_rad_per_s = q_dot_;
   out_.tau_el_hat_Nm = tau_el_filt_;
-  out_.tool_position_m = model_.tool_pose(q).translation();
+  // The Jacobian for the momentum observer's F_ext comes from the same pass.
+  Eigen::Isometry3d tool_pose;
+  model_.tool_kinematics(q, &tool_pose, &jacobian_);
+  out_.tool_position_m = tool_pose.translation();
 }
 
 void Controller::reset(const SensorReadings& readings) {
@@ -138,8 +141,8 @@ void Controller::run_momentum_observer() {
   momentum_observer_.set_gain(config_.gains.momentum_observer_gain_per_s);
   const JointVector& residual = momentum_observer_.update(dt, scratch2_, tau_joint_hat_, scratch_);
   out_.tau_ext_hat_Nm = residual;
-  // F_ext from tau_ext = J_v^T F by damped least squares.
-  model_.tool_jacobian(q, &jacobian_);
+  // F_ext from tau_ext = J_v^T F by damped least squares (jacobian_ at q:
+  // from run_estimators).
   const Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxDof> jv = jacobian_.topRows<3>();
   const Eigen::Matrix3d jjt = jv * jv.transpose() + 1e-6 * Eigen::Matrix3d::Identity();
   out_.f_ext_hat_N = jjt.ldlt().solve(jv * residual);

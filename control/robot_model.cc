@@ -2,6 +2,7 @@
 
 #include <cassert>
 #include <utility>
+#include <vector>
 
 #include <kdl/chain.hpp>
 #include <kdl/chaindynparam.hpp>
@@ -72,7 +73,8 @@ struct RobotModel::Kdl {
         torque(n),
         mass(n),
         mass_minus(n),
-        jacobian(n) {
+        jacobian(n),
+        frames(chain.getNrOfSegments()) {
     zero.data.setZero();
   }
 
@@ -91,6 +93,7 @@ struct RobotModel::Kdl {
   KDL::JntSpaceInertiaMatrix mass_minus;
   KDL::Jacobian jacobian;
   KDL::Frame frame;
+  std::vector<KDL::Frame> frames;  // each segment's tip in the base frame
 };
 
 RobotModel::RobotModel(const RobotDescription& description, const RobotModelParams& params)
@@ -183,6 +186,30 @@ void RobotModel::tool_jacobian(const JointVector& q, ToolJacobian* jacobian) con
   [[maybe_unused]] const int error = kdl_->jacobian_solver.JntToJac(kdl_->q, kdl_->jacobian);
   assert(error == KDL::SolverI::E_NOERROR);
   *jacobian = kdl_->jacobian.data;
+}
+
+void RobotModel::tool_kinematics(const JointVector& q, Eigen::Isometry3d* pose,
+                                 ToolJacobian* jacobian) const {
+  assert(pose != nullptr && jacobian != nullptr && q.size() == dof_);
+  kdl_->q.data = q;
+  [[maybe_unused]] const int error = kdl_->fk_solver.JntToCart(kdl_->q, kdl_->frames);
+  assert(error == KDL::SolverI::E_NOERROR);
+  // One segment per joint, then the fixed tool segment (build_chain).
+  const KDL::Vector tool = kdl_->frames[dof_].p;
+  jacobian->resize(6, dof_);
+  for (int i = 0; i < dof_; ++i) {
+    const KDL::Joint& joint = kdl_->chain.getSegment(i).getJoint();
+    // The joint's axis and origin are given in its segment's root frame: the
+    // previous segment's tip (the base for the first).
+    const KDL::Frame root = i == 0 ? KDL::Frame::Identity() : kdl_->frames[i - 1];
+    const KDL::Vector axis = root.M * joint.JointAxis();
+    const KDL::Vector linear = axis * (tool - root * joint.JointOrigin());
+    for (int r = 0; r < 3; ++r) {
+      (*jacobian)(r, i) = linear(r);
+      (*jacobian)(r + 3, i) = axis(r);
+    }
+  }
+  *pose = to_eigen(kdl_->frames[dof_]);
 }
 
 Eigen::Isometry3d RobotModel::link_pose(const JointVector& q, int link_index) const {

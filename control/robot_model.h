@@ -91,6 +91,13 @@ class RobotModel {
   // (rad/s), both in base frame axes, reference point the tool point.
   void tool_jacobian(const JointVector& q, ToolJacobian* jacobian) const;
 
+  // Both of the above from one forward pass over the chain (KDL's position
+  // kinematics, keeping every segment's frame): column i is the revolute
+  // joint's twist, [z_i x (p_tool - o_i); z_i], with the axis z_i and a point
+  // o_i on it in the base frame. The pose is bitwise tool_pose()'s; the
+  // Jacobian equals tool_jacobian()'s up to rounding (tested).
+  void tool_kinematics(const JointVector& q, Eigen::Isometry3d* pose, ToolJacobian* jacobian) const;
+
   // Frame of links[link_index] (the child frame of joints[link_index], whose
   // origin lies on that joint's axis) in the base frame; 0 <= link_index < dof().
   Eigen::Isometry3d link_pose(const JointVector& q, int link_index) const;

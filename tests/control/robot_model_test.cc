@@ -571,6 +571,40 @@ TEST(BioRobModel, ToolJacobianColumnsAreJointAxesAndTheirLeverArms) {
   }
 }
 
+TEST(BioRobModel, ToolKinematicsInOnePassMatchesKdlsForwardKinematicsAndJacobianSolver) {
+  // tool_kinematics builds the Jacobian from the segment frames of one forward
+  // pass; tool_jacobian is KDL's ChainJntToJacSolver. Also on the description
+  // with the upper arm in a rotated frame, whose joint axis then is not a
+  // coordinate axis of its parent (as in DoesNotDependOnHowALinkFrameIsChosen).
+  RobotDescription rotated = biorob();
+  const Eigen::Matrix3d r =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(1.0, -2.0, 0.5).normalized()).toRotationMatrix();
+  Eigen::Isometry3d r_pose = Eigen::Isometry3d::Identity();
+  r_pose.linear() = r;
+  rotated.joints[1].origin = biorob().joints[1].origin * r_pose;
+  rotated.joints[1].axis = r.transpose() * biorob().joints[1].axis;
+  rotated.joints[2].origin = r_pose.inverse() * biorob().joints[2].origin;
+  // Rounding on O(1) m/rad entries, summed differently: 1e-12.
+  constexpr double kTolerance = 1e-12;
+  std::mt19937 rng(43);
+  const RobotDescription* descriptions[] = {&biorob(), &rotated};
+  for (const RobotDescription* description : descriptions) {
+    const RobotModel model(*description);
+    for (int trial = 0; trial < 10; ++trial) {
+      const JointVector q = random_pose(*description, &rng);
+      ToolJacobian expected, jacobian;
+      Eigen::Isometry3d pose;
+      model.tool_jacobian(q, &expected);
+      model.tool_kinematics(q, &pose, &jacobian);
+      ASSERT_EQ(jacobian.rows(), 6);
+      ASSERT_EQ(jacobian.cols(), 4);
+      EXPECT_LE((jacobian - expected).cwiseAbs().maxCoeff(), kTolerance) << "q = " << q.transpose();
+      // The same KDL pass as tool_pose, composed in the same order: equal bits.
+      EXPECT_EQ(pose.matrix(), model.tool_pose(q).matrix()) << "q = " << q.transpose();
+    }
+  }
+}
+
 // The finite-difference error of Mdot (RobotModel::kMassDerivativeStep_rad, and
 // the same step for dM/dq_k below) is ~1e-10 |M| |q_dot|^2; with |M| <= 0.43
 // kg m^2 and |q_dot| <= 6 rad/s (four joints at their 3 rad/s limit) that is
@@ -716,6 +750,9 @@ TEST(BioRobModel, EvaluatingTheModelDoesNotAllocate) {
     model.coriolis_transpose_times_velocity(q, q_dot, &c_transpose_q_dot);
     sink += model.tool_pose(q).translation().z();
     model.tool_jacobian(q, &jacobian);
+    Eigen::Isometry3d pose;
+    model.tool_kinematics(q, &pose, &jacobian);
+    sink += pose.translation().z();
     for (int i = 0; i < model.dof(); ++i) sink += model.link_pose(q, i).translation().z();
   }
   EXPECT_EQ(counter.stop(), 0);
