@@ -37,6 +37,10 @@ bool ArmInverseKinematics::solve(const Eigen::Vector3d& tool_position_m, double 
   q->resize(4);
   const double yaw = std::atan2(tool_position_m.y(), tool_position_m.x());
   const double radius = std::hypot(tool_position_m.x(), tool_position_m.y());
+  // The hand's reach out and up; each transcendental once (it runs three
+  // times per control period in a Cartesian segment).
+  const double hand_out_m = hand_m_ * std::sin(pitch_rad);
+  const double hand_up_m = hand_m_ * std::cos(pitch_rad);
   double best = std::numeric_limits<double>::infinity();
   // Facing the target, or turned away from it with the arm leaning back over
   // the base; each with the elbow either way.
@@ -45,14 +49,15 @@ bool ArmInverseKinematics::solve(const Eigen::Vector3d& tool_position_m, double 
     const double r = facing * radius;
     // In the arm's plane: r out, h up from the shoulder; the wrist sits a hand
     // length back along the tool axis.
-    const double wr = r - hand_m_ * std::sin(pitch_rad);
-    const double wh = tool_position_m.z() - shoulder_height_m_ - hand_m_ * std::cos(pitch_rad);
+    const double wr = r - hand_out_m;
+    const double wh = tool_position_m.z() - shoulder_height_m_ - hand_up_m;
     const double cos_elbow =
         (wr * wr + wh * wh - upper_m_ * upper_m_ - fore_m_ * fore_m_) / (2.0 * upper_m_ * fore_m_);
     if (!(std::abs(cos_elbow) <= 1.0)) continue;
     const double alpha = std::atan2(wr, wh);  // angle of the wrist from the vertical
+    const double elbow_rad = std::acos(cos_elbow);
     for (const double elbow : {1.0, -1.0}) {
-      const double q3 = elbow * std::acos(cos_elbow);
+      const double q3 = elbow * elbow_rad;
       const double q2 = alpha - std::atan2(fore_m_ * std::sin(q3), upper_m_ + fore_m_ * std::cos(q3));
       const double q4 = pitch_rad - q2 - q3;
       JointVector candidate(4);
