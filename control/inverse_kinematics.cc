@@ -42,10 +42,19 @@ bool ArmInverseKinematics::solve(const Eigen::Vector3d& tool_position_m, double 
   const double hand_out_m = hand_m_ * std::sin(pitch_rad);
   const double hand_up_m = hand_m_ * std::cos(pitch_rad);
   double best = std::numeric_limits<double>::infinity();
+  // With a hint, a branch is given up as soon as the squared distance over the
+  // joints known so far is no smaller than the best: its full distance, a sum
+  // of more non-negative terms, cannot be smaller either (rounding is
+  // monotone), so the result is exactly that of trying all four branches,
+  // without the atan2 and sincos of the far ones.
+  const bool has_hint = hint.size() == 4;
+  const auto square = [](double v) { return v * v; };
   // Facing the target, or turned away from it with the arm leaning back over
   // the base; each with the elbow either way.
   for (const double facing : {1.0, -1.0}) {
     const double q1 = facing > 0.0 ? yaw : (yaw > 0.0 ? yaw - std::numbers::pi : yaw + std::numbers::pi);
+    const double d1 = has_hint ? square(q1 - hint(0)) : 0.0;
+    if (has_hint && d1 >= best) continue;
     const double r = facing * radius;
     // In the arm's plane: r out, h up from the shoulder; the wrist sits a hand
     // length back along the tool axis.
@@ -58,13 +67,14 @@ bool ArmInverseKinematics::solve(const Eigen::Vector3d& tool_position_m, double 
     const double elbow_rad = std::acos(cos_elbow);
     for (const double elbow : {1.0, -1.0}) {
       const double q3 = elbow * elbow_rad;
+      if (has_hint && d1 + square(q3 - hint(2)) >= best) continue;
       const double q2 = alpha - std::atan2(fore_m_ * std::sin(q3), upper_m_ + fore_m_ * std::cos(q3));
       const double q4 = pitch_rad - q2 - q3;
       JointVector candidate(4);
       candidate << q1, q2, q3, q4;
       // Without a hint: facing the target, elbow bent forward.
-      const double distance = hint.size() == 4 ? (candidate - hint).squaredNorm()
-                                               : (facing > 0.0 ? 0.0 : 2.0) + (elbow > 0.0 ? 0.0 : 1.0);
+      const double distance = has_hint ? (candidate - hint).squaredNorm()
+                                       : (facing > 0.0 ? 0.0 : 2.0) + (elbow > 0.0 ? 0.0 : 1.0);
       if (distance < best) {
         best = distance;
         *q = candidate;

@@ -36,6 +36,42 @@ TEST(ArmInverseKinematics, ForwardKinematicsOfTheSolutionGivesBackTheTarget) {
   EXPECT_EQ(solved, 200);
 }
 
+TEST(ArmInverseKinematics, EachOfTheFourBranchesComesBackFromItsOwnPoseAsHint) {
+  // solve() gives up a branch early once the joints known so far are already
+  // farther from the hint than the best branch; it must still return the
+  // nearest one. Poses on every branch: turned either way (|q1| up to pi, the
+  // arm leaning forward or back) and the elbow bent either way. From the pose
+  // itself as hint, its own branch is at distance ~0 and must come back; from
+  // a hint a little off, too (the other branches are at least 0.4 rad away).
+  const RobotDescription robot = load_robot_description(kUrdf);
+  const RobotModel model(robot);
+  const ArmInverseKinematics ik(model, robot);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int elbow_back = 0, leaning_back = 0;
+  for (int k = 0; k < 400; ++k) {
+    JointVector q(4);
+    const double elbow = u(rng) > 0.0 ? 1.0 : -1.0;
+    q << 3.0 * u(rng), 1.2 * u(rng), elbow * (0.2 + 1.3 * std::abs(u(rng))), 1.5 * u(rng);
+    const Eigen::Vector3d x = model.tool_pose(q).translation();
+    const double pitch = q(1) + q(2) + q(3);
+    JointVector hint = q, solution;
+    ASSERT_TRUE(ik.solve(x, pitch, hint, &solution));
+    EXPECT_LT((solution - q).cwiseAbs().maxCoeff(), 1e-8) << "q = " << q.transpose();
+    hint += JointVector::Constant(4, 0.02);
+    ASSERT_TRUE(ik.solve(x, pitch, hint, &solution));
+    EXPECT_LT((solution - q).cwiseAbs().maxCoeff(), 1e-8) << "q = " << q.transpose();
+    elbow_back += q(2) < 0.0;
+    // The tool behind the base (as seen along the base yaw q1) is the branch
+    // turned away from the target.
+    const Eigen::Vector2d forward(std::cos(q(0)), std::sin(q(0)));
+    leaning_back += forward.dot(x.head<2>()) < 0.0;
+  }
+  // Not vacuous: each kind of branch occurs often.
+  EXPECT_GT(elbow_back, 100);
+  EXPECT_GT(leaning_back, 50);
+}
+
 TEST(ArmInverseKinematics, TargetBeyondReachIsRefused) {
   const RobotDescription robot = load_robot_description(kUrdf);
   const RobotModel model(robot);
