@@ -1,7 +1,12 @@
 // Cost of one control period of the controller's side (the extended
 // controller with both observers, the trajectory, the contact-mode
 // supervisor), on readings recorded from the plant: the target is < 25 % of a
-// bare Bullet step of the arm-on-table world (about 3 us of 13).
+// bare Bullet step of the arm-on-table world (about 3 us of 13). Measured
+// 2.8 us (4.6 us before one forward pass gave tool point and Jacobian, one
+// Newton-Euler pass C q_dot + g, and the IK stopped trying far branches),
+// medians of 10 repetitions interleaved with the old binary on the 2-core
+// machine; about 60 % of it is KDL's mass matrix and Newton-Euler pass
+// (docs/performance.md).
 // Run: build/bench/control_bench
 
 #include <benchmark/benchmark.h>
