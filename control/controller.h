@@ -27,8 +27,8 @@
 // driven by J_t^T tau_el_hat, giving tau_ext_hat and F_ext_hat = pinv(J_v^T) tau_ext_hat.
 //
 // The output keeps the parts apart so that the contact-mode supervisor (in
-// safety/) can hold the state-feedback and gravity part. update() never
-// allocates and never throws.
+// safety/) can hold the state-feedback and gravity part. estimate() and
+// update() never allocate and never throw.
 
 #include <Eigen/Core>
 
