@@ -14,10 +14,19 @@ double low_pass(double previous, double input, double dt_s, double t_s) {
   return previous + (dt_s / (t_s + dt_s)) * (input - previous);
 }
 
+// The model's gravity carries the gravity model error: G_hat = scale x G.
+RobotModelParams model_params(const ModelErrors& errors) {
+  RobotModelParams params;
+  params.gravity_m_per_s2 *= errors.gravity_scale;
+  return params;
+}
+
 }  // namespace
 
 Controller::Controller(const RobotDescription& description, const ControllerConfig& config)
-    : config_(config), model_(description), n_(description.dof()) {
+    : config_(config),
+      model_(description, model_params(config.model_errors)),
+      n_(description.dof()) {
   const ModelErrors& e = config_.model_errors;
   assert(e.motor_offset_deg.size() == 1 || e.motor_offset_deg.size() == n_);
   k_hat_.resize(n_);
@@ -61,7 +70,7 @@ void Controller::to_motor_command(const JointVector& tau_reflected_Nm,
   command->motor_torque_Nm = tau_reflected_Nm.cwiseQuotient(reduction_hat_);
 }
 
-void Controller::estimate(const SensorReadings& readings) {
+void Controller::run_estimators(const SensorReadings& readings) {
   const double dt = config_.period_s;
   const ControllerGains& g = config_.gains;
   const JointVector& q = readings.joint_position_rad;
@@ -91,16 +100,20 @@ void Controller::estimate(const SensorReadings& readings) {
   out_.q_hat_rad = q;
   out_.q_dot_hat_rad_per_s = q_dot_;
   out_.tau_el_hat_Nm = tau_el_filt_;
-  out_.tool_position_m = model_.tool_pose(q).translation();
+  // The Jacobian for the momentum observer's F_ext comes from the same pass.
+  Eigen::Isometry3d tool_pose;
+  model_.tool_kinematics(q, &tool_pose, &jacobian_);
+  out_.tool_position_m = tool_pose.translation();
 }
 
 void Controller::reset(const SensorReadings& readings) {
   initialised_ = false;
+  estimated_ = false;
   q_dot_.setZero();
   theta_dot_.setZero();
   integral_.setZero();
   theta_d_dot_.setZero();
-  estimate(readings);
+  run_estimators(readings);
   initialised_ = true;
   // The arm starts at rest: zero velocities, zero momentum.
   friction_observer_.reset(JointVector::Zero(n_));
@@ -110,30 +123,37 @@ void Controller::reset(const SensorReadings& readings) {
 }
 
 void Controller::run_momentum_observer() {
-  // r = K_O (M q_dot - int(tau + C^T q_dot - g + r) dt - p(0)), driven by the
-  // spring torques on the links tau = J_t^T tau_el_hat (De Luca 2006).
+  // r = K_O (M q_dot - int(tau - beta + r) dt - p(0)), driven by the spring
+  // torques on the links tau = J_t^T tau_el_hat (De Luca 2006).
   const double dt = config_.period_s;
   const JointVector& q = out_.q_hat_rad;
-  model_.gravity(q, &g_);
-  g_ *= config_.model_errors.gravity_scale;
-  // C^T q_dot = Mdot q_dot - C q_dot, with Mdot from the mass matrices of
-  // this and the last period (a backward difference along the estimated path;
+  // beta = g - C^T q_dot = (C q_dot + g) - Mdot q_dot (Mdot = C + C^T), the
+  // bracket in one Newton-Euler pass, Mdot from the mass matrices of this and
+  // the last period (a backward difference along the estimated path;
   // RobotModel::coriolis_transpose_times_velocity would cost two more).
   model_.mass_matrix(q, &mass_);
   if (mass_prev_.rows() != n_) mass_prev_ = mass_;
-  model_.coriolis(q, q_dot_, &scratch_);
-  scratch_ = ((mass_ - mass_prev_) / dt) * q_dot_ - scratch_;
+  model_.bias_torque(q, q_dot_, &scratch_);
+  scratch_ -= ((mass_ - mass_prev_) / dt) * q_dot_;
   mass_prev_ = mass_;
   tau_joint_hat_.noalias() = coupling_.transpose() * tau_el_raw_;
   scratch2_.noalias() = mass_ * q_dot_;
   momentum_observer_.set_gain(config_.gains.momentum_observer_gain_per_s);
-  const JointVector& residual = momentum_observer_.update(dt, scratch2_, tau_joint_hat_, scratch_, g_);
+  const JointVector& residual = momentum_observer_.update(dt, scratch2_, tau_joint_hat_, scratch_);
   out_.tau_ext_hat_Nm = residual;
-  // F_ext from tau_ext = J_v^T F by damped least squares.
-  model_.tool_jacobian(q, &jacobian_);
+  // F_ext from tau_ext = J_v^T F by damped least squares (jacobian_ at q:
+  // from run_estimators).
   const Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxDof> jv = jacobian_.topRows<3>();
   const Eigen::Matrix3d jjt = jv * jv.transpose() + 1e-6 * Eigen::Matrix3d::Identity();
   out_.f_ext_hat_N = jjt.ldlt().solve(jv * residual);
+}
+
+const ControlOutput& Controller::estimate(const SensorReadings& readings) {
+  assert(initialised_ && !estimated_);
+  run_estimators(readings);
+  estimated_ = true;
+  estimated_at_s_ = readings.time_s;
+  return out_;
 }
 
 const ControlOutput& Controller::update(const SensorReadings& readings,
@@ -142,7 +162,12 @@ const ControlOutput& Controller::update(const SensorReadings& readings,
   const double dt = config_.period_s;
   const ControllerGains& gains = config_.gains;
   const bool extended = config_.kind == ControllerKind::kExtended;
-  estimate(readings);
+  if (estimated_) {
+    assert(readings.time_s == estimated_at_s_);
+    estimated_ = false;
+  } else {
+    run_estimators(readings);
+  }
   const JointVector& q = out_.q_hat_rad;
   const JointVector& theta = out_.theta_j_hat_rad;
   const JointMatrix& jt = coupling_;
@@ -154,7 +179,6 @@ const ControlOutput& Controller::update(const SensorReadings& readings,
       theta_d(i) = reference.q_d_rad(i) - deflection_for_torque(k_hat_(i), tau_el_slow_(i));
   } else {
     model_.gravity(reference.q_d_rad, &g_);
-    g_ *= config_.model_errors.gravity_scale;
     spring_torques_for(jt, g_, &scratch_);
     for (int i = 0; i < n_; ++i)
       theta_d(i) = reference.q_d_rad(i) - deflection_for_torque(k_hat_(i), scratch_(i));
@@ -193,7 +217,6 @@ const ControlOutput& Controller::update(const SensorReadings& readings,
     out_.tau_gravity_Nm = tau_el_filt_;
   } else {
     model_.gravity(q, &g_);
-    g_ *= config_.model_errors.gravity_scale;
     spring_torques_for(jt, g_, &out_.tau_gravity_Nm);
   }
   out_.tau_c_Nm = out_.tau_feedback_Nm + out_.tau_gravity_Nm;

@@ -27,8 +27,8 @@
 // driven by J_t^T tau_el_hat, giving tau_ext_hat and F_ext_hat = pinv(J_v^T) tau_ext_hat.
 //
 // The output keeps the parts apart so that the contact-mode supervisor (in
-// safety/) can hold the state-feedback and gravity part. update() never
-// allocates and never throws.
+// safety/) can hold the state-feedback and gravity part. estimate() and
+// update() never allocate and never throw.
 
 #include <Eigen/Core>
 
@@ -99,13 +99,23 @@ class Controller {
   Controller(const RobotDescription& description, const ControllerConfig& config);
 
   const ControllerConfig& config() const { return config_; }
+  // The controller's own model: the description, its gravity scaled by
+  // model_errors.gravity_scale.
   const RobotModel& model() const { return model_; }
   ControllerKind kind() const { return config_.kind; }
 
   // Initialises the estimators from the first readings (arm at rest).
   void reset(const SensorReadings& readings);
 
-  // One control period. Returns the controller's output (reflected torques).
+  // The first half of a control period: the estimates from this period's
+  // readings (q_hat, q_dot_hat, tau_el_hat, the tool point from the joint
+  // encoders), for a caller that needs them before it has the reference (the
+  // trajectory's stop-point gates take the tool point). Then call update()
+  // with the same readings; it does not estimate again.
+  const ControlOutput& estimate(const SensorReadings& readings);
+
+  // One control period (estimating first, unless estimate() was called for
+  // these readings). Returns the controller's output (reflected torques).
   const ControlOutput& update(const SensorReadings& readings, const Reference& reference);
 
   // Converts reflected torques to motor shaft torques with the model's reduction.
@@ -115,7 +125,7 @@ class Controller {
   ControllerGains& gains() { return config_.gains; }
 
  private:
-  void estimate(const SensorReadings& readings);
+  void run_estimators(const SensorReadings& readings);
   void run_momentum_observer();
 
   ControllerConfig config_;
@@ -127,6 +137,8 @@ class Controller {
   std::vector<FrictionParams> friction_hat_;
   // Estimator state.
   bool initialised_ = false;
+  bool estimated_ = false;        // estimate() ran for this period, update() has not
+  double estimated_at_s_ = 0.0;   // the readings' time it ran for
   JointVector q_prev_, theta_prev_, q_dot_, theta_dot_, tau_el_raw_, tau_el_filt_, tau_el_slow_;
   JointVector theta_d_prev_, theta_d_dot_, integral_;
   FrictionObserver friction_observer_;

@@ -2,9 +2,11 @@
 
 #include <cassert>
 #include <utility>
+#include <vector>
 
 #include <kdl/chain.hpp>
 #include <kdl/chaindynparam.hpp>
+#include <kdl/chainidsolver_recursive_newton_euler.hpp>
 #include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/chainjnttojacsolver.hpp>
 #include <kdl/frames.hpp>
@@ -61,27 +63,37 @@ struct RobotModel::Kdl {
   Kdl(KDL::Chain kdl_chain, const Eigen::Vector3d& gravity, unsigned int n)
       : chain(std::move(kdl_chain)),
         dynamics(chain, to_kdl(gravity)),
+        inverse_dynamics(chain, to_kdl(gravity)),
         jacobian_solver(chain),
         fk_solver(chain),
         q(n),
         q_dot(n),
+        zero(n),
+        no_wrenches(chain.getNrOfSegments(), KDL::Wrench::Zero()),
         torque(n),
         mass(n),
         mass_minus(n),
-        jacobian(n) {}
+        jacobian(n),
+        frames(chain.getNrOfSegments()) {
+    zero.data.setZero();
+  }
 
   // Declared first: the solvers below keep a reference to it.
   KDL::Chain chain;
   KDL::ChainDynParam dynamics;
+  KDL::ChainIdSolver_RNE inverse_dynamics;
   KDL::ChainJntToJacSolver jacobian_solver;
   KDL::ChainFkSolverPos_recursive fk_solver;
   KDL::JntArray q;
   KDL::JntArray q_dot;
+  KDL::JntArray zero;  // joint accelerations of bias_torque
+  KDL::Wrenches no_wrenches;
   KDL::JntArray torque;
   KDL::JntSpaceInertiaMatrix mass;
   KDL::JntSpaceInertiaMatrix mass_minus;
   KDL::Jacobian jacobian;
   KDL::Frame frame;
+  std::vector<KDL::Frame> frames;  // each segment's tip in the base frame
 };
 
 RobotModel::RobotModel(const RobotDescription& description, const RobotModelParams& params)
@@ -121,6 +133,16 @@ void RobotModel::coriolis(const JointVector& q, const JointVector& q_dot, JointV
       kdl_->dynamics.JntToCoriolis(kdl_->q, kdl_->q_dot, kdl_->torque);
   assert(error == KDL::SolverI::E_NOERROR);
   *c = kdl_->torque.data;
+}
+
+void RobotModel::bias_torque(const JointVector& q, const JointVector& q_dot, JointVector* n) const {
+  assert(n != nullptr && q.size() == dof_ && q_dot.size() == dof_);
+  kdl_->q.data = q;
+  kdl_->q_dot.data = q_dot;
+  [[maybe_unused]] const int error = kdl_->inverse_dynamics.CartToJnt(
+      kdl_->q, kdl_->q_dot, kdl_->zero, kdl_->no_wrenches, kdl_->torque);
+  assert(error == KDL::SolverI::E_NOERROR);
+  *n = kdl_->torque.data;
 }
 
 void RobotModel::coriolis_transpose_times_velocity(const JointVector& q, const JointVector& q_dot,
@@ -164,6 +186,30 @@ void RobotModel::tool_jacobian(const JointVector& q, ToolJacobian* jacobian) con
   [[maybe_unused]] const int error = kdl_->jacobian_solver.JntToJac(kdl_->q, kdl_->jacobian);
   assert(error == KDL::SolverI::E_NOERROR);
   *jacobian = kdl_->jacobian.data;
+}
+
+void RobotModel::tool_kinematics(const JointVector& q, Eigen::Isometry3d* pose,
+                                 ToolJacobian* jacobian) const {
+  assert(pose != nullptr && jacobian != nullptr && q.size() == dof_);
+  kdl_->q.data = q;
+  [[maybe_unused]] const int error = kdl_->fk_solver.JntToCart(kdl_->q, kdl_->frames);
+  assert(error == KDL::SolverI::E_NOERROR);
+  // One segment per joint, then the fixed tool segment (build_chain).
+  const KDL::Vector tool = kdl_->frames[dof_].p;
+  jacobian->resize(6, dof_);
+  for (int i = 0; i < dof_; ++i) {
+    const KDL::Joint& joint = kdl_->chain.getSegment(i).getJoint();
+    // The joint's axis and origin are given in its segment's root frame: the
+    // previous segment's tip (the base for the first).
+    const KDL::Frame root = i == 0 ? KDL::Frame::Identity() : kdl_->frames[i - 1];
+    const KDL::Vector axis = root.M * joint.JointAxis();
+    const KDL::Vector linear = axis * (tool - root * joint.JointOrigin());
+    for (int r = 0; r < 3; ++r) {
+      (*jacobian)(r, i) = linear(r);
+      (*jacobian)(r + 3, i) = axis(r);
+    }
+  }
+  *pose = to_eigen(kdl_->frames[dof_]);
 }
 
 Eigen::Isometry3d RobotModel::link_pose(const JointVector& q, int link_index) const {

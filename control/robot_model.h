@@ -64,6 +64,11 @@ class RobotModel {
   // Coriolis and centrifugal torque C(q, q_dot) q_dot [Nm].
   void coriolis(const JointVector& q, const JointVector& q_dot, JointVector* c) const;
 
+  // C(q, q_dot) q_dot + G(q) [Nm] in one pass: the inverse dynamics at zero
+  // acceleration (one recursive Newton-Euler pass instead of the two of
+  // coriolis() and gravity(); equal to their sum up to rounding).
+  void bias_torque(const JointVector& q, const JointVector& q_dot, JointVector* n) const;
+
   // C(q, q_dot)^T q_dot [Nm], for the momentum observer (DESIGN.md section 4),
   // with C from the Christoffel symbols of M, for which Mdot = C + C^T:
   //   C^T q_dot = Mdot(q, q_dot) q_dot - C(q, q_dot) q_dot.
@@ -85,6 +90,13 @@ class RobotModel {
   // Geometric Jacobian of the tool point: linear rows (m/s), then angular rows
   // (rad/s), both in base frame axes, reference point the tool point.
   void tool_jacobian(const JointVector& q, ToolJacobian* jacobian) const;
+
+  // Both of the above from one forward pass over the chain (KDL's position
+  // kinematics, keeping every segment's frame): column i is the revolute
+  // joint's twist, [z_i x (p_tool - o_i); z_i], with the axis z_i and a point
+  // o_i on it in the base frame. The pose is bitwise tool_pose()'s; the
+  // Jacobian equals tool_jacobian()'s up to rounding (tested).
+  void tool_kinematics(const JointVector& q, Eigen::Isometry3d* pose, ToolJacobian* jacobian) const;
 
   // Frame of links[link_index] (the child frame of joints[link_index], whose
   // origin lies on that joint's axis) in the base frame; 0 <= link_index < dof().

@@ -571,6 +571,40 @@ TEST(BioRobModel, ToolJacobianColumnsAreJointAxesAndTheirLeverArms) {
   }
 }
 
+TEST(BioRobModel, ToolKinematicsInOnePassMatchesKdlsForwardKinematicsAndJacobianSolver) {
+  // tool_kinematics builds the Jacobian from the segment frames of one forward
+  // pass; tool_jacobian is KDL's ChainJntToJacSolver. Also on the description
+  // with the upper arm in a rotated frame, whose joint axis then is not a
+  // coordinate axis of its parent (as in DoesNotDependOnHowALinkFrameIsChosen).
+  RobotDescription rotated = biorob();
+  const Eigen::Matrix3d r =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(1.0, -2.0, 0.5).normalized()).toRotationMatrix();
+  Eigen::Isometry3d r_pose = Eigen::Isometry3d::Identity();
+  r_pose.linear() = r;
+  rotated.joints[1].origin = biorob().joints[1].origin * r_pose;
+  rotated.joints[1].axis = r.transpose() * biorob().joints[1].axis;
+  rotated.joints[2].origin = r_pose.inverse() * biorob().joints[2].origin;
+  // Rounding on O(1) m/rad entries, summed differently: 1e-12.
+  constexpr double kTolerance = 1e-12;
+  std::mt19937 rng(43);
+  const RobotDescription* descriptions[] = {&biorob(), &rotated};
+  for (const RobotDescription* description : descriptions) {
+    const RobotModel model(*description);
+    for (int trial = 0; trial < 10; ++trial) {
+      const JointVector q = random_pose(*description, &rng);
+      ToolJacobian expected, jacobian;
+      Eigen::Isometry3d pose;
+      model.tool_jacobian(q, &expected);
+      model.tool_kinematics(q, &pose, &jacobian);
+      ASSERT_EQ(jacobian.rows(), 6);
+      ASSERT_EQ(jacobian.cols(), 4);
+      EXPECT_LE((jacobian - expected).cwiseAbs().maxCoeff(), kTolerance) << "q = " << q.transpose();
+      // The same KDL pass as tool_pose, composed in the same order: equal bits.
+      EXPECT_EQ(pose.matrix(), model.tool_pose(q).matrix()) << "q = " << q.transpose();
+    }
+  }
+}
+
 // The finite-difference error of Mdot (RobotModel::kMassDerivativeStep_rad, and
 // the same step for dM/dq_k below) is ~1e-10 |M| |q_dot|^2; with |M| <= 0.43
 // kg m^2 and |q_dot| <= 6 rad/s (four joints at their 3 rad/s limit) that is
@@ -642,6 +676,37 @@ TEST(BioRobModel, CoriolisMatchesTheChristoffelSymbolsOfTheMassMatrix) {
   }
 }
 
+TEST(BioRobModel, BiasTorqueIsCoriolisPlusGravityInOnePass) {
+  // One Newton-Euler pass with gravity and velocity against ChainDynParam's two
+  // (velocity without gravity, gravity without velocity), also for a model
+  // with a gravity error (the controller's). The recursion is linear in the
+  // base acceleration and the two passes share everything else, so they differ
+  // by rounding only: 1e-12 Nm on torques of up to ~50 Nm (eps x 50 = 1e-14,
+  // times the few dozen operations of the 5-segment recursion).
+  RobotModelParams heavier;
+  heavier.gravity_m_per_s2 = {0.0, 0.0, -1.2 * kG};
+  const RobotModel nominal(biorob()), scaled(biorob(), heavier);
+  std::mt19937 rng(61);
+  double largest_c_Nm = 0.0, largest_g_Nm = 0.0;
+  for (const RobotModel* model : {&nominal, &scaled}) {
+    for (int trial = 0; trial < 20; ++trial) {
+      const JointVector q = random_pose(biorob(), &rng);
+      const JointVector q_dot = random_velocity(biorob(), &rng);
+      JointVector c, g, n;
+      model->coriolis(q, q_dot, &c);
+      model->gravity(q, &g);
+      model->bias_torque(q, q_dot, &n);
+      ASSERT_EQ(n.size(), 4);
+      EXPECT_LE((n - (c + g)).cwiseAbs().maxCoeff(), 1e-12) << "q = " << q.transpose();
+      largest_c_Nm = std::max(largest_c_Nm, c.cwiseAbs().maxCoeff());
+      largest_g_Nm = std::max(largest_g_Nm, g.cwiseAbs().maxCoeff());
+    }
+  }
+  // Both parts are present, so neither is checked against zero.
+  EXPECT_GT(largest_c_Nm, 0.1);
+  EXPECT_GT(largest_g_Nm, 1.0);
+}
+
 TEST(BioRobModel, CoriolisTermsVanishAtRest) {
   const RobotModel model(biorob());
   const JointVector q = joints({0.2, 0.5, -0.3, 0.8});
@@ -672,18 +737,22 @@ TEST(BioRobModel, EvaluatingTheModelDoesNotAllocate) {
   const RobotModel model(biorob());
   const JointVector q = joints({0.3, 0.8, -0.5, 0.6});
   const JointVector q_dot = joints({0.5, -1.0, 1.5, 2.0});
-  JointVector g, c, c_transpose_q_dot;
+  JointVector g, c, n, c_transpose_q_dot;
   JointMatrix m;
   ToolJacobian jacobian;
   double sink = 0.0;
   testing::AllocationCounter counter;
   for (int repeat = 0; repeat < 3; ++repeat) {
     model.gravity(q, &g);
+    model.bias_torque(q, q_dot, &n);
     model.mass_matrix(q, &m);
     model.coriolis(q, q_dot, &c);
     model.coriolis_transpose_times_velocity(q, q_dot, &c_transpose_q_dot);
     sink += model.tool_pose(q).translation().z();
     model.tool_jacobian(q, &jacobian);
+    Eigen::Isometry3d pose;
+    model.tool_kinematics(q, &pose, &jacobian);
+    sink += pose.translation().z();
     for (int i = 0; i < model.dof(); ++i) sink += model.link_pose(q, i).translation().z();
   }
   EXPECT_EQ(counter.stop(), 0);
