@@ -1,8 +1,11 @@
 #include "control/robot_model.h"
 
 #include <cassert>
+#include <limits>
 #include <utility>
 #include <vector>
+
+#include <Eigen/Cholesky>
 
 #include <kdl/chain.hpp>
 #include <kdl/chaindynparam.hpp>
@@ -221,6 +224,27 @@ Eigen::Isometry3d RobotModel::link_pose(const JointVector& q, int link_index) co
       kdl_->fk_solver.JntToCart(kdl_->q, kdl_->frame, link_index + 1);
   assert(error == KDL::SolverI::E_NOERROR);
   return to_eigen(kdl_->frame);
+}
+
+void RobotModel::point_jacobian(const JointVector& q, int link_index, const Eigen::Vector3d& point_m,
+                                PointJacobian* jacobian) const {
+  assert(jacobian != nullptr && q.size() == dof_ && link_index >= 0 && link_index < dof_);
+  kdl_->q.data = q;
+  // Up to the tip of segment link_index (the link frame), as in link_pose;
+  // the columns of the joints beyond stay zero.
+  [[maybe_unused]] int error = kdl_->jacobian_solver.JntToJac(kdl_->q, kdl_->jacobian, link_index + 1);
+  error |= kdl_->fk_solver.JntToCart(kdl_->q, kdl_->frame, link_index + 1);
+  assert(error == KDL::SolverI::E_NOERROR);
+  kdl_->jacobian.changeRefPoint(to_kdl(point_m) - kdl_->frame.p);
+  *jacobian = kdl_->jacobian.data.topRows(3);
+}
+
+double effective_mass_kg(const JointMatrix& mass, const PointJacobian& jacobian,
+                         const Eigen::Vector3d& direction) {
+  assert(mass.rows() == jacobian.cols() && mass.cols() == jacobian.cols());
+  const JointVector jt_u = jacobian.transpose() * direction;
+  const double inverse = jt_u.dot(mass.llt().solve(jt_u));
+  return inverse > 0.0 ? 1.0 / inverse : std::numeric_limits<double>::infinity();
 }
 
 }  // namespace seabed

@@ -35,6 +35,18 @@ struct RobotModelParams {
 
 // 6 x dof: rows linear (m/s), then angular (rad/s) velocity, per unit joint rate.
 using ToolJacobian = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kMaxDof>;
+// 3 x dof: the linear velocity (m/s) of a point, per unit joint rate.
+using PointJacobian = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxDof>;
+
+class RobotModel;
+
+// The arm's effective mass at a point along a unit direction u [kg]:
+//   m_u = (u^T J M^-1 J^T u)^-1       (Khatib 1995; ISO/TS 15066 Annex A's m_R)
+// with M the joint-space inertia and J the point's linear Jacobian. A
+// direction the point cannot move in (u^T J M^-1 J^T u = 0) has infinite mass.
+// Preconditions: M symmetric positive definite, |u| = 1. Does not allocate.
+double effective_mass_kg(const JointMatrix& mass, const PointJacobian& jacobian,
+                         const Eigen::Vector3d& direction);
 
 class RobotModel {
  public:
@@ -101,6 +113,13 @@ class RobotModel {
   // Frame of links[link_index] (the child frame of joints[link_index], whose
   // origin lies on that joint's axis) in the base frame; 0 <= link_index < dof().
   Eigen::Isometry3d link_pose(const JointVector& q, int link_index) const;
+
+  // Linear Jacobian of a point fixed to links[link_index], given where it is
+  // at q [m, base frame]: column i is z_i x (p - o_i) for the joints that move
+  // the link (i <= link_index), zero for the others. KDL's Jacobian of the
+  // link frame with its reference point moved to p.
+  void point_jacobian(const JointVector& q, int link_index, const Eigen::Vector3d& point_m,
+                      PointJacobian* jacobian) const;
 
  private:
   struct Kdl;  // chain, solvers and preallocated scratch

@@ -455,6 +455,16 @@ double World::body_mass_kg(BodyId body) const {
   return 0.0;
 }
 
+Eigen::Matrix3d World::body_inertia_kgm2(BodyId body) const {
+  [[maybe_unused]] const BodyInfo& info = bodies_.at(body);
+  assert(info.kind == BodyInfo::Kind::kObstacle);
+  const btRigidBody& rigid = *impl_->rigid[body - 1 - dof()];
+  if (rigid.getInvMass() == 0.0) return Eigen::Matrix3d::Zero();
+  const Eigen::Matrix3d r = eig(rigid.getWorldTransform()).linear();
+  const btVector3 local = rigid.getLocalInertia();
+  return r * Eigen::Vector3d(local.x(), local.y(), local.z()).asDiagonal() * r.transpose();
+}
+
 double World::kinetic_energy_J() const {
   double energy = 0.0;
   const btMultiBody& arm = *impl_->arm;

@@ -122,6 +122,9 @@ class World {
   Eigen::Isometry3d link_pose(int link_index) const;       // URDF link frame
   Eigen::Isometry3d tool_pose() const;
   double body_mass_kg(BodyId body) const;
+  // Rotational inertia of an obstacle about its centre of mass (its pose's
+  // origin), in world axes [kg m^2]; zero for a fixed one.
+  Eigen::Matrix3d body_inertia_kgm2(BodyId body) const;
 
   // Energies of the rigid bodies (arm links and dynamic obstacles) [J];
   // potential energy relative to the world origin.

@@ -615,6 +615,77 @@ constexpr double kFiniteDifferenceStepMass_rad = 1e-5;
 constexpr double kCoriolisTolerance_Nm = 1e-7;
 constexpr double kPowerTolerance_W = 1e-6;
 
+// A point fixed to link i moves with the link: its Jacobian is the central
+// difference of link_pose(q, i) * p along each joint. With h = 1e-6 rad the
+// truncation error is ~h^2 |p| ~ 1e-12 m and the rounding error ~1e-16 / h
+// ~1e-10 m per rad: 1e-7 is far below any slip (a column of the wrong joint
+// is O(0.1) m per rad).
+TEST(BioRobModel, PointJacobianMatchesFiniteDifferencesOfTheLinksMotion) {
+  const RobotModel model(biorob());
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> offset(-0.05, 0.05);
+  for (int trial = 0; trial < 10; ++trial) {
+    const JointVector q = random_pose(biorob(), &rng);
+    for (int link = 0; link < model.dof(); ++link) {
+      const Eigen::Vector3d local(offset(rng), offset(rng), 0.1 + offset(rng));
+      const Eigen::Vector3d point = model.link_pose(q, link) * local;
+      PointJacobian jacobian;
+      model.point_jacobian(q, link, point, &jacobian);
+      ASSERT_EQ(jacobian.cols(), model.dof());
+      constexpr double h = 1e-6;
+      for (int i = 0; i < model.dof(); ++i) {
+        JointVector plus = q, minus = q;
+        plus(i) += h;
+        minus(i) -= h;
+        const Eigen::Vector3d column =
+            (model.link_pose(plus, link) * local - model.link_pose(minus, link) * local) / (2.0 * h);
+        EXPECT_LE((jacobian.col(i) - column).norm(), 1e-7)
+            << "link " << link << ", joint " << i << "\n" << jacobian.col(i).transpose() << "\n"
+            << column.transpose();
+      }
+    }
+  }
+}
+
+TEST(BioRobModel, PointJacobianAtTheToolPointIsTheToolJacobiansLinearPart) {
+  const RobotModel model(biorob());
+  std::mt19937 rng(32);
+  for (int trial = 0; trial < 10; ++trial) {
+    const JointVector q = random_pose(biorob(), &rng);
+    PointJacobian point;
+    model.point_jacobian(q, model.dof() - 1, model.tool_pose(q).translation(), &point);
+    ToolJacobian tool;
+    model.tool_jacobian(q, &tool);
+    EXPECT_LE((point - tool.topRows(3)).cwiseAbs().maxCoeff(), 1e-12);
+  }
+}
+
+// One link turning about z (tests/data/one_joint: inertia about the axis
+// 0.05 kg m^2): a point at radius r, pushed at an angle theta from the
+// tangent, feels m = I / (r cos theta)^2; radially it cannot move at all.
+TEST(EffectiveMass, OfAPointOnATurningLinkIsItsInertiaOverTheSquaredLeverArm) {
+  const RobotModel model(load_robot_description(std::filesystem::path(SEABED_SOURCE_ROOT) /
+                                                "tests/data/one_joint/one_joint.urdf"));
+  const JointVector q = joints({0.4});
+  JointMatrix mass;
+  model.mass_matrix(q, &mass);
+  ASSERT_NEAR(mass(0, 0), 0.05, 1e-12);
+  const Eigen::Isometry3d link = model.link_pose(q, 0);
+  for (const double r : {0.1, 0.3}) {
+    const Eigen::Vector3d point = link * Eigen::Vector3d(r, 0.0, 0.02);
+    PointJacobian jacobian;
+    model.point_jacobian(q, 0, point, &jacobian);
+    const Eigen::Vector3d radial = link.linear() * Eigen::Vector3d::UnitX();
+    const Eigen::Vector3d tangent = link.linear() * Eigen::Vector3d::UnitY();
+    for (const double theta : {0.0, 0.5, 1.2}) {
+      const Eigen::Vector3d u = std::cos(theta) * tangent + std::sin(theta) * radial;
+      const double expected = 0.05 / std::pow(r * std::cos(theta), 2);
+      EXPECT_NEAR(effective_mass_kg(mass, jacobian, u), expected, 1e-9 * expected) << r << " " << theta;
+    }
+    EXPECT_GT(effective_mass_kg(mass, jacobian, radial), 1e12);  // exactly infinite but for rounding
+  }
+}
+
 TEST(BioRobModel, CoriolisAndMassMatrixSatisfyThePowerBalance) {
   // Mdot - 2C is skew-symmetric, so q_dot^T (Mdot q_dot - 2 C q_dot) = 0: the
   // Coriolis and centrifugal forces do no work. With out = C^T q_dot
@@ -754,6 +825,9 @@ TEST(BioRobModel, EvaluatingTheModelDoesNotAllocate) {
     model.tool_kinematics(q, &pose, &jacobian);
     sink += pose.translation().z();
     for (int i = 0; i < model.dof(); ++i) sink += model.link_pose(q, i).translation().z();
+    PointJacobian point;
+    model.point_jacobian(q, 2, pose.translation(), &point);
+    sink += effective_mass_kg(m, point, Eigen::Vector3d::UnitY());
   }
   EXPECT_EQ(counter.stop(), 0);
   EXPECT_GT(sink, 0.0);  // keeps the calls observable

@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
+#include <string>
 
 #include "control/robot_model.h"
 #include "engine/world.h"
@@ -176,6 +178,92 @@ TEST_F(PhantomContactTest, TheArmsLinksHittingAFreePhantomPeakAtVTimesTheRootOfK
   std::printf("  arm (links only) at %.3f m/s normal speed, effective mass %.3f kg, mu %.3f kg: "
               "peak %.1f N, v sqrt(k mu) %.1f N\n", speed, m_arm, mu, peak, expected);
   EXPECT_NEAR(peak, expected, 0.10 * expected);
+}
+
+}  // namespace
+}  // namespace seabed
+
+namespace seabed {
+namespace {
+
+// The effective mass of ISO/TS 15066's energy model, m_u = (u^T J M^-1 J^T u)^-1,
+// checked against Bullet's own response: the arm at rest without gravity and
+// drives, a 10 N push along u for one 10 us step at a point of a link; the
+// point's velocity along u changes by F dt / m_u. At rest the step is exact
+// but for the body's tiny motion (1e-9 m): 0.5 % is generous for rounding
+// and Bullet's default link damping over 10 us, yet a missing link or a wrong
+// lever changes m_u by tens of percent.
+TEST_F(PhantomContactTest, BulletsArmGivesWayToAPushAsTheModelsEffectiveMassSays) {
+  WorldConfig config = config_;
+  config.gravity_m_per_s2.setZero();
+  const RobotModel model(robot_);
+  JointVector q(4);
+  q << 0.3, 0.4, 1.2, 0.9;
+  const JointVector rest = JointVector::Zero(4);
+  JointMatrix M;
+  model.mass_matrix(q, &M);
+  const Eigen::Vector3d directions[] = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
+                                        Eigen::Vector3d::UnitZ(),
+                                        Eigen::Vector3d(0.3, -0.8, 0.5).normalized()};
+  for (int link = 1; link < 4; ++link) {
+    for (const Eigen::Vector3d& u : directions) {
+      World world(robot_, config);
+      world.set_arm_state(q, rest);
+      const Eigen::Vector3d local(0.02, -0.01, 0.12);
+      const Eigen::Vector3d point = world.link_pose(link) * local;
+      PointJacobian J;
+      model.point_jacobian(q, link, point, &J);
+      const double m_model = effective_mass_kg(M, J, u);
+      const double force = 10.0, dt = 1e-5;
+      world.add_body_force(world.link_body(link), force * u, local);
+      world.step(dt);
+      const double dv = world.point_velocity(world.link_body(link), world.link_pose(link) * local).dot(u);
+      const double m_bullet = force * dt / dv;
+      std::printf("  link %d, u (%.2f %.2f %.2f): Bullet %.4f kg, model %.4f kg\n", link + 1, u.x(),
+                  u.y(), u.z(), m_bullet, m_model);
+      EXPECT_NEAR(m_bullet, m_model, 0.005 * m_model);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace seabed
+
+namespace seabed {
+namespace {
+
+// Bullet's compliant contact integrates the spring implicitly: an undamped
+// collision peaks low by about (pi/4) omega dt (omega = sqrt(k / mu); the
+// implicit step shrinks the amplitude by 1/sqrt(1 + omega^2 dt^2) per step
+// over the quarter period to the peak). docs/safety.md and the metrics'
+// step_deficit rest on this; measured here on free bodies at the plant's
+// 125 us step and at a quarter of it, over the body regions' range of
+// omega dt (0.007-0.06). Within 15 % of the law (measured 0.95-1.01 of it).
+TEST_F(PhantomContactTest, BulletsContactSpringPeaksLowByAQuarterPiOmegaDt) {
+  struct Case { double striker_kg, phantom_kg, k_N_per_m, v_m_per_s; };
+  for (const Case& c : {Case{1.0, 0.6, 75e3, 0.5}, Case{1.17, 4.4, 150e3, 0.35}, Case{1.17, 2.0, 40e3, 1.0},
+                        Case{1.17, 40.0, 25e3, 1.0}}) {
+    for (const double dt : {1.25e-4, 3.125e-5}) {
+      SCOPED_TRACE(std::to_string(c.phantom_kg) + " kg, dt " + std::to_string(dt));
+      World world(robot_, config_);
+      const BodyId striker = world.add_obstacle(
+          sphere("striker", 0.03, c.striker_kg, origin_ - Eigen::Vector3d(0.0605, 0, 0), 0.0));
+      const BodyId phantom = world.add_obstacle(sphere("phantom", 0.03, c.phantom_kg, origin_, c.k_N_per_m));
+      world.set_body_linear_velocity(striker, Eigen::Vector3d(c.v_m_per_s, 0, 0));
+      double peak = 0.0;
+      for (int k = 0; k < static_cast<int>(0.05 / dt); ++k) {
+        world.step(dt);
+        peak = std::max(peak, normal_force_on(world, phantom));
+      }
+      const double mu = c.striker_kg * c.phantom_kg / (c.striker_kg + c.phantom_kg);
+      const double law = c.v_m_per_s * std::sqrt(c.k_N_per_m * mu);
+      const double deficit = 1.0 - peak / law;
+      const double predicted = 0.25 * std::numbers::pi * std::sqrt(c.k_N_per_m / mu) * dt;
+      std::printf("  mu %.3f kg, k %.0f N/mm, dt %.2f us: peak %.2f%% low, (pi/4) omega dt %.2f%%\n", mu,
+                  c.k_N_per_m / 1e3, 1e6 * dt, 100.0 * deficit, 100.0 * predicted);
+      EXPECT_NEAR(deficit, predicted, 0.15 * predicted);
+    }
+  }
 }
 
 }  // namespace
