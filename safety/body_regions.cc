@@ -17,7 +17,16 @@ using Json = nlohmann::json;
 const std::set<std::string>& region_keys() {
   static const std::set<std::string> keys = {
       "name", "title", "quasi_static_force_N", "quasi_static_pressure_N_per_cm2",
-      "transient_allowed", "effective_mass_kg", "spring_constant_N_per_mm"};
+      "transient_allowed", "effective_mass_kg", "spring_constant_N_per_mm", "sources",
+      "pressure_area"};
+  return keys;
+}
+
+// The values a region's `sources` may speak for.
+const std::set<std::string>& sourced_keys() {
+  static const std::set<std::string> keys = {"quasi_static_force_N", "quasi_static_pressure_N_per_cm2",
+                                             "transient_allowed", "effective_mass_kg",
+                                             "spring_constant_N_per_mm"};
   return keys;
 }
 
@@ -85,13 +94,18 @@ BodyRegionTable parse_body_region_table(const std::string& text,
   if (!document.is_object()) reader.fail("", "expected a JSON object at the top level");
   for (auto it = document.begin(); it != document.end(); ++it)
     if (it.key() != "format" && it.key() != "source" && it.key() != "provenance" &&
-        it.key() != "regions")
-      reader.fail("/" + it.key(), "unknown key (keys: format, source, provenance, regions)");
+        it.key() != "sources" && it.key() != "regions")
+      reader.fail("/" + it.key(), "unknown key (keys: format, source, provenance, sources, regions)");
   if (reader.text(document, "format", "") != "seabed-body-regions/1")
     reader.fail("/format", "expected \"seabed-body-regions/1\"");
   BodyRegionTable table;
   table.file = file;
   table.source = reader.text(document, "source", "");
+  if (document.contains("sources")) {
+    const Json& sources = document["sources"];
+    if (!sources.is_object()) reader.fail("/sources", "expected an object of source ids and citations");
+    for (auto it = sources.begin(); it != sources.end(); ++it) table.sources[it.key()] = reader.text(sources, it.key(), "/sources");
+  }
   const Json& regions = reader.member(document, "regions", "");
   if (!regions.is_array() || regions.empty())
     reader.fail("/regions", "expected a non-empty array of body regions");
@@ -113,6 +127,22 @@ BodyRegionTable parse_body_region_table(const std::string& text,
     region.transient_allowed = reader.boolean(r, "transient_allowed", at);
     region.effective_mass_kg = reader.positive(r, "effective_mass_kg", at);
     region.spring_constant_N_per_m = 1.0e3 * reader.positive(r, "spring_constant_N_per_mm", at);
+    if (r.contains("pressure_area")) region.pressure_area = reader.text(r, "pressure_area", at);
+    if (r.contains("sources")) {
+      const Json& sources = r["sources"];
+      if (!sources.is_object())
+        reader.fail(at + "/sources", "expected an object: per value, an array of source ids");
+      for (auto it = sources.begin(); it != sources.end(); ++it) {
+        const std::string where = at + "/sources/" + it.key();
+        if (!sourced_keys().contains(it.key())) reader.fail(where, "not a value of the region");
+        if (!it.value().is_array()) reader.fail(where, "expected an array of source ids");
+        for (const Json& id : it.value()) {
+          if (!id.is_string() || !table.sources.contains(id.get<std::string>()))
+            reader.fail(where, "expected ids of /sources, got " + id.dump());
+          region.sources[it.key()].push_back(id.get<std::string>());
+        }
+      }
+    }
     table.regions.push_back(std::move(region));
   }
   return table;

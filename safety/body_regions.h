@@ -9,6 +9,7 @@
 // limit used here is the quasi-static one).
 
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,9 @@ struct BodyRegion {
   bool transient_allowed = true;             // the 2x transient factor applies
   double effective_mass_kg = 0.0;
   double spring_constant_N_per_m = 0.0;      // the file gives N/mm
+  std::string pressure_area;                 // the specific area whose pressure this is
+  // Per value (the file's key), the ids of the table's sources it was checked against.
+  std::map<std::string, std::vector<std::string>> sources;
 
   double transient_force_N() const {
     return transient_allowed ? 2.0 * quasi_static_force_N : quasi_static_force_N;
@@ -34,6 +38,7 @@ struct BodyRegion {
 
 struct BodyRegionTable {
   std::string source;
+  std::map<std::string, std::string> sources;  // id -> citation
   std::filesystem::path file;
   std::vector<BodyRegion> regions;
 
@@ -42,8 +47,10 @@ struct BodyRegionTable {
   std::vector<std::string> names() const;
 };
 
-// Strict: unknown or missing keys, wrong types, non-positive values and
-// duplicate names throw InputError naming the file and the field.
+// Strict: unknown or missing keys, wrong types, non-positive values,
+// duplicate names and a value citing a source the file does not list throw
+// InputError naming the file and the field. `sources` (top level and per
+// region) and `pressure_area` are optional.
 BodyRegionTable parse_body_region_table(const std::string& text,
                                         const std::filesystem::path& file);
 BodyRegionTable load_body_region_table(const std::filesystem::path& file);

@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "description/input_error.h"
 
@@ -17,16 +19,70 @@ struct Expected {
   bool transient;
 };
 
-// The values issue 6 quotes from ISO/TS 15066:2016 Tables A.2 and A.3.
+// The values issue 13 quotes from ISO/TS 15066:2016 Tables A.2 and A.3 (issue
+// 6 quoted the forces and five of the masses; it had the neck without the
+// 2x transient allowance, which the standard gives it: only the skull/forehead
+// and the face get none). Back/shoulders' mass and spring constant the issues
+// do not quote; the file's sources do.
 const std::map<std::string, Expected>& quoted() {
   static const std::map<std::string, Expected> values = {
       {"hand", {140, 0.6, 75, true}},          {"forearm", {160, 2.0, 40, true}},
       {"upper_arm", {150, 3.0, 30, true}},     {"chest", {140, 40.0, 25, true}},
-      {"abdomen", {110, -1, -1, true}},        {"pelvis", {180, -1, -1, true}},
-      {"thigh", {220, -1, -1, true}},          {"lower_leg", {130, -1, -1, true}},
-      {"skull_forehead", {130, 4.4, 150, false}}, {"face", {65, -1, -1, false}},
-      {"neck", {150, -1, -1, false}},          {"back_shoulders", {210, -1, -1, true}}};
+      {"abdomen", {110, 40.0, 10, true}},      {"pelvis", {180, 40.0, 25, true}},
+      {"thigh", {220, 75.0, 50, true}},        {"lower_leg", {130, 75.0, 60, true}},
+      {"skull_forehead", {130, 4.4, 150, false}}, {"face", {65, 4.4, 75, false}},
+      {"neck", {150, 1.2, 50, true}},          {"back_shoulders", {210, -1, -1, true}}};
   return values;
+}
+
+// Every value of the shipped table names the public sources it was checked
+// against; the ones with fewer than two are the ones docs/safety.md lists.
+TEST(BodyRegions, EveryValueOfTheShippedTableNamesItsPublicSources) {
+  const BodyRegionTable& table = iso_ts_15066();
+  EXPECT_GE(table.sources.size(), 2u);
+  std::vector<std::string> single;
+  for (const BodyRegion& r : table.regions) {
+    for (const char* key : {"quasi_static_force_N", "quasi_static_pressure_N_per_cm2", "transient_allowed",
+                            "effective_mass_kg", "spring_constant_N_per_mm"}) {
+      SCOPED_TRACE(r.name + " " + key);
+      const auto it = r.sources.find(key);
+      ASSERT_NE(it, r.sources.end());
+      ASSERT_GE(it->second.size(), 1u);
+      for (const std::string& id : it->second) {
+        EXPECT_TRUE(table.sources.contains(id)) << id;
+        EXPECT_NE(id, "iso_ts_15066");  // the origin, not a cross-check
+      }
+      if (it->second.size() < 2) single.push_back(r.name + "." + key);
+    }
+    EXPECT_FALSE(r.pressure_area.empty()) << r.name;
+  }
+  std::string list;
+  for (const std::string& s : single) list += " " + s;
+  std::printf("  values with one public source:%s\n", list.c_str());
+  const std::vector<std::string> expected = {
+      "back_shoulders.quasi_static_pressure_N_per_cm2", "abdomen.quasi_static_pressure_N_per_cm2",
+      "pelvis.quasi_static_pressure_N_per_cm2", "hand.quasi_static_pressure_N_per_cm2",
+      "thigh.quasi_static_pressure_N_per_cm2", "lower_leg.quasi_static_pressure_N_per_cm2"};
+  EXPECT_EQ(single, expected);
+}
+
+TEST(BodyRegions, ASourceIdTheFileDoesNotListIsRejected) {
+  const std::string text = R"({"format": "seabed-body-regions/1", "source": "test",
+    "sources": {"a": "a paper"},
+    "regions": [{"name": "hand", "title": "Hands", "quasi_static_force_N": 140,
+                 "quasi_static_pressure_N_per_cm2": 190, "transient_allowed": true,
+                 "effective_mass_kg": 0.6, "spring_constant_N_per_mm": 75,
+                 "sources": {"effective_mass_kg": ["a", "b"]}}]})";
+  try {
+    parse_body_region_table(text, "t.json");
+    FAIL() << "accepted an unknown source id";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "/regions/0/sources/effective_mass_kg");
+    EXPECT_NE(std::string(e.what()).find("\"b\""), std::string::npos) << e.what();
+  }
+  const std::string ok = std::string(text).replace(text.find(", \"b\""), 5, "");
+  EXPECT_EQ(parse_body_region_table(ok, "t.json").regions.at(0).sources.at("effective_mass_kg"),
+            std::vector<std::string>{"a"});
 }
 
 TEST(BodyRegions, TheShippedTableHoldsTheValuesQuotedFromIsoTs15066) {
