@@ -8,6 +8,7 @@ add_library(seabed_control
   controller.cc
   observers.cc
   trajectory.cc
+  speed_limit.cc
   inverse_kinematics.cc)
 target_include_directories(seabed_control PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seabed_control

@@ -89,6 +89,25 @@ double Trajectory::planned_duration_s() const {
   return total;
 }
 
+void Trajectory::set_time_rate(double rate, double rate_dot_per_s) {
+  rate_ = std::clamp(rate, 0.0, 1.0);
+  rate_dot_ = rate_dot_per_s;
+  scaled_ = scaled_ || rate_ != 1.0 || rate_dot_ != 0.0;
+}
+
+double Trajectory::segment_time(double time_s) {
+  if (clock_segment_ != current_) {  // the segment began at segment_start_s_
+    clock_segment_ = current_;
+    clock_s_ = rate_ * (time_s - segment_start_s_);
+  } else {
+    clock_s_ += rate_ * (time_s - clock_at_s_);
+  }
+  clock_at_s_ = time_s;
+  // Unscaled: the elapsed time itself, as before the clock existed.
+  if (!scaled_) clock_s_ = time_s - segment_start_s_;
+  return clock_s_;
+}
+
 void Trajectory::cartesian_sample(const Segment& seg, double s, JointVector* q) const {
   const Eigen::Vector3d x = seg.x_start + s * (seg.x_end - seg.x_start);
   const double pitch = seg.pitch_start + s * (seg.pitch_end - seg.pitch_start);
@@ -108,7 +127,8 @@ const Reference& Trajectory::update(double time_s, const Eigen::Vector3d& tool_p
   }
   Segment& seg = segments_[current_];
   ref.segment = current_;
-  const double local = time_s - segment_start_s_;
+  ref.time_rate = rate_;
+  const double local = segment_time(time_s);
   const double duration = seg.waypoint.duration_s;
   if (local < duration) {
     ref.waiting = false;
@@ -117,8 +137,9 @@ const Reference& Trajectory::update(double time_s, const Eigen::Vector3d& tool_p
     if (seg.waypoint.kind == Waypoint::Kind::kJoint) {
       const JointVector delta = seg.q_end - seg.q_start;
       ref.q_d_rad = seg.q_start + sc.s * delta;
-      ref.q_dot_d_rad_per_s = (sc.ds / duration) * delta;
-      ref.q_ddot_d_rad_per_s2 = (sc.dds / (duration * duration)) * delta;
+      ref.q_dot_d_rad_per_s = (rate_ * sc.ds / duration) * delta;
+      ref.q_ddot_d_rad_per_s2 =
+          (rate_ * rate_ * sc.dds / (duration * duration) + rate_dot_ * sc.ds / duration) * delta;
     } else {
       // Along the straight line; derivatives by central differences in the
       // path parameter (the IK is smooth away from singularities).
@@ -131,7 +152,8 @@ const Reference& Trajectory::update(double time_s, const Eigen::Vector3d& tool_p
       cartesian_sample(seg, sc.s + kH, &q_plus);
       const JointVector dq_ds = (q_plus - q_minus) / (2.0 * kH);
       const JointVector d2q_ds2 = (q_plus - 2.0 * ref.q_d_rad + q_minus) / (kH * kH);
-      const double s_dot = sc.ds / duration, s_ddot = sc.dds / (duration * duration);
+      const double s_dot = rate_ * sc.ds / duration;
+      const double s_ddot = rate_ * rate_ * sc.dds / (duration * duration) + rate_dot_ * sc.ds / duration;
       ref.q_dot_d_rad_per_s = s_dot * dq_ds;
       ref.q_ddot_d_rad_per_s2 = s_ddot * dq_ds + s_dot * s_dot * d2q_ds2;
     }
@@ -143,7 +165,9 @@ const Reference& Trajectory::update(double time_s, const Eigen::Vector3d& tool_p
   ref.q_dot_d_rad_per_s.setZero(n);
   ref.q_ddot_d_rad_per_s2.setZero(n);
   ref.x_d_m = seg.x_end;
-  double released_s = segment_start_s_ + duration;
+  // Scaled, the segment ended when its clock got there (now, the first time).
+  if (segment_ended_s_ < 0.0) segment_ended_s_ = scaled_ ? time_s : segment_start_s_ + duration;
+  double released_s = scaled_ ? segment_ended_s_ : segment_start_s_ + duration;
   if (seg.stop_index >= 0) {
     StopPointRecord& record = stops_[seg.stop_index];
     if (record.reached_s < 0.0) {
@@ -161,6 +185,7 @@ const Reference& Trajectory::update(double time_s, const Eigen::Vector3d& tool_p
   ref.waiting = false;
   if (time_s >= released_s + seg.waypoint.dwell_s) {
     ++current_;
+    segment_ended_s_ = -1.0;
     segment_start_s_ = released_s + seg.waypoint.dwell_s;
     if (current_ >= static_cast<int>(segments_.size())) {
       finished_at_s_ = released_s;

@@ -42,6 +42,7 @@ struct Reference {
   int segment = 0;                    // index of the waypoint being approached
   bool waiting = false;               // held at a stop point
   bool finished = false;              // past the last waypoint
+  double time_rate = 1.0;             // trajectory time per control time (set_time_rate)
 };
 
 struct StopPointRecord {
@@ -67,6 +68,16 @@ class Trajectory {
   // The reference at time t. `tool_position_m` is the controller's estimate of
   // the tool point (from the joint encoders), for the stop-point gates.
   const Reference& update(double time_s, const Eigen::Vector3d& tool_position_m);
+  // The last reference update() returned.
+  const Reference& reference() const { return reference_; }
+
+  // Time scaling (the speed limit, control/speed_limit.h): from the next
+  // update() on, a segment's time runs at `rate` (in [0, 1]) per control time,
+  // changing at rate_dot; the reference's velocity scales by the rate and its
+  // acceleration by rate^2 plus rate_dot times the velocity at full rate.
+  // Waiting at a stop point and dwelling run in control time. Never called:
+  // the plan as it was, bit for bit.
+  void set_time_rate(double rate, double rate_dot_per_s);
 
   const std::vector<StopPointRecord>& stop_points() const { return stops_; }
   double planned_duration_s() const;  // sum of segment durations and dwells
@@ -85,6 +96,13 @@ class Trajectory {
   int current_ = 0;
   double segment_start_s_ = 0.0;
   double finished_at_s_ = -1.0;
+  // Time scaling (set_time_rate): the segment's own clock.
+  double segment_time(double time_s);
+  bool scaled_ = false;
+  double rate_ = 1.0, rate_dot_ = 0.0;
+  int clock_segment_ = -1;
+  double clock_s_ = 0.0, clock_at_s_ = 0.0;
+  double segment_ended_s_ = -1.0;     // control time its clock reached the duration
 };
 
 }  // namespace seabed

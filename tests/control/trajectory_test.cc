@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <numbers>
 
 namespace seabed {
@@ -36,6 +37,45 @@ TEST_F(TrajectoryTest, QuinticJointSegmentStartsAndEndsAtRestOnItsTargets) {
   EXPECT_LT((r.q_d_rad - w.q_rad).norm(), 1e-12);
   trajectory.update(2.001, far);
   EXPECT_DOUBLE_EQ(trajectory.finished_at_s(), 2.0);
+}
+
+// Time scaling (the speed limit): at a constant rate r the reference at
+// control time t is the plan's at r t, its velocity r times the plan's, its
+// acceleration r^2 times; the segment ends at T / r and the next one starts
+// from there. Against a second, unscaled trajectory sampled at r t.
+TEST_F(TrajectoryTest, AConstantTimeRateSlowsTheSegmentUniformly) {
+  TrajectorySpec spec;
+  spec.start_q_rad = start_;
+  Waypoint w;
+  w.q_rad = (JointVector(4) << 0.5, 0.6, 1.2, 1.0).finished();
+  w.duration_s = 1.0;
+  Waypoint back = w;
+  back.q_rad = start_;
+  spec.waypoints = {w, back};
+  const Eigen::Vector3d far(9, 9, 9);
+  for (const double rate : {0.25, 0.6}) {
+    SCOPED_TRACE(rate);
+    Trajectory scaled(spec, model_, robot_), plan(spec, model_, robot_);
+    const double period = 1e-3;
+    const int periods = static_cast<int>(std::lround(1.0 / rate / period));
+    for (int k = 0; k < periods; ++k) {
+      const double t = k * period;
+      scaled.set_time_rate(rate, 0.0);
+      const Reference& r = scaled.update(t, far);
+      const Reference& p = plan.update(rate * t, far);
+      ASSERT_EQ(r.segment, 0);
+      EXPECT_EQ(r.time_rate, rate);
+      EXPECT_LT((r.q_d_rad - p.q_d_rad).norm(), 1e-9) << t;
+      EXPECT_LT((r.q_dot_d_rad_per_s - rate * p.q_dot_d_rad_per_s).norm(), 1e-9) << t;
+      EXPECT_LT((r.q_ddot_d_rad_per_s2 - rate * rate * p.q_ddot_d_rad_per_s2).norm(), 1e-7) << t;
+    }
+    // Past T / r the first segment is done and the second begins from its end.
+    scaled.set_time_rate(rate, 0.0);
+    scaled.update(1.0 / rate + 0.01, far);
+    const Reference& next = scaled.update(1.0 / rate + 0.02, far);
+    EXPECT_EQ(next.segment, 1);
+    EXPECT_LT((next.q_d_rad - w.q_rad).norm(), 1e-3);
+  }
 }
 
 TEST_F(TrajectoryTest, CartesianSegmentKeepsTheToolOnTheStraightLine) {
