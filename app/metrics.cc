@@ -1,5 +1,6 @@
 #include "app/metrics.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -33,6 +34,26 @@ double mean(const std::vector<double>& y) {
   return y.empty() ? 0.0 : s / static_cast<double>(y.size());
 }
 
+// One contact event of a phantom (collision_metrics.h).
+nlohmann::json contact_event_json(const ContactEvent& e) {
+  return {{"start_s", e.start_s},
+          {"end_s", e.end_s},
+          {"peak_force_N", e.peak_force_N},
+          {"peak_time_s", e.peak_time_s},
+          {"peak_pressure_N_per_cm2", e.peak_pressure_N_per_cm2},
+          {"energy_J", e.energy_J},
+          {"speed_m_per_s", e.speed_m_per_s},
+          {"normal_speed_m_per_s", e.normal_speed_m_per_s},
+          {"arm_effective_mass_kg", e.arm_effective_mass_kg},
+          {"reduced_mass_kg", e.reduced_mass_kg},
+          {"predicted_force_N", e.predicted_force_N},
+          {"prediction_error", e.prediction_error},
+          {"implied_arm_mass_kg", e.implied_arm_mass_kg},
+          {"permissible_speed_m_per_s", e.permissible_speed_m_per_s},
+          {"step_deficit", e.step_deficit},
+          {"pass", e.pass}};
+}
+
 }  // namespace
 
 void compute_sample_metrics(const std::vector<Sample>& samples, double period_s, Metrics* m) {
@@ -55,6 +76,11 @@ void compute_sample_metrics(const std::vector<Sample>& samples, double period_s,
       if (m->contact.mode_entered_s < 0.0) m->contact.mode_entered_s = s.t_s;
     }
     if (s.in_contact && m->contact.first_true_contact_s < 0.0) m->contact.first_true_contact_s = s.t_s;
+    if (s.time_rate < 1.0 && !s.trajectory_finished) m->speed_limit.time_limited_s += period_s;
+    m->speed_limit.min_rate = std::min(m->speed_limit.min_rate, s.time_rate);
+    if (s.speed_allowed_m_per_s >= 0.0 &&
+        (m->speed_limit.lowest_allowed_m_per_s < 0.0 || s.speed_allowed_m_per_s < m->speed_limit.lowest_allowed_m_per_s))
+      m->speed_limit.lowest_allowed_m_per_s = s.speed_allowed_m_per_s;
   }
   const Sample& last = samples.back();
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -102,7 +128,11 @@ nlohmann::json Metrics::to_json() const {
     stops.push_back({{"name", s.name}, {"planned_s", s.planned_s}, {"reached_s", s.reached_s},
                      {"error_m", s.error_m}});
   json safety_json = json::array();
-  for (const PhantomContact& c : safety)
+  for (const PhantomContact& c : safety) {
+    json recontacts = json::array();
+    for (const ContactEvent& e : c.recontacts) recontacts.push_back(contact_event_json(e));
+    const ContactEvent* worst =
+        c.worst_recontact >= 0 ? &c.recontacts[static_cast<std::size_t>(c.worst_recontact)] : nullptr;
     safety_json.push_back({{"name", c.name},
                            {"body_region", c.body_region},
                            {"kind", c.kind},
@@ -121,8 +151,27 @@ nlohmann::json Metrics::to_json() const {
                            {"impact_speed_m_per_s", c.impact_speed_m_per_s},
                            {"impact_normal_speed_m_per_s", c.impact_normal_speed_m_per_s},
                            {"hic15", c.hic15},
+                           // Power and force limiting (ISO/TS 15066 Annex A), per contact event.
+                           {"arm_effective_mass_kg", c.first_impact.arm_effective_mass_kg},
+                           {"reduced_mass_kg", c.first_impact.reduced_mass_kg},
+                           {"predicted_force_N", c.first_impact.predicted_force_N},
+                           {"first_impact_peak_force_N", c.first_impact.peak_force_N},
+                           {"prediction_error", c.first_impact.prediction_error},
+                           {"recontact_count", c.recontacts.size()},
+                           {"worst_recontact_peak_force_N", worst ? worst->peak_force_N : 0.0},
+                           {"worst_recontact", c.worst_recontact},
+                           {"unrecorded_events", c.unrecorded_events},
+                           {"permissible_speed_m_per_s", c.permissible.v_max_m_per_s},
+                           {"permissible_speed_force_m_per_s", c.permissible.v_max_force_m_per_s},
+                           {"permissible_speed_pressure_m_per_s", c.permissible.v_max_pressure_m_per_s},
+                           {"permissible_force_limit_N", c.permissible.force_limit_N},
+                           {"pressure_binds", c.permissible.pressure_binds},
+                           {"transient_contact_permitted", c.transient_contact_permitted},
+                           {"first_impact", contact_event_json(c.first_impact)},
+                           {"recontacts", recontacts},
                            {"pass", c.pass},
                            {"verdict", c.verdict}});
+  }
   const DetectionMetrics& d = detection;
   json j = {
       {"scenario", scenario},
@@ -164,6 +213,13 @@ nlohmann::json Metrics::to_json() const {
         {"first_false_trigger_s", d.first_false_trigger_s},
         {"force_error_rms_N", d.force_error_rms_N},
         {"force_error_max_N", d.force_error_max_N}}},
+      {"speed_limit",
+       {{"enabled", speed_limit.enabled},
+        {"zones", speed_limit.zones},
+        {"segment_rates", speed_limit.segment_rates},
+        {"time_limited_s", speed_limit.time_limited_s},
+        {"min_rate", speed_limit.min_rate},
+        {"lowest_allowed_m_per_s", speed_limit.lowest_allowed_m_per_s}}},
       {"verdict", pass ? "pass" : "fail"},
       {"failed_expectations", failed_expectations},
   };

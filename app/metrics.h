@@ -52,6 +52,16 @@ struct DetectionMetrics {
   double force_error_max_N = 0.0;
 };
 
+// The speed limit (safety.speed_limit) over the run.
+struct SpeedLimitMetrics {
+  bool enabled = false;
+  std::vector<std::string> zones;         // the zones it watched
+  std::vector<double> segment_rates;      // planned ahead, per waypoint (control/speed_limit.h)
+  double time_limited_s = 0.0;            // time the trajectory ran slower than planned (before its end)
+  double min_rate = 1.0;                  // the lowest time rate
+  double lowest_allowed_m_per_s = -1.0;   // the lowest normal speed it allowed; -1: never near a zone
+};
+
 struct Metrics {
   std::string scenario;
   std::string controller;
@@ -69,6 +79,7 @@ struct Metrics {
   ContactMetrics contact;
   std::vector<PhantomContact> safety;     // one per phantom, in scenario order
   DetectionMetrics detection;
+  SpeedLimitMetrics speed_limit;
   bool pass = true;
   std::vector<std::string> failed_expectations;
 

@@ -75,7 +75,54 @@ nlohmann::json metrics_document(const Metrics& metrics) {
   return j;
 }
 
-std::string timeseries_csv_header(int dof) {
+// One header cell, quoted when the name holds a comma, a quote or a line break.
+void append_cell_name(std::string* out, const std::string& name) {
+  *out += ',';
+  if (name.find_first_of(",\"\r\n") == std::string::npos) {
+    *out += name;
+    return;
+  }
+  *out += '"';
+  for (const char c : name) {
+    if (c == '"') *out += '"';
+    *out += c;
+  }
+  *out += '"';
+}
+
+void append_track_names(std::string* out, const SafetyRecorder& tracks) {
+  for (const PhantomTrack& p : tracks.phantoms()) {
+    const std::string stem = "phantom_" + p.name + "_";
+    for (const char* column : {"force_N", "speed_m_per_s", "x_m", "y_m", "z_m"}) append_cell_name(out, stem + column);
+  }
+  for (const ObjectTrack& o : tracks.objects()) {
+    const std::string stem = "object_" + o.name + "_";
+    for (const char* column : {"x_m", "y_m", "z_m", "qx", "qy", "qz", "qw", "grasped"})
+      append_cell_name(out, stem + column);
+  }
+}
+
+// The tracks' values of period k (zeros past their end: a run stopped early).
+void append_track_values(std::string* out, const SafetyRecorder& tracks, std::size_t k) {
+  for (const PhantomTrack& p : tracks.phantoms()) {
+    const bool have = k < p.force_N.size();
+    *out += ',';
+    append_number(out, have ? p.force_N[k] : 0.0);
+    *out += ',';
+    append_number(out, have ? p.velocity_m_per_s[k].norm() : 0.0);
+    append_values(out, have ? p.position_m[k] : Eigen::Vector3d::Zero());
+  }
+  for (const ObjectTrack& o : tracks.objects()) {
+    const bool have = k < o.pose.size();
+    const Eigen::Isometry3d pose = have ? o.pose[k] : Eigen::Isometry3d::Identity();
+    const Eigen::Quaterniond q(pose.rotation());
+    append_values(out, pose.translation());
+    append_values(out, Eigen::Vector4d(q.x(), q.y(), q.z(), q.w()));
+    *out += have && o.grasped[k] ? ",1" : ",0";
+  }
+}
+
+std::string timeseries_csv_header(int dof, const SafetyRecorder* tracks) {
   std::string h = "t_s";
   append_joint_names(&h, "q", "rad", dof);
   append_joint_names(&h, "q_d", "rad", dof);
@@ -89,12 +136,15 @@ std::string timeseries_csv_header(int dof) {
   append_axis_names(&h, "f_contact_", "N");
   append_axis_names(&h, "tool_", "m");
   append_axis_names(&h, "tool_d_", "m");
-  h += ",contact_mode,in_contact\n";
+  h += ",contact_mode,in_contact,time_rate,speed_allowed_m_per_s";
+  if (tracks != nullptr) append_track_names(&h, *tracks);
+  h += '\n';
   return h;
 }
 
-void write_timeseries_csv(const std::vector<Sample>& samples, int dof, int every, std::ostream* out) {
-  *out << timeseries_csv_header(dof);
+void write_timeseries_csv(const std::vector<Sample>& samples, int dof, int every, std::ostream* out,
+                          const SafetyRecorder* tracks) {
+  *out << timeseries_csv_header(dof, tracks);
   std::string row;
   for (std::size_t k = 0; k < samples.size(); k += static_cast<std::size_t>(every)) {
     const Sample& s = samples[k];
@@ -113,7 +163,12 @@ void write_timeseries_csv(const std::vector<Sample>& samples, int dof, int every
     append_values(&row, s.tool_m);
     append_values(&row, s.tool_d_m);
     row += s.contact_mode ? ",1" : ",0";
-    row += s.in_contact ? ",1\n" : ",0\n";
+    row += s.in_contact ? ",1," : ",0,";
+    append_number(&row, s.time_rate);
+    row += ',';
+    append_number(&row, s.speed_allowed_m_per_s);
+    if (tracks != nullptr) append_track_values(&row, *tracks, k);
+    row += '\n';
     *out << row;
   }
 }
@@ -189,7 +244,7 @@ void write_run_files(const RunRecord& record, const fs::path& dir, int csv_every
   // The joint count from the scenario, so that a run stopped before its first
   // period still gets the full header.
   const int dof = static_cast<int>(record.scenario->trajectory.start_q_rad.size());
-  write_timeseries_csv(*record.samples, dof, csv_every, &csv);
+  write_timeseries_csv(*record.samples, dof, csv_every, &csv, record.tracks);
   write_file(dir / "timeseries.csv", csv.str());
   write_file(dir / "junit.xml", junit_xml(record));
   write_file(dir / "report.html", report_html(record));

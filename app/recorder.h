@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/metrics.h"
+#include "app/safety_recorder.h"
 #include "app/scenario.h"
 #include "app/session.h"
 
@@ -25,6 +26,9 @@ struct RunRecord {
   // Why the run stopped before its duration ("diverged at t = ...",
   // "interrupted by SIGINT at t = ..."); empty when it ran to the end.
   std::string stop_reason;
+  // The phantoms' and grasped bodies' tracks, in step with the samples (null:
+  // none recorded, e.g. a live recording).
+  const SafetyRecorder* tracks = nullptr;
 };
 
 // Metrics::to_json() plus "incomplete": true when the run was cut short
@@ -33,9 +37,14 @@ nlohmann::json metrics_document(const Metrics& metrics);
 
 // timeseries.csv: the header (names with units, 1-based joint numbers), then
 // every `every`-th control period (the first, the (every+1)-th, ...). Numbers
-// in the shortest text that reads back to the same double.
-std::string timeseries_csv_header(int dof);
-void write_timeseries_csv(const std::vector<Sample>& samples, int dof, int every, std::ostream* out);
+// in the shortest text that reads back to the same double. With `tracks`,
+// after the samples' columns: per phantom its force, speed and position
+// (phantom_<name>_force_N, _speed_m_per_s, _x_m, _y_m, _z_m) and per grasped
+// body its pose and whether it is held (object_<name>_x_m ... _qw, _grasped);
+// a name that needs it is quoted as CSV quotes (RFC 4180).
+std::string timeseries_csv_header(int dof, const SafetyRecorder* tracks = nullptr);
+void write_timeseries_csv(const std::vector<Sample>& samples, int dof, int every, std::ostream* out,
+                          const SafetyRecorder* tracks = nullptr);
 
 // junit.xml: one testsuite named after the scenario; a testcase "run completes"
 // (failing with the stop reason when the run was cut short), then one per

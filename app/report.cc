@@ -52,6 +52,34 @@ void append_joint_series(std::string* out, const char* name, const std::vector<S
   *out += ']';
 }
 
+// Per phantom its force with its limit; each plotted point the largest force
+// of the periods it stands for, so that a short impact shows at its peak.
+void append_phantom_series(std::string* out, const std::vector<Sample>& samples, std::size_t stride,
+                           const Scenario& scenario, const SafetyRecorder& tracks) {
+  *out += ",\"phantoms\":[";
+  for (std::size_t i = 0; i < tracks.phantoms().size() && i < scenario.phantoms.size(); ++i) {
+    const PhantomTrack& p = tracks.phantoms()[i];
+    const PhantomSpec& spec = scenario.phantoms[i];
+    if (i > 0) *out += ',';
+    *out += json({{"name", spec.name},
+                  {"region", spec.region.name},
+                  {"clamped", spec.clamped},
+                  {"transient_limit_N", spec.region.transient_force_N()},
+                  {"quasi_static_limit_N", spec.region.quasi_static_force_N}})
+                .dump();
+    out->pop_back();  // the object goes on with the series
+    *out += ",\"force_N\":[";
+    for (std::size_t k = 0; k < samples.size(); k += stride) {
+      if (k > 0) *out += ',';
+      double peak = 0.0;
+      for (std::size_t j = k; j < std::min(k + stride, p.force_N.size()); ++j) peak = std::max(peak, p.force_N[j]);
+      append_plot_number(out, peak);
+    }
+    *out += "]}";
+  }
+  *out += ']';
+}
+
 std::string series_json(const std::vector<Sample>& samples, std::size_t stride) {
   const int dof = samples.empty() ? 0 : static_cast<int>(samples.front().q_rad.size());
   std::string out = "{\"t_s\":[";
@@ -82,6 +110,8 @@ std::string series_json(const std::vector<Sample>& samples, std::size_t stride) 
   append_series(&out, samples, stride, [](const Sample& s) { return s.contact_mode ? 1.0 : 0.0; });
   out += ",\"in_contact\":";
   append_series(&out, samples, stride, [](const Sample& s) { return s.in_contact ? 1.0 : 0.0; });
+  out += ",\"time_rate\":";
+  append_series(&out, samples, stride, [](const Sample& s) { return s.time_rate; });
   out += '}';
   return out;
 }
@@ -204,6 +234,88 @@ void safety_table(const json& safety, const json& detection, std::ostringstream*
      << detection["contact_mode_entries"].get<int>() << " contact-mode entries.</p>\n";
 }
 
+// Power and force limiting per phantom: the first impact and the worst
+// re-contact side by side against the ISO/TS 15066 energy model, every
+// re-contact's peak, and the permissible speeds.
+void pfl_tables(const json& safety, const json& speed_limit, std::ostringstream* h) {
+  if (!safety.is_array() || safety.empty()) return;
+  const auto num = [](const json& o, const char* key, int digits) {
+    return o.contains(key) && o[key].is_number() ? significant(o[key].get<double>(), digits) : std::string("–");
+  };
+  const auto event_cells = [&](const json& e, bool known) {
+    if (!known) return std::string("<td colspan=\"9\">–</td>");
+    const bool model = e.value("arm_effective_mass_kg", 0.0) > 0.0;
+    std::string cells = "<td>" + num(e, "start_s", 4) + " s</td><td>" + num(e, "normal_speed_m_per_s", 3) +
+                        " m/s</td><td>" + (model ? num(e, "arm_effective_mass_kg", 3) + " kg" : "–") +
+                        "</td><td>" + (model ? num(e, "reduced_mass_kg", 3) + " kg" : "–") + "</td><td>" +
+                        (model ? num(e, "predicted_force_N", 4) + " N" : "–") + "</td><td>" +
+                        num(e, "peak_force_N", 4) + " N</td><td>" +
+                        (model ? number(100.0 * e.value("prediction_error", 0.0), 1) + " %" : "–") +
+                        "</td><td>" + (model ? num(e, "permissible_speed_m_per_s", 3) + " m/s" : "–") + "</td>";
+    return cells + verdict_cell(e.value("pass", true));
+  };
+  *h << "<h3>Power and force limiting <small>ISO/TS 15066 Annex A: F = v &radic;(&mu; k), "
+        "&mu; = (1/m<sub>H</sub> + 1/m<sub>R</sub>)<sup>-1</sup>, v<sub>max</sub> = F<sub>limit</sub> / "
+        "&radic;(&mu; k); m<sub>R</sub> the arm's effective mass along the contact normal (link side, "
+        "true model), v the normal approach speed just before the contact</small></h3>\n";
+  *h << "<table><thead><tr><th>phantom</th><th>contact</th><th>at</th><th>normal speed</th><th>m<sub>R</sub></th>"
+        "<th>&mu;</th><th>predicted</th><th>measured peak</th><th>error</th><th>v<sub>max</sub></th>"
+        "<th>verdict</th></tr></thead><tbody>\n";
+  for (const json& s : safety) {
+    if (!s.value("contact", false)) {
+      *h << "<tr><td>" << escape_markup(s.value("name", "")) << "</td><td>no contact</td>"
+         << "<td colspan=\"9\">–</td></tr>\n";
+      continue;
+    }
+    const json recontacts = s.value("recontacts", json::array());
+    const int worst = s.value("worst_recontact", -1);
+    *h << "<tr><td rowspan=\"2\">" << escape_markup(s.value("name", "")) << "<br><small>"
+       << escape_markup(s.value("body_region", "")) << ", " << escape_markup(s.value("kind", ""))
+       << "</small></td><td>first impact</td>" << event_cells(s.value("first_impact", json::object()), true)
+       << "</tr>\n<tr><td>worst re-contact"
+       << (recontacts.empty() ? std::string(" (none)")
+                              : " (" + std::to_string(worst + 1) + " of " + std::to_string(recontacts.size()) + ")")
+       << "</td>"
+       << event_cells(worst >= 0 ? recontacts.at(static_cast<std::size_t>(worst)) : json::object(), worst >= 0)
+       << "</tr>\n";
+  }
+  *h << "</tbody></table>\n";
+  for (const json& s : safety) {
+    const json recontacts = s.value("recontacts", json::array());
+    if (recontacts.empty()) continue;
+    *h << "<p>" << escape_markup(s.value("name", "")) << ": " << recontacts.size()
+       << " re-contact" << (recontacts.size() == 1 ? "" : "s") << " after the first impact, peaks ";
+    for (std::size_t i = 0; i < recontacts.size(); ++i)
+      *h << (i ? ", " : "") << num(recontacts[i], "peak_force_N", 4) << " N at " << num(recontacts[i], "start_s", 4)
+         << " s";
+    *h << ".</p>\n";
+  }
+  *h << "<table><thead><tr><th>phantom</th><th>body region</th><th>m<sub>R</sub> at the first impact</th>"
+        "<th>v<sub>max</sub>, force</th><th>v<sub>max</sub>, pressure &times; area</th><th>binds</th>"
+        "<th>first impact</th></tr></thead><tbody>\n";
+  for (const json& s : safety) {
+    const bool known = s.value("arm_effective_mass_kg", 0.0) > 0.0;
+    const double pressure = s.value("permissible_speed_pressure_m_per_s", -1.0);
+    *h << "<tr><td>" << escape_markup(s.value("name", "")) << "</td><td>" << escape_markup(s.value("body_region", ""))
+       << "</td><td>" << (known ? num(s, "arm_effective_mass_kg", 3) + " kg" : "–") << "</td><td>"
+       << (known ? num(s, "permissible_speed_force_m_per_s", 3) + " m/s" : "–") << "</td><td>"
+       << (known && pressure >= 0.0 ? significant(pressure, 3) + " m/s" : "–") << "</td><td>"
+       << (known ? (s.value("pressure_binds", false) ? "pressure" : "force") : "–") << "</td><td>"
+       << num(s, "impact_normal_speed_m_per_s", 3) << " m/s</td></tr>\n";
+  }
+  *h << "</tbody></table>\n";
+  for (const json& s : safety)
+    if (s.value("contact", false) && !s.value("transient_contact_permitted", true))
+      *h << "<p class=\"note\">ISO/TS 15066 permits no transient contact with the "
+         << escape_markup(s.value("body_region", "")) << " (" << escape_markup(s.value("name", ""))
+         << "): this run judged it against the quasi-static limits; avoid such contact by design.</p>\n";
+  if (speed_limit.is_object() && speed_limit.value("enabled", false))
+    *h << "<p>Speed limit on (zones: " << escape_markup(speed_limit["zones"].dump()) << "): the trajectory ran "
+       << "slower than planned for " << num(speed_limit, "time_limited_s", 4) << " s, at a rate down to "
+       << num(speed_limit, "min_rate", 3) << "; the lowest normal speed it allowed toward a zone "
+       << num(speed_limit, "lowest_allowed_m_per_s", 3) << " m/s.</p>\n";
+}
+
 // Planned ends of the waypoints' segments, with no waiting at stop points.
 json planned_marks(const Scenario& scenario) {
   json marks = json::array();
@@ -281,6 +393,7 @@ std::string report_html(const RunRecord& r) {
   metrics_tables(m, &h);
   h << "</section>\n<section><h2>Safety</h2>\n";
   safety_table(metrics["safety"], metrics["detection"], &h);
+  pfl_tables(metrics["safety"], metrics["speed_limit"], &h);
   h << "</section>\n";
   h << "<section><h2>Joint errors <small>q<sub>d</sub> − q, with the planned ends of the segments "
        "(paper Fig. 5)</small></h2><div id=\"joint-errors\" class=\"plots\"></div></section>\n"
@@ -290,10 +403,22 @@ std::string report_html(const RunRecord& r) {
        "(estimated), joint side (Fig. 8)</small></h2><div id=\"torques\" class=\"plots\"></div></section>\n"
        "<section><h2>Contact force <small>estimated |F<sub>ext</sub>| vs true, with the threshold and the "
        "contact-mode band (Fig. 6)</small></h2><div id=\"contact-force\" class=\"plots\"></div></section>\n";
+  if (r.tracks != nullptr && !scenario.phantoms.empty())
+    h << "<section><h2>Phantom force <small>the normal force on each body-region phantom against its "
+         "ISO/TS 15066 limit, with the first impact and the re-contacts (each point the largest force of "
+         "the periods it stands for)</small></h2><div id=\"phantom-force\" class=\"plots\"></div></section>\n";
+  if (m.speed_limit.enabled)
+    h << "<section><h2>Speed limit <small>the trajectory's time rate (1: as planned)</small></h2>"
+         "<div id=\"time-rate\" class=\"plots\"></div></section>\n";
   h << "<script type=\"application/json\" id=\"seabed-meta\">" << json_for_script(meta.dump())
     << "</script>\n";
-  h << "<script type=\"application/json\" id=\"seabed-series\">" << series_json(samples, stride)
-    << "</script>\n";
+  std::string series = series_json(samples, stride);
+  if (r.tracks != nullptr) {
+    series.pop_back();
+    append_phantom_series(&series, samples, stride, scenario, *r.tracks);
+    series += '}';
+  }
+  h << "<script type=\"application/json\" id=\"seabed-series\">" << series << "</script>\n";
   h << "<script>\n" << web_assets::uplot_js() << "\n</script>\n";
   h << "<script>\n" << web_assets::report_js() << "\n</script>\n</body>\n</html>\n";
   return h.str();

@@ -83,6 +83,30 @@ std::string run_summary(const RunRecord& record, const fs::path& out_dir) {
   s << "  contact force       max true " << printf_string("%.2f N", c.max_true_force_N) << ", max estimated "
     << printf_string("%.2f N", c.max_estimated_force_N) << ", torque drift "
     << printf_string("%.4f Nm/s", c.control_torque_drift_Nm_per_s) << "\n";
+  for (const PhantomContact& p : m.safety) {
+    s << "  phantom " << p.name << std::string(p.name.size() < 12 ? 12 - p.name.size() : 1, ' ') << p.body_region
+      << ", " << p.kind << ": ";
+    if (!p.contact) {
+      s << "no contact\n";
+      continue;
+    }
+    const ContactEvent& f = p.first_impact;
+    s << printf_string("first impact %.3f m/s", f.normal_speed_m_per_s);
+    if (f.arm_effective_mass_kg > 0.0)
+      s << printf_string(", m_R %.3f kg, predicted %.1f N, measured %.1f N (%+.1f %%)", f.arm_effective_mass_kg,
+                         f.predicted_force_N, f.peak_force_N, 100.0 * f.prediction_error);
+    else
+      s << printf_string(", measured %.1f N", f.peak_force_N);
+    s << "; " << p.recontacts.size() << " re-contact" << (p.recontacts.size() == 1 ? "" : "s");
+    if (p.worst_recontact >= 0)
+      s << printf_string(" (worst %.1f N)", p.recontacts[static_cast<std::size_t>(p.worst_recontact)].peak_force_N);
+    if (p.permissible.v_max_m_per_s > 0.0) s << printf_string("; v_max %.3f m/s", p.permissible.v_max_m_per_s);
+    s << printf_string("; limit %.0f N: ", p.limit_N) << (p.pass ? "pass" : "FAIL") << "\n";
+    if (!p.pass || !p.transient_contact_permitted) s << "    " << p.verdict << "\n";
+  }
+  if (m.speed_limit.enabled)
+    s << "  speed limit         on: slower than planned for " << printf_string("%.3f s", m.speed_limit.time_limited_s)
+      << printf_string(", rate down to %.3f", m.speed_limit.min_rate) << "\n";
   s << "  verdict             " << (m.pass ? "PASS" : "FAIL");
   if (record.scenario != nullptr)
     s << " (" << record.scenario->expect.size() << " expectation"
@@ -116,6 +140,7 @@ int run_command(const RunOptions& options) {
   record.scenario = &session->scenario();
   record.metrics = &metrics;
   record.samples = &session->samples();
+  record.tracks = &session->safety_record();
   record.stop_reason = stop_reason(metrics, signal_number);
   write_run_files(record, out_dir, options.csv_every);
   std::fputs(run_summary(record, out_dir).c_str(), stdout);

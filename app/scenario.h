@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "control/controller.h"
+#include "control/speed_limit.h"
 #include "control/trajectory.h"
 #include "engine/plant.h"
 #include "safety/body_regions.h"
@@ -76,6 +77,10 @@ struct Scenario {
   SensorConfig sensors;                // sensors.joint_noise_std_rad, sensors.seed, ...
   std::vector<Disturbance> disturbances;
   std::vector<Expectation> expect;
+  // safety.speed_limit: the zones (the phantoms' and the declared ones) in the
+  // world frame, with their regions' body models; the session moves them into
+  // the controller's base frame.
+  SpeedLimitParams speed_limit;
 };
 
 }  // namespace seabed

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <set>
@@ -79,6 +80,14 @@ constexpr const char* kFormat = R"({
               "quantize": "bool", "seed": "integer"},
   "disturbances": [{"body": "string", "force_N": "vector3", "point_m": "vector3",
                     "start_s": "number", "end_s": "number"}],
+  "safety": {
+    "speed_limit": {"enabled": "bool", "margin": "number", "distance_m": "number",
+                    "deceleration_m_per_s2": "number", "tool_radius_m": "number",
+                    "phantoms": "bool",
+                    "zones": [{"name": "string", "region": "string", "mode": "string",
+                               "position_m": "vector3", "radius_m": "number",
+                               "contact_area_cm2": "number"}]}
+  },
   "expect": {"*": {"lt": "number", "le": "number", "gt": "number", "ge": "number"}}
 })";
 
@@ -940,6 +949,71 @@ void read_world(const Node& world, const RobotDescription& robot, Scenario* s) {
   }
 }
 
+// A zone of the speed limit from a body region: its model and the force that
+// binds (the transient force limit, or the transient pressure limit times the
+// contact area when that is lower). Clamped: backed, m_H -> infinity.
+SpeedLimitZone speed_limit_zone(const std::string& name, const BodyRegion& region, bool clamped,
+                                const Eigen::Vector3d& centre_m, double radius_m,
+                                double contact_area_cm2) {
+  SpeedLimitZone z;
+  z.name = name;
+  z.region = region.name;
+  z.centre_m = centre_m;
+  z.radius_m = radius_m;
+  z.human_mass_kg = clamped ? std::numeric_limits<double>::infinity() : region.effective_mass_kg;
+  z.stiffness_N_per_m = region.spring_constant_N_per_m;
+  z.force_limit_N = region.transient_force_N();
+  if (contact_area_cm2 > 0.0)
+    z.force_limit_N = std::min(z.force_limit_N, region.transient_pressure_N_per_cm2() * contact_area_cm2);
+  return z;
+}
+
+void read_safety(const Node& node, Scenario* s) {
+  node.expect_object("an object with speed_limit");
+  const Node limit = node["speed_limit"];
+  limit.expect_object(
+      "an object with enabled, margin, distance_m, deceleration_m_per_s2, tool_radius_m, phantoms, zones");
+  SpeedLimitParams& p = s->speed_limit;
+  p.enabled = limit["enabled"].boolean_or(p.enabled);
+  p.margin = limit["margin"].number_or(p.margin, left_open(0.0, 1.0, "a fraction of the permissible speed", ""));
+  p.distance_m = limit["distance_m"].number_or(
+      p.distance_m, closed(0.0, 10.0, "the distance within which a zone counts", "m"));
+  p.deceleration_m_per_s2 = limit["deceleration_m_per_s2"].number_or(
+      p.deceleration_m_per_s2, left_open(0.0, 100.0, "a braking deceleration", "m/s^2"));
+  p.tool_radius_m = limit["tool_radius_m"].number_or(
+      p.tool_radius_m, closed(0.0, 1.0, "the radius about the tool point that may strike", "m"));
+  if (limit["phantoms"].boolean_or(true))
+    for (const PhantomSpec& ph : s->phantoms) {
+      const auto it = std::find_if(s->obstacles.begin(), s->obstacles.end(),
+                                   [&](const ObstacleSpec& o) { return o.name == ph.name; });
+      assert(it != s->obstacles.end());
+      p.zones.push_back(speed_limit_zone(ph.name, ph.region, ph.clamped, it->pose.translation(),
+                                         it->radius_m, ph.contact_area_cm2));
+    }
+  for (const Node& zone : limit["zones"].elements("an array of zones")) {
+    zone.expect_object("a zone: an object with name, region, mode, position_m, radius_m, contact_area_cm2");
+    const std::string name = zone["name"].nonempty_string("a non-empty zone name");
+    const Node region = zone["region"];
+    const std::string region_name = region.nonempty_string("a body region of ISO/TS 15066");
+    const BodyRegionTable& table = iso_ts_15066();
+    const BodyRegion* found = table.find(region_name);
+    if (found == nullptr)
+      region.fail("no body region \"" + region_name + "\" in " + table.file.filename().string() +
+                  "; regions: " + join(table.names(), ", "));
+    const Node mode = zone["mode"];
+    const std::string m = mode.string_or("free", "\"free\" or \"clamped\"");
+    if (m != "free" && m != "clamped") mode.fail_expected("\"free\" or \"clamped\"");
+    const Eigen::Vector3d centre = zone["position_m"].vector3(closed(-100.0, 100.0, "a coordinate", "m"));
+    const double radius = zone["radius_m"].number(closed(0.0, 10.0, "a radius", "m"));
+    const double area = zone["contact_area_cm2"].number_or(
+        0.0, closed(0.0, 1e4, "a contact area (0: the force limit only)", "cm^2"));
+    p.zones.push_back(speed_limit_zone(name, *found, m == "clamped", centre, radius, area));
+  }
+  if (p.enabled && p.zones.empty())
+    limit["enabled"].fail("the speed limit is on but has no zone: no phantom in world.phantoms "
+                          "(or \"phantoms\": false) and no safety.speed_limit.zones");
+}
+
 Waypoint waypoint(const Node& node, const RobotDescription& robot) {
   node.expect_object("a waypoint: an object with duration_s and q_deg or position_m + pitch_deg");
   Waypoint w;
@@ -1180,6 +1254,7 @@ Scenario convert(const Context& context, const Json& document) {
   read_sensors(root["sensors"], robot, &s);
   read_disturbances(root["disturbances"], robot, &s);
   read_expectations(root["expect"], &s);
+  read_safety(root["safety"], &s);
   return s;
 }
 

@@ -42,6 +42,15 @@ Session::Session(const Scenario& scenario)
   if (!why.empty()) throw InputError(scenario_.file.string(), "/control", why);
   supervisor_ = std::make_unique<ContactSupervisor>(supervision, robot_.torque_limits());
   trajectory_ = std::make_unique<Trajectory>(scenario_.trajectory, controller_->model(), robot_);
+  if (scenario_.speed_limit.enabled) {
+    SpeedLimitParams limit = scenario_.speed_limit;
+    const std::string problem = limit.validate();
+    if (!problem.empty()) throw InputError(scenario_.file.string(), "/safety/speed_limit", problem);
+    // Declared in the world; the controller's model works in the base frame.
+    const Eigen::Isometry3d world_to_base = plant_->world().config().base_pose.inverse();
+    for (SpeedLimitZone& zone : limit.zones) zone.centre_m = world_to_base * zone.centre_m;
+    speed_limiter_ = std::make_unique<SpeedLimiter>(limit, controller_->model(), scenario_.trajectory, robot_);
+  }
 
   std::sort(scenario_.grasps.begin(), scenario_.grasps.end(),
             [](const GraspEvent& a, const GraspEvent& b) { return a.time_s < b.time_s; });
@@ -126,6 +135,11 @@ bool Session::step() {
 
   const SensorReadings& readings = plant_->readings();
   const ControlOutput& estimates = controller_->estimate(readings);
+  if (speed_limiter_) {
+    const SpeedLimitState& limit =
+        speed_limiter_->update(estimates, trajectory_->reference(), scenario_.control_period_s);
+    trajectory_->set_time_rate(limit.rate, limit.rate_dot_per_s);
+  }
   const Reference& reference = trajectory_->update(t, estimates.tool_position_m);
   const ControlOutput& control = controller_->update(readings, reference);
   const SupervisorState& supervision = supervisor_->apply(t, control, reference);
@@ -154,6 +168,9 @@ void Session::record(const ControlOutput& control, const SupervisorState& superv
   s.contact_mode = supervision.contact_mode;
   s.tool_m = truth.tool_pose.translation();
   s.tool_d_m = reference.x_d_m;
+  s.time_rate = reference.time_rate;
+  s.trajectory_finished = reference.finished;
+  if (speed_limiter_) s.speed_allowed_m_per_s = speed_limiter_->state().allowed_m_per_s;
   // True contact force on the arm from obstacles (not arm-payload contacts of a grasp).
   const std::vector<BodyInfo>& bodies = plant_->world().bodies();
   for (const ContactPoint& c : truth.contacts) {
@@ -191,6 +208,11 @@ const Metrics& Session::finish() {
   m.execution_time_s = trajectory_->finished_at_s();
   m.stop_points = trajectory_->stop_points();
   compute_sample_metrics(samples_, scenario_.control_period_s, &m);
+  m.speed_limit.enabled = speed_limiter_ != nullptr;
+  if (speed_limiter_) {
+    for (const SpeedLimitZone& zone : speed_limiter_->params().zones) m.speed_limit.zones.push_back(zone.name);
+    m.speed_limit.segment_rates = speed_limiter_->segment_rates();
+  }
   compute_safety_metrics(scenario_, *safety_, samples_, &m);
   check_expectations(scenario_.expect, &m);
   if (!m.diverged.empty()) {

@@ -23,6 +23,7 @@
 #include "app/safety_recorder.h"
 #include "app/scenario.h"
 #include "control/controller.h"
+#include "control/speed_limit.h"
 #include "control/trajectory.h"
 #include "engine/plant.h"
 #include "safety/contact_supervisor.h"
@@ -40,6 +41,11 @@ struct Sample {
   Eigen::Vector3d tool_d_m = Eigen::Vector3d::Zero();
   bool contact_mode = false;
   bool in_contact = false;                                       // true contact of arm and obstacle
+  // The speed limit (safety.speed_limit): the trajectory's time rate and the
+  // normal speed it allowed toward the zone that bound (-1: none near).
+  double time_rate = 1.0;
+  double speed_allowed_m_per_s = -1.0;
+  bool trajectory_finished = false;   // past the trajectory's last waypoint
 };
 
 class Session {
@@ -85,6 +91,8 @@ class Session {
   ContactSupervisor& supervisor() { return *supervisor_; }
   const Trajectory& trajectory() const { return *trajectory_; }
   const SafetyRecorder& safety_record() const { return *safety_; }
+  // The speed limit, when the scenario has it on (else null).
+  const SpeedLimiter* speed_limiter() const { return speed_limiter_.get(); }
 
  private:
   void record(const ControlOutput& control, const SupervisorState& supervision,
@@ -96,6 +104,7 @@ class Session {
   std::unique_ptr<Controller> controller_;
   std::unique_ptr<ContactSupervisor> supervisor_;
   std::unique_ptr<Trajectory> trajectory_;
+  std::unique_ptr<SpeedLimiter> speed_limiter_;
   std::vector<BodyId> event_bodies_, disturbance_bodies_;
   std::size_t next_event_ = 0;
   MotorCommand command_;

@@ -20,6 +20,8 @@
 #include "app/sweep.h"
 #include "control/robot_model.h"
 #include "description/input_error.h"
+#include "safety/body_regions.h"
+#include "safety/collision_metrics.h"
 #include "svg_plot.h"
 
 namespace seabed {
@@ -69,7 +71,7 @@ void scenarios_table() {
   std::printf("| scenario | controller | region, kind | impact speed | peak force | quasi-static "
               "force | limit | energy | HIC15 | contact mode after | peak before detection | "
               "false triggers | verdict |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-  for (const char* name : {"hand_clamp", "forearm_strike", "head_impact"}) {
+  for (const char* name : {"hand_clamp", "forearm_strike", "head_impact", "chest_strike"}) {
     for (const char* kind : {"basic", "extended"}) {
       const Result r = run(kRoot / "assets/scenarios" / (std::string(name) + ".json"), controller(kind));
       const PhantomContact& c = r.metrics.safety.at(0);
@@ -208,6 +210,139 @@ void elasticity() {
   }
 }
 
+
+// Runs, two at a time (the machine has two cores).
+std::vector<Result> run_all(const std::vector<std::pair<fs::path, std::vector<std::string>>>& runs) {
+  std::vector<Result> results(runs.size());
+  for (std::size_t k = 0; k < runs.size(); k += 2) {
+    std::vector<std::future<Result>> jobs;
+    for (std::size_t j = k; j < std::min(k + 2, runs.size()); ++j)
+      jobs.push_back(std::async(std::launch::async, [&runs, j] { return run(runs[j].first, runs[j].second); }));
+    for (std::size_t j = 0; j < jobs.size(); ++j) results[k + j] = jobs[j].get();
+  }
+  return results;
+}
+
+fs::path scenario_file(const std::string& name) { return kRoot / "assets/scenarios" / (name + ".json"); }
+
+std::string event_cells(const ContactEvent& e) {
+  if (e.arm_effective_mass_kg <= 0.0) return printf_string("%.3f s | - | - | - | %.1f N | - |", e.start_s, e.peak_force_N);
+  return printf_string("%.3f s | %.3f m/s | %.3f kg | %.1f N | %.1f N | %+.1f %% |", e.start_s, e.normal_speed_m_per_s,
+                       e.arm_effective_mass_kg, e.predicted_force_N, e.peak_force_N, 100.0 * e.prediction_error);
+}
+
+// Power and force limiting (ISO/TS 15066 Annex A): each contact against the
+// energy model, the arm's effective mass against what the peaks imply, the
+// permissible speeds, and the speed limit.
+void power_force_limiting() {
+  // 1. The shipped phantom scenarios, first impact and worst re-contact.
+  const char* phantom_scenarios[] = {"hand_clamp", "forearm_strike", "head_impact", "chest_strike"};
+  std::vector<std::pair<fs::path, std::vector<std::string>>> shipped;
+  for (const char* name : phantom_scenarios)
+    for (const char* kind : {"basic", "extended"}) shipped.push_back({scenario_file(name), controller(kind)});
+  const std::vector<Result> shipped_runs = run_all(shipped);
+  std::printf("\n| scenario | controller | region, kind | contact | at | normal speed | m_R | predicted | "
+              "measured | error | re-contacts | verdict |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (std::size_t i = 0; i < shipped_runs.size(); ++i) {
+    const Result& r = shipped_runs[i];
+    const PhantomContact& c = r.metrics.safety.at(0);
+    const char* kind = i % 2 == 0 ? "basic, no contact mode" : "extended";
+    std::printf("| %s | %s | %s, %s | first impact | %s %zu | %s |\n", r.metrics.scenario.c_str(), kind,
+                c.body_region.c_str(), c.kind.c_str(), event_cells(c.first_impact).c_str(), c.recontacts.size(),
+                c.pass ? "pass" : "**fail**");
+    if (c.worst_recontact >= 0)
+      std::printf("| | | | worst re-contact (%d of %zu) | %s | |\n", c.worst_recontact + 1, c.recontacts.size(),
+                  event_cells(c.recontacts[static_cast<std::size_t>(c.worst_recontact)]).c_str());
+  }
+
+  // 2. m_R against the mass the measured peak implies, over regions and
+  // speeds, at the default physics step and at a quarter of it.
+  struct Case { const char* region; double sweep_s; };
+  const Case cases[] = {{"neck", 0.8}, {"neck", 1.5}, {"neck", 2.8}, {"skull_forehead", 0.8},
+                        {"skull_forehead", 1.5}, {"skull_forehead", 2.8}, {"chest", 0.8}, {"chest", 1.5},
+                        {"chest", 2.8}};
+  std::vector<std::pair<fs::path, std::vector<std::string>>> grid;
+  for (const int substeps : {8, 32})
+    for (const Case& c : cases)
+      grid.push_back({scenario_file("head_impact"),
+                      {"physics.substeps=" + std::to_string(substeps), std::string("world.phantoms.0.region=") + c.region,
+                       "trajectory.waypoints.1.duration_s=" + printf_string("%.1f", c.sweep_s),
+                       "duration_s=" + printf_string("%.1f", 1.8 + c.sweep_s + 0.2)}});
+  const std::vector<Result> grid_runs = run_all(grid);
+  std::printf("\n| physics step | region | sweep | normal speed | m_R (model) | m_R implied by F/v | error | "
+              "predicted v sqrt(mu k) | measured | error | (pi/4) omega dt |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (std::size_t i = 0; i < grid_runs.size(); ++i) {
+    const Case& c = cases[i % std::size(cases)];
+    const Scenario& s = grid_runs[i].session->scenario();
+    const ContactEvent& e = grid_runs[i].metrics.safety.at(0).first_impact;
+    const double dt = s.control_period_s / s.substeps;
+    const double omega = std::sqrt(s.phantoms.at(0).stiffness_N_per_m / e.reduced_mass_kg);
+    std::printf("| %.1f us | %s | %.1f s | %.3f m/s | %.3f kg | %.3f kg | %+.1f %% | %.1f N | %.1f N | %+.1f %% | %.1f %% |\n",
+                1e6 * dt, c.region, c.sweep_s, e.normal_speed_m_per_s, e.arm_effective_mass_kg, e.implied_arm_mass_kg,
+                100.0 * (e.implied_arm_mass_kg / e.arm_effective_mass_kg - 1.0), e.predicted_force_N, e.peak_force_N,
+                100.0 * e.prediction_error, 100.0 * 0.25 * 3.14159265358979 * omega * dt);
+  }
+
+  // 3. Permissible speeds: each shipped phantom for the arm's m_R at its first
+  // impact; every region for the m_R of the sweep's contact pose.
+  std::printf("\n| scenario | phantom | region, kind | m_R at the first impact | v_max (force) | v_max (pressure x area) | "
+              "binds | first impact speed |\n|---|---|---|---|---|---|---|---|\n");
+  for (std::size_t i = 1; i < shipped_runs.size(); i += 2) {
+    const Result& r = shipped_runs[i];
+    const PhantomContact& c = r.metrics.safety.at(0);
+    const PhantomSpec& spec = r.session->scenario().phantoms.at(0);
+    std::printf("| %s | %s | %s, %s | %.3f kg | %.3f m/s | %.3f m/s (%.0f cm2) | %s | %.3f m/s |\n",
+                r.metrics.scenario.c_str(), c.name.c_str(), c.body_region.c_str(), c.kind.c_str(),
+                c.first_impact.arm_effective_mass_kg, c.permissible.v_max_force_m_per_s,
+                c.permissible.v_max_pressure_m_per_s, spec.contact_area_cm2,
+                c.permissible.pressure_binds ? "pressure" : "force", c.first_impact.normal_speed_m_per_s);
+  }
+  const double m_R = shipped_runs[5].metrics.safety.at(0).first_impact.arm_effective_mass_kg;  // head_impact, extended
+  std::printf("\nFor the arm's %.2f kg at the gripper in the sweep of head_impact (force limits only):\n\n"
+              "| region | transient limit | m_H | k | v_max, free | v_max, clamped (m_H -> infinity) |\n"
+              "|---|---|---|---|---|---|\n",
+              m_R);
+  for (const BodyRegion& region : iso_ts_15066().regions) {
+    const PermissibleSpeed free_part = permissible_speed(region, false, m_R, 0.0);
+    const PermissibleSpeed clamped = permissible_speed(region, true, m_R, 0.0);
+    std::printf("| %s | %.0f N%s | %.1f kg | %.0f N/mm | %.3f m/s | %.3f m/s |\n", region.name.c_str(),
+                region.transient_force_N(), region.transient_allowed ? "" : " (no 2x)", region.effective_mass_kg,
+                region.spring_constant_N_per_m / 1e3, free_part.v_max_m_per_s, clamped.v_max_m_per_s);
+  }
+
+  // 4. The speed limit.
+  std::vector<std::pair<fs::path, std::vector<std::string>>> limited;
+  for (const char* name : {"head_impact", "forearm_strike", "chest_strike"})
+    for (const char* kind : {"basic", "extended"})
+      for (const bool on : {false, true}) {
+        std::vector<std::string> o = controller(kind);
+        o.push_back("duration_s=6");
+        if (on) o.push_back("safety.speed_limit.enabled=true");
+        limited.push_back({scenario_file(name), o});
+      }
+  const std::vector<Result> limited_runs = run_all(limited);
+  std::printf("\n| scenario | controller | speed limit | sweep rate | first impact speed | v_max | first impact peak "
+              "(predicted) | worst re-contact | verdict | execution time |\n|---|---|---|---|---|---|---|---|---|---|\n");
+  for (std::size_t i = 0; i < limited_runs.size(); ++i) {
+    const Result& r = limited_runs[i];
+    const PhantomContact& c = r.metrics.safety.at(0);
+    const bool on = i % 2 == 1;
+    const double base = limited_runs[i - (on ? 1 : 0)].metrics.execution_time_s;
+    const std::vector<double>& rates = r.metrics.speed_limit.segment_rates;
+    std::printf("| %s | %s | %s | %s | %.3f m/s | %.3f m/s | %.1f N (%.1f N) | %s | %s | %.3f s%s |\n",
+                r.metrics.scenario.c_str(), (i / 2) % 2 == 0 ? "basic" : "extended", on ? "on" : "off",
+                on && !rates.empty() ? printf_string("%.2f", rates.back()).c_str() : "1",
+                c.first_impact.normal_speed_m_per_s, c.permissible.v_max_m_per_s, c.first_impact.peak_force_N,
+                c.first_impact.predicted_force_N,
+                c.worst_recontact >= 0
+                    ? printf_string("%.1f N (%zu)", c.recontacts[static_cast<std::size_t>(c.worst_recontact)].peak_force_N,
+                                    c.recontacts.size()).c_str()
+                    : "none",
+                c.pass ? "pass" : "**fail**", r.metrics.execution_time_s,
+                on ? printf_string(" (+%.3f s)", r.metrics.execution_time_s - base).c_str() : "");
+  }
+}
+
 }  // namespace
 }  // namespace seabed
 
@@ -219,6 +354,7 @@ int main(int argc, char** argv) {
     seabed::scenarios_table();
     seabed::threshold_window(docs);
     seabed::elasticity();
+    seabed::power_force_limiting();
   } catch (const seabed::InputError& error) {
     std::fprintf(stderr, "%s\n", error.what());
     return 2;

@@ -48,8 +48,18 @@ void world_fields(const WorldFrame& w, const SceneInfo& scene, nlohmann::json* j
                         {"force_N", w.phantom_force_N[k]},
                         {"limit_N", ph.limit_N},
                         {"over_limit", w.phantom_force_N[k] > ph.limit_N}});
+    if (k < w.phantom_m_R_kg.size()) {
+      nlohmann::json& p = phantoms.back();
+      p["m_R_kg"] = w.phantom_m_R_kg[k];
+      p["v_normal_m_per_s"] = w.phantom_v_normal_m_per_s[k];
+      p["v_max_m_per_s"] = w.phantom_v_max_m_per_s[k];
+    }
   }
   m["phantoms"] = std::move(phantoms);
+  m["speed_limit"] = {{"time_rate", w.time_rate},
+                      {"allowed_m_per_s", w.speed_allowed_m_per_s >= 0.0
+                                              ? nlohmann::json(w.speed_allowed_m_per_s)
+                                              : nlohmann::json(nullptr)}};
   nlohmann::json objects = nlohmann::json::array();
   for (std::size_t k = 0; k < w.object_p_m.size() && k < scene.scenario.obstacles.size(); ++k) {
     const Eigen::Quaterniond& q = w.object_q[k];

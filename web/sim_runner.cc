@@ -23,6 +23,9 @@ void prepare(WorldFrame* f, int dof, std::size_t objects, std::size_t phantoms) 
   f->object_p_m.assign(objects, Eigen::Vector3d::Zero());
   f->object_q.assign(objects, Eigen::Quaterniond::Identity());
   f->phantom_force_N.assign(phantoms, 0.0);
+  f->phantom_m_R_kg.assign(phantoms, 0.0);
+  f->phantom_v_normal_m_per_s.assign(phantoms, 0.0);
+  f->phantom_v_max_m_per_s.assign(phantoms, 0.0);
 }
 
 }  // namespace
@@ -375,7 +378,18 @@ void SimRunner::fill(Session& s, const SceneInfo& scene, WorldFrame* f) {
     const int id = scene.phantoms[k].body;
     f->phantom_force_N[k] =
         id >= 0 && id < static_cast<int>(truth.peak_normal_force_N.size()) ? truth.peak_normal_force_N[id] : 0.0;
+    if (id < 0 || id >= static_cast<int>(truth.body_poses.size()) || k >= scene.scenario.phantoms.size() ||
+        k >= f->phantom_m_R_kg.size())
+      continue;
+    const PhantomApproach a = phantom_approach(
+        s.safety_record().model(), s.safety_record().base_pose(), truth, scene.scenario.phantoms[k],
+        truth.body_poses[id].translation(), s.plant().world().body_linear_velocity(id));
+    f->phantom_m_R_kg[k] = a.arm_effective_mass_kg;
+    f->phantom_v_normal_m_per_s[k] = a.normal_speed_m_per_s;
+    f->phantom_v_max_m_per_s[k] = a.permissible_speed_m_per_s;
   }
+  f->time_rate = x.time_rate;
+  f->speed_allowed_m_per_s = x.speed_allowed_m_per_s;
   const std::size_t n = std::min(scene.obstacle_ids.size(), f->object_p_m.size());
   for (std::size_t k = 0; k < n; ++k) {
     const int id = scene.obstacle_ids[k];

@@ -70,6 +70,13 @@ struct WorldFrame {
   std::vector<Eigen::Vector3d> object_p_m;
   std::vector<Eigen::Quaterniond> object_q;
   std::vector<double> phantom_force_N;   // per scene phantom: largest normal force in the period
+  // Per scene phantom, for the arm as it is now (power and force limiting,
+  // app/safety_recorder.h phantom_approach): the arm's effective mass at the
+  // tool point toward the phantom, the tool's normal speed toward it (> 0:
+  // closing in), the permissible speed.
+  std::vector<double> phantom_m_R_kg, phantom_v_normal_m_per_s, phantom_v_max_m_per_s;
+  double time_rate = 1.0;                // the speed limit's trajectory time rate
+  double speed_allowed_m_per_s = -1.0;   // the normal speed it allows now; -1: off or no zone near
   bool diverged = false;
 };
 

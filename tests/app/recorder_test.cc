@@ -6,10 +6,12 @@
 #include <gtest/gtest.h>
 #include <tinyxml.h>
 
+#include <algorithm>
 #include <sstream>
 #include <string>
 
 #include "app/report.h"
+#include "app/scenario_loader.h"
 
 namespace seabed {
 namespace {
@@ -104,7 +106,7 @@ TEST(TimeseriesCsv, HasTheHeaderForTheJointCountEvenWithNoSamples) {
             "tau_c1_Nm,tau_c2_Nm,tau_el_hat1_Nm,tau_el_hat2_Nm,tau_el_true1_Nm,tau_el_true2_Nm,"
             "tau_ext_hat1_Nm,tau_ext_hat2_Nm,f_ext_hat_x_N,f_ext_hat_y_N,f_ext_hat_z_N,f_contact_x_N,"
             "f_contact_y_N,f_contact_z_N,tool_x_m,tool_y_m,tool_z_m,tool_d_x_m,tool_d_y_m,tool_d_z_m,"
-            "contact_mode,in_contact\n");
+            "contact_mode,in_contact,time_rate,speed_allowed_m_per_s\n");
 }
 
 TEST(TimeseriesCsv, WritesNumbersThatReadBackExactly) {
@@ -120,7 +122,27 @@ TEST(TimeseriesCsv, WritesNumbersThatReadBackExactly) {
   EXPECT_EQ(std::stod(row.substr(0, row.find(','))), s.t_s);
   EXPECT_EQ(row.substr(0, row.find(',')), "0.30000000000000004");
   EXPECT_NE(row.find(",0.3333333333333333,"), std::string::npos) << row;
-  EXPECT_EQ(row.substr(row.size() - 5), ",1,0\n");  // contact_mode, in_contact
+  EXPECT_EQ(row.substr(row.size() - 10), ",1,0,1,-1\n");  // contact_mode, in_contact, time_rate, speed_allowed
+}
+
+// A phantom whose name holds a comma and a quote: its columns are quoted as
+// CSV quotes (RFC 4180), so the header still splits into the right cells.
+TEST(TimeseriesCsv, QuotesAPhantomNameThatNeedsIt) {
+  const std::string text = R"({"name": "q", "duration_s": 0.01,
+    "world": {"phantoms": [{"name": "a,\"b", "region": "hand", "mode": "free", "radius_m": 0.05,
+                             "position_m": [0.5, 0.5, 0.5], "contact_area_cm2": 1}]},
+    "trajectory": {"start_q_deg": [0, 17.19, 91.67, 71.05],
+                   "waypoints": [{"duration_s": 0.01, "q_deg": [0, 17.19, 91.67, 71.05]}]}})";
+  Session session(parse_scenario(text, "q.json", {}));
+  session.run();
+  std::ostringstream csv;
+  write_timeseries_csv(session.samples(), 4, 1, &csv, &session.safety_record());
+  const std::string header = csv.str().substr(0, csv.str().find('\n'));
+  EXPECT_NE(header.find(R"(,"phantom_a,""b_force_N",)"), std::string::npos) << header;
+  EXPECT_NE(header.find(R"(,"phantom_a,""b_z_m")"), std::string::npos) << header;
+  // Ten rows of the 10 ms run, each with the phantom's five cells.
+  const std::string rows = csv.str().substr(header.size() + 1);
+  EXPECT_EQ(std::count(rows.begin(), rows.end(), '\n'), 10);
 }
 
 }  // namespace

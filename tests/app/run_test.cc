@@ -5,6 +5,7 @@
 #include <tinyxml.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -29,8 +30,9 @@ constexpr double kFixtureDuration_s = 1.0;
 constexpr double kPeriod_s = 1e-3;
 constexpr int kFixtureExpectations = 3;
 constexpr int kDof = 4;
-// t, 8 joint quantities, 4 vectors of 3, contact_mode, in_contact.
-constexpr int kCsvColumns = 1 + 8 * kDof + 4 * 3 + 2;
+// t, 8 joint quantities, 4 vectors of 3, contact_mode, in_contact, time_rate,
+// speed_allowed_m_per_s (the fixture has no phantom and grasps nothing).
+constexpr int kCsvColumns = 1 + 8 * kDof + 4 * 3 + 2 + 2;
 
 std::string read(const fs::path& path) { return testing::read_file(path); }
 
@@ -146,6 +148,79 @@ TEST_F(RunCommand, APhantomRunReportsItsSafetyVerdictInMetricsAndReport) {
   EXPECT_NE(html.find("Detection: first true contact"), std::string::npos);
 }
 
+// The phantom's force, speed and position in timeseries.csv, and the per-contact
+// figures of the ISO/TS 15066 energy model in metrics.json, the summary and the report.
+TEST_F(RunCommand, APhantomRunWritesThePhantomsTrackAndItsContactEvents) {
+  const fs::path scenario = kRoot / "assets/scenarios/head_impact.json";
+  const CliResult r = run_seabed({"run", scenario.string(), "--out", (dir_ / "p").string()}, dir_);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const json m = json::parse(read(dir_ / "p/metrics.json"));
+  const json& s = m["safety"][0];
+  for (const char* key : {"arm_effective_mass_kg", "reduced_mass_kg", "predicted_force_N",
+                          "first_impact_peak_force_N", "prediction_error", "recontact_count",
+                          "permissible_speed_m_per_s", "first_impact", "recontacts",
+                          "transient_contact_permitted"})
+    EXPECT_TRUE(s.contains(key)) << key;
+  EXPECT_EQ(s["transient_contact_permitted"], false);  // the skull: ISO/TS 15066 permits none
+  EXPECT_NE(s["verdict"].get<std::string>().find("permits no transient contact"), std::string::npos);
+  EXPECT_NE(r.out.find("phantom head"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("m_R"), std::string::npos) << r.out;
+
+  const std::vector<std::string> rows = lines(read(dir_ / "p/timeseries.csv"));
+  const std::vector<std::string> header = split(rows.at(0), ',');
+  const std::vector<std::string> expected = {"phantom_head_force_N", "phantom_head_speed_m_per_s",
+                                             "phantom_head_x_m", "phantom_head_y_m", "phantom_head_z_m"};
+  ASSERT_GE(header.size(), static_cast<std::size_t>(kCsvColumns) + expected.size());
+  for (std::size_t i = 0; i < expected.size(); ++i) EXPECT_EQ(header[kCsvColumns + i], expected[i]);
+  // The largest force in the column is the metrics' peak; the head starts where the scenario puts it.
+  double peak = 0.0;
+  for (std::size_t k = 1; k < rows.size(); ++k) {
+    const std::vector<std::string> cells = split(rows[k], ',');
+    ASSERT_EQ(cells.size(), header.size()) << "row " << k;
+    peak = std::max(peak, std::stod(cells[kCsvColumns]));
+  }
+  EXPECT_EQ(peak, s["peak_force_N"].get<double>());
+  const std::vector<std::string> first = split(rows.at(1), ',');
+  EXPECT_NEAR(std::stod(first[kCsvColumns + 3]), 0.15, 1e-9);
+
+  const std::string html = read(dir_ / "p/report.html");
+  EXPECT_NE(html.find("Power and force limiting"), std::string::npos);
+  EXPECT_NE(html.find("worst re-contact"), std::string::npos);
+  EXPECT_NE(html.find("phantom-force"), std::string::npos);
+}
+
+// A grasped body's pose, and whether it is held, in timeseries.csv.
+TEST_F(RunCommand, TimeseriesCsvCarriesThePoseOfAGraspedBody) {
+  const fs::path scenario = kRoot / "assets/scenarios/payload_lift.json";
+  const CliResult r = run_seabed({"run", scenario.string(), "--out", (dir_ / "g").string(), "--csv-every", "50"},
+                                 dir_);
+  ASSERT_LE(r.exit_code, 1) << r.out << r.err;
+  const std::vector<std::string> rows = lines(read(dir_ / "g/timeseries.csv"));
+  const std::vector<std::string> header = split(rows.at(0), ',');
+  const auto column = [&](const std::string& name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    return it == header.end() ? std::size_t{0} : static_cast<std::size_t>(it - header.begin());
+  };
+  const std::size_t held = column("object_object_grasped"), z = column("object_object_z_m"),
+                    qw = column("object_object_qw");
+  ASSERT_GT(held, 0u) << rows[0];
+  ASSERT_GT(z, 0u);
+  ASSERT_GT(qw, 0u);
+  bool was_held = false, lifted = false;
+  double z_start = 0.0;
+  for (std::size_t k = 1; k < rows.size(); ++k) {
+    const std::vector<std::string> cells = split(rows[k], ',');
+    ASSERT_EQ(cells.size(), header.size());
+    if (k == 1) z_start = std::stod(cells[z]);
+    if (cells[held] == "1") {
+      was_held = true;
+      lifted |= std::stod(cells[z]) > z_start + 0.1;  // the lift is 15 cm
+    }
+  }
+  EXPECT_TRUE(was_held);
+  EXPECT_TRUE(lifted);
+}
+
 TEST_F(RunCommand, TimeseriesCsvHasAHeaderWithUnitsAndOneRowPerControlPeriod) {
   ASSERT_EQ(run_fixture("csv").exit_code, 0);
   const std::vector<std::string> rows = lines(read(dir_ / "csv/timeseries.csv"));
@@ -165,6 +240,8 @@ TEST_F(RunCommand, TimeseriesCsvHasAHeaderWithUnitsAndOneRowPerControlPeriod) {
   EXPECT_EQ(header[42], "tool_d_x_m");
   EXPECT_EQ(header[45], "contact_mode");
   EXPECT_EQ(header[46], "in_contact");
+  EXPECT_EQ(header[47], "time_rate");
+  EXPECT_EQ(header[48], "speed_allowed_m_per_s");
   const auto periods = static_cast<std::size_t>(std::llround(kFixtureDuration_s / kPeriod_s));
   ASSERT_EQ(rows.size() - 1, periods);
   for (std::size_t k = 1; k < rows.size(); ++k)

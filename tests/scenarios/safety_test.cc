@@ -80,8 +80,15 @@ double predicted_peak_N(const testing::Run& run) {
   const double mu = m_arm * m_phantom / (m_arm + m_phantom);
   const double F = c.impact_normal_speed_m_per_s * std::sqrt(spec.stiffness_N_per_m * mu);
   std::printf("  normal speed %.3f m/s, arm effective mass (links) %.3f kg, phantom %.1f kg, "
-              "mu %.3f kg: v sqrt(k mu) = %.1f N\n",
-              c.impact_normal_speed_m_per_s, m_arm, m_phantom, mu, F);
+              "mu %.3f kg: v sqrt(k mu) = %.1f N; the metrics: m_R %.3f kg, predicted %.1f N\n",
+              c.impact_normal_speed_m_per_s, m_arm, m_phantom, mu, F, c.first_impact.arm_effective_mass_kg,
+              c.first_impact.predicted_force_N);
+  // Two computations of m_R: here the tool Jacobian with its lever to the
+  // contact point, there KDL's Jacobian of the touching link moved to the
+  // point where it was a period before. Within 0.5 %: the point moves about
+  // 1 mm in that period, on a lever of some 0.5 m.
+  EXPECT_NEAR(c.first_impact.arm_effective_mass_kg, m_arm, 0.005 * m_arm);
+  EXPECT_NEAR(c.first_impact.predicted_force_N, F, 0.005 * F);
   return F;
 }
 

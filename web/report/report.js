@@ -168,6 +168,32 @@
          { label: '|F_contact| true [N]', values: data.f_contact_N, color: '#1f77b4' },
        ], [touchBand, contactBand, levels(forceLevels)], 280, meta.threshold_N);
 
+  // Each phantom's force against its ISO/TS 15066 limits, with its contact events.
+  const phantomBox = document.getElementById('phantom-force');
+  if (phantomBox && data.phantoms) {
+    data.phantoms.forEach((p, i) => {
+      const s = (m.safety || [])[i] || {};
+      const events = [];
+      if (s.contact && s.first_impact)
+        events.push({ t_s: s.first_impact.start_s, label: 'first impact', color: '#b3141b' });
+      (s.recontacts || []).forEach((r, j) =>
+        events.push({ t_s: r.start_s, label: j === s.worst_recontact ? 'worst re-contact' : '',
+                      color: '#ff7f0e', dash: true, row: 2 }));
+      const limits = [{ y: p.transient_limit_N, label: 'transient limit ' + p.transient_limit_N + ' N',
+                        color: '#b3141b' }];
+      if (p.clamped)
+        limits.push({ y: p.quasi_static_limit_N, label: 'quasi-static limit ' + p.quasi_static_limit_N + ' N',
+                      color: '#b3141b', dash: true });
+      plot(phantomBox, p.name + ' (' + p.region + (p.clamped ? ', clamped' : ', free') + ')', 'N',
+           [{ label: 'force on ' + p.name + ' [N]', values: p.force_N, color: '#1f77b4' }],
+           [marks(events), levels(limits)], 240, p.transient_limit_N);
+    });
+  }
+  const rateBox = document.getElementById('time-rate');
+  if (rateBox)
+    plot(rateBox, 'speed limit', 'rate', [{ label: 'time rate', values: data.time_rate, color: '#2ca02c' }],
+         [marks(stops)], 160);
+
   window.addEventListener('resize', () => {
     for (const p of plots) p.u.setSize({ width: Math.max(480, p.parent.clientWidth), height: p.u.height });
   });
