@@ -19,7 +19,7 @@ struct Rule {
 
 // The table of golden_comparator.h, in its order.
 constexpr Rule kRules[] = {
-    {"hic*", 0.02, 1e-3, "a head injury criterion"},
+    {"hic*", 0.02, 1e-6, "a head injury criterion"},
     {"*_m_per_s", 0.02, 1e-3, "a speed"},
     {"*_N_per_s", 0.05, 1e-4, "the drift of a force"},
     {"*_Nm_per_s", 0.05, 1e-5, "the drift of a torque"},
@@ -37,6 +37,9 @@ constexpr Rule kRules[] = {
     {"*_m", 0.05, 1e-6, "a length or a position error"},
     {"*_rad", 0.05, 1e-6, "an angle or a joint error"},
     {"*_deg", 0.05, 5e-5, "an angle in degrees"},
+    {"*_error", 0.05, 1e-4, "a relative error (of a force against a model)"},
+    {"*_deficit", 0.05, 1e-4, "a relative deficit"},
+    {"*rate*", 0.02, 1e-3, "a time rate (trajectory time per control time)"},
 };
 
 std::string number(double v) {

@@ -9,7 +9,8 @@
 // elements use the array's key):
 //
 //   key                       relative  absolute   meaning
-//   hic*                      2 %       1e-3       HIC ~ a^2.5: 2 % is 0.8 % of the acceleration
+//   hic*                      2 %       1e-6       HIC ~ a^2.5: 2 % is 0.8 % of the acceleration (the
+//                                                  40 kg chest's HIC is 0.002)
 //   *_m_per_s                 2 %       1 mm/s     a speed
 //   *_N_per_s                 5 %       1e-4 N/s   a drift (slope) of a force
 //   *_Nm_per_s                5 %       1e-5 Nm/s  a drift of a torque
@@ -27,6 +28,9 @@
 //   *_m                       5 %       1e-6 m     a length or a position error (1 um)
 //   *_rad                     5 %       1e-6 rad   an angle or a joint error (1 urad)
 //   *_deg                     5 %       5e-5 deg   the same in degrees
+//   *_error, *_deficit        5 %       1e-4       a relative error or deficit (a peak against
+//                                                  the energy model, the physics step's share)
+//   *rate*                    2 %       1e-3       a time rate (the speed limit's)
 //   anything else             -         1e-9       counts, flags, indices: exact
 //
 // Why these. The safety figures (peak forces and pressures, impact speeds,

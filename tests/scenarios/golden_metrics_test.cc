@@ -7,7 +7,7 @@
 //
 // Not only regenerated: some golden figures are pinned to what physics
 // predicts from the run's own state, so a regeneration that writes a wrong
-// figure fails: the free phantoms' peak force to the energy model
+// figure fails: the free phantoms' first-impact peak to the energy model
 // v sqrt(k mu) and their HIC15 to the half-sine pulse it implies, the clamped
 // hand's quasi-static force to the statics of the arm's spring torques.
 //
@@ -141,19 +141,23 @@ void expect_free_phantom_follows_the_energy_model(const Session& session, std::s
   const double mu = m_arm * m_h / (m_arm + m_h);
   const double v = golden.at("impact_normal_speed_m_per_s").get<double>();
   const double predicted_N = v * std::sqrt(k * mu);
-  const double golden_N = golden.at("peak_force_N").get<double>();
+  // The first impact's peak: a re-contact carries the controller's push too
+  // (the chest's re-contacts reach 7 % above the model).
+  const double golden_N = golden.at("first_impact").at("peak_force_N").get<double>();
   std::printf("  pin %s: arm %.3f kg, phantom %.1f kg, mu %.3f kg, v_n %.3f m/s: v sqrt(k mu) %.1f N, golden %.1f N\n",
               spec.name.c_str(), m_arm, m_h, mu, v, predicted_N, golden_N);
-  EXPECT_NEAR(golden_N, predicted_N, 0.10 * predicted_N) << spec.name << ": golden peak_force_N";
+  EXPECT_NEAR(golden_N, predicted_N, 0.10 * predicted_N) << spec.name << ": golden first_impact.peak_force_N";
   const double golden_hic = golden.at("hic15").get<double>();
   if (golden_hic < 0.0) return;  // no HIC for this region
   // The pulse of the golden peak (its shape and duration are what is pinned):
   // HIC ~ T A^2.5 and T ~ sqrt(mu); the 10 % on the peak is 20 % on mu, 10 %
-  // on the duration.
+  // on the duration. HIC15 is over the whole run, so its pulse is the largest
+  // of all contacts (on the chest a re-contact's).
+  const double largest_N = golden.at("peak_force_N").get<double>();
   const double duration_s = std::numbers::pi * std::sqrt(mu / k);
-  const double hic = half_sine_hic15(golden_N / m_h / 9.81, duration_s);
-  std::printf("  pin %s: half-sine of %.1f ms at %.2f g: HIC15 %.3f, golden %.3f\n", spec.name.c_str(),
-              1e3 * duration_s, golden_N / m_h / 9.81, hic, golden_hic);
+  const double hic = half_sine_hic15(largest_N / m_h / 9.81, duration_s);
+  std::printf("  pin %s: half-sine of %.1f ms at %.2f g: HIC15 %.4g, golden %.4g\n", spec.name.c_str(),
+              1e3 * duration_s, largest_N / m_h / 9.81, hic, golden_hic);
   EXPECT_NEAR(golden_hic, hic, 0.10 * hic) << spec.name << ": golden hic15";
 }
 
