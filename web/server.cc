@@ -67,13 +67,19 @@ bool finite_vector3(const Json& v, Eigen::Vector3d* out) {
 // Size of the per-address HTTP rate table from which idle entries are dropped.
 constexpr std::size_t kRateTablePruneAt = 256;
 
-// A token bucket: `rate` messages per second, bursts up to `rate`.
+// A token bucket: `rate` messages per second, bursts up to `rate`. The
+// times come from ServeOptions::rate_clock.
 struct RateBucket {
   double tokens = 0.0;
-  Clock::time_point last = Clock::now();
-  bool take(double rate) {
-    const Clock::time_point now = Clock::now();
-    tokens = std::min(rate, tokens + rate * std::chrono::duration<double>(now - last).count());
+  Clock::time_point last{};
+  // A fresh bucket is full.
+  void fill(double rate, Clock::time_point now) {
+    tokens = rate;
+    last = now;
+  }
+  bool take(double rate, Clock::time_point now) {
+    const double elapsed_s = std::max(0.0, std::chrono::duration<double>(now - last).count());
+    tokens = std::min(rate, tokens + rate * elapsed_s);
     last = now;
     if (tokens < 1.0) return false;
     tokens -= 1.0;
@@ -198,6 +204,8 @@ struct Server::Impl {
       : options(std::move(o)),
         root(options.root.empty() ? fs::path(SEABED_SOURCE_ROOT) : options.root),
         files(root) {}
+
+  Clock::time_point rate_now() const { return options.rate_clock ? options.rate_clock() : Clock::now(); }
 
   // ---- helpers on the current configuration ----
 
@@ -571,7 +579,7 @@ struct Server::Impl {
   void on_open(ClientId id) {
     {
       std::lock_guard lock(clients_mutex);
-      clients[id].bucket.tokens = options.rate_limit_per_s;
+      clients[id].bucket.fill(options.rate_limit_per_s, rate_now());
     }
     post({id, "", true});
   }
@@ -588,7 +596,7 @@ struct Server::Impl {
       std::lock_guard lock(clients_mutex);
       const auto it = clients.find(client);
       if (it == clients.end()) return;
-      if (!it->second.bucket.take(options.rate_limit_per_s)) {
+      if (!it->second.bucket.take(options.rate_limit_per_s, rate_now())) {
         Json id = nullptr;
         try {
           const Json m = Json::parse(text);
@@ -853,16 +861,16 @@ struct Server::Impl {
         // A bucket idle for a second is full again: the same as a fresh one.
         // Drop those once the table grows, so that many addresses over a long
         // run (with --bind) do not pile up.
+        const Clock::time_point now = rate_now();
         if (http_rate.size() >= kRateTablePruneAt) {
-          const Clock::time_point now = Clock::now();
           std::erase_if(http_rate, [now](const auto& item) {
             return now - item.second.last > std::chrono::seconds(1);
           });
         }
         const auto [entry, fresh] = http_rate.try_emplace(req.remote_addr);
         RateBucket& bucket = entry->second;
-        if (fresh) bucket.tokens = options.rate_limit_per_s;
-        if (!bucket.take(options.rate_limit_per_s)) {
+        if (fresh) bucket.fill(options.rate_limit_per_s, now);
+        if (!bucket.take(options.rate_limit_per_s, now)) {
           error_response(res, 429, "rate limit: at most " + std::to_string(options.rate_limit_per_s) +
                                        " requests per second per address");
           return httplib::Server::HandlerResponse::Handled;

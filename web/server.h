@@ -12,8 +12,10 @@
 // In replay mode (--replay DIR) there is no simulation: DIR's files are
 // served and every set and command is refused.
 
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -35,6 +37,10 @@ struct ServeOptions {
   std::filesystem::path replay_dir;      // non-empty: replay mode
   int max_clients = 64;
   int rate_limit_per_s = 200;            // per WebSocket client and per HTTP address
+  // The rate limiter's clock (called from the I/O threads at once, so it must
+  // be thread-safe); empty: std::chrono::steady_clock::now. Tests pass their
+  // own to count refills exactly instead of racing the wall clock.
+  std::function<std::chrono::steady_clock::time_point()> rate_clock;
   bool start_paused = false;
 };
 

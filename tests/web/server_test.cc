@@ -5,9 +5,14 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
+#include <memory>
+#include <set>
 #include <thread>
+#include <utility>
 
 #include "tests/web/web_test_support.h"
 
@@ -244,24 +249,114 @@ TEST(Server, ClosesAConnectionThatSendsAMessageOver64KiBWith1009) {
   EXPECT_TRUE(connect(live));
 }
 
-TEST(Server, RateLimitsEachClientAndAppliesNothingBeyondTheLimit) {
-  LiveServer live;
+// The rate limiter's clock, moved only by the test: the limiter's counts
+// are then exact, whatever the machine's load.
+class ManualClock {
+ public:
+  std::function<std::chrono::steady_clock::time_point()> function() const {
+    return [ns = ns_] { return std::chrono::steady_clock::time_point(std::chrono::nanoseconds(ns->load())); };
+  }
+  void advance(std::chrono::nanoseconds d) { *ns_ += d.count(); }
+
+ private:
+  std::shared_ptr<std::atomic<std::int64_t>> ns_ = std::make_shared<std::atomic<std::int64_t>>(1'000'000'000);
+};
+
+// 20.5 tokens at 200 per second: 20 messages, clear of any rounding at 20.
+constexpr std::chrono::microseconds kTwentyTokens{102'500};
+
+TEST(Server, RateLimitsEachClientByItsClockAndAppliesNothingBeyondTheLimit) {
+  ManualClock clock;
+  web::ServeOptions options = paused_options();
+  options.rate_clock = clock.function();
+  ASSERT_EQ(options.rate_limit_per_s, 200);
+  LiveServer live(options);
   auto client = connect(live);
   ASSERT_TRUE(client);
-  constexpr int kSent = 500;
-  for (int k = 0; k < kSent; ++k)
-    client->send(Json({{"type", "command"}, {"name", "fly"}, {"id", k}}).dump());
-  int limited = 0, answered = 0;
-  while (answered < kSent) {
-    const Json e = next_of_type(*client, "error", 20000);
-    ASSERT_FALSE(e.is_null()) << "after " << answered << " answers";
-    ++answered;
-    if (e["message"].get<std::string>().rfind("rate limit", 0) == 0) ++limited;
-  }
-  // 200 per second with a burst of 200: sending 500 takes well under a second
-  // of refill (at most a few dozen more get through).
-  EXPECT_GE(limited, 150);
-  EXPECT_LE(limited, kSent - 200);
+
+  // Sends n sets of the contact threshold at one instant of the limiter's
+  // clock, each a new value (5 N + 0.01 N per set ever sent); returns
+  // {applied, refused by the rate limit}. `last_applied` is the highest
+  // value acked.
+  int sent = 0;
+  double last_applied = 0.0;
+  const auto value_of = [](int k) { return 5.0 + 0.01 * k; };
+  const auto burst = [&](int n) {
+    std::set<int> waiting;
+    for (int k = 0; k < n; ++k, ++sent) {
+      waiting.insert(100000 + sent);
+      client->send(Json({{"type", "set"}, {"path", "control.contact_threshold_N"}, {"value", value_of(sent)},
+                         {"id", 100000 + sent}})
+                       .dump());
+    }
+    std::pair<int, int> counts{0, 0};
+    while (!waiting.empty()) {
+      std::string text;
+      if (!client->next(&text, 20000)) {
+        ADD_FAILURE() << waiting.size() << " of " << n << " not answered";
+        break;
+      }
+      const Json m = Json::parse(text);
+      if (!m.contains("id") || !m["id"].is_number_integer() || waiting.erase(m["id"].get<int>()) == 0) continue;
+      if (m["type"] == "ack") {
+        ++counts.first;
+        last_applied = std::max(last_applied, m["value"].get<double>());
+      } else if (m["type"] == "error" && m["message"].get<std::string>().rfind("rate limit", 0) == 0) {
+        ++counts.second;
+      } else {
+        ADD_FAILURE() << m.dump();
+      }
+    }
+    return counts;
+  };
+
+  // Idle for 10 s the bucket is full, and holds no more than one second's
+  // worth. Messages are taken in arrival order: the first 200 pass.
+  clock.advance(std::chrono::seconds(10));
+  EXPECT_EQ(burst(250), std::make_pair(200, 50));
+  EXPECT_DOUBLE_EQ(last_applied, value_of(199));
+  // Refill at 200 per second.
+  clock.advance(kTwentyTokens);
+  EXPECT_EQ(burst(30), std::make_pair(20, 10));
+  EXPECT_DOUBLE_EQ(last_applied, value_of(269));
+  // No time, no tokens.
+  EXPECT_EQ(burst(5), std::make_pair(0, 5));
+  // None of the refused values was applied.
+  auto http = live.http();
+  EXPECT_DOUBLE_EQ(get_json(http, "/api/params")["params"]["control.contact_threshold_N"].get<double>(),
+                   value_of(269));
+}
+
+TEST(Server, RateLimitsEachHttpAddressByItsClockWith429) {
+  ManualClock clock;
+  web::ServeOptions options = loopback_options();
+  options.rate_clock = clock.function();
+  LiveServer live(options);
+  auto http = live.http();
+  const auto burst = [&](int n) {
+    std::pair<int, int> counts{0, 0};
+    for (int k = 0; k < n; ++k) {
+      auto res = http.Get("/api/params");
+      if (!res) {
+        ADD_FAILURE() << "no answer to request " << k;
+        continue;
+      }
+      if (res->status == 200) {
+        ++counts.first;
+      } else if (res->status == 429) {
+        ++counts.second;
+        EXPECT_NE(res->body.find("rate limit"), std::string::npos) << res->body;
+      } else {
+        ADD_FAILURE() << res->status << " " << res->body;
+      }
+    }
+    return counts;
+  };
+  clock.advance(std::chrono::seconds(10));
+  EXPECT_EQ(burst(230), std::make_pair(200, 30));
+  clock.advance(kTwentyTokens);
+  EXPECT_EQ(burst(25), std::make_pair(20, 5));
+  EXPECT_EQ(burst(3), std::make_pair(0, 3));
 }
 
 TEST(Server, AClientJoiningWhilePausedGetsTheStartPoseNotZeros) {
