@@ -11,10 +11,11 @@
 // The error is about 0.85 omega dt with omega = sqrt(k / mu) of the contact,
 // whatever the speed. At the default 8 substeps it is 2-5 % (the peaks and the
 // safety verdicts come out low by that much; HIC ~ F^2.5 by 2.5 times as
-// much); 1 % needs 32 substeps. The test holds the default to DESIGN's 5 %:
-// every target within 5 % of its converged peak at the default, and the
-// stiffest beyond 5 % at half the default, so the default is neither loose nor
-// more than it needs; and the first order that makes the extrapolation valid.
+// much); 1 % needs 32 substeps. The test holds the default to the plant's
+// 5 % (engine/plant.h): every target within 5 % of its converged peak at the
+// default, and the stiffest beyond 5 % at half the default, so the default is
+// neither loose nor more than it needs; and the first order that makes the
+// extrapolation valid.
 // The table (a box face on a box, several contact points coming and going)
 // converges less regularly: held to 5 % of its 64-substep peak.
 
@@ -33,7 +34,7 @@
 namespace seabed {
 namespace {
 
-constexpr double kBound = 0.05;  // DESIGN.md: the peak force within 5 % at the default step
+constexpr double kBound = 0.05;  // engine/plant.h: the peak force within 5 % at the default step
 constexpr int kFinest = 64;
 
 struct Target {
