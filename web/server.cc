@@ -1025,6 +1025,7 @@ Server::Server(ServeOptions options) : impl_(std::make_unique<Impl>(std::move(op
   LiveWorlds worlds = m.build_worlds(m.scenario, m.file, m.overrides, false);
   SimRunnerConfig config;
   config.time_scale = m.options.time_scale;
+  config.push_clock = m.options.push_clock;
   m.runner = std::make_unique<SimRunner>(config, std::move(worlds));
   m.runner->set_event_handler([&m](const std::string& name, double t) {
     m.broadcast(event_message(name, t));

@@ -41,6 +41,8 @@ struct ServeOptions {
   // be thread-safe); empty: std::chrono::steady_clock::now. Tests pass their
   // own to count refills exactly instead of racing the wall clock.
   std::function<std::chrono::steady_clock::time_point()> rate_clock;
+  // The same for a push's 0.5 s without repetition (docs/protocol.md).
+  std::function<std::chrono::steady_clock::time_point()> push_clock;
   bool start_paused = false;
 };
 

@@ -255,7 +255,7 @@ void SimRunner::apply(SimCommand& c) {
       push_active_ = true;
       push_body_ = c.body;
       push_force_N_ = c.force_N;
-      push_until_ = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+      push_until_ = push_now() + std::chrono::duration_cast<Clock::duration>(
                                        std::chrono::duration<double>(config_.push_timeout_s));
       worlds_.main->set_user_push(c.body, c.force_N, c.point_m);
       if (worlds_.compare) worlds_.compare->set_user_push(c.body, c.force_N, c.point_m);
@@ -309,7 +309,7 @@ void SimRunner::record_sample(const Sample& sample) {
 
 void SimRunner::step_worlds() {
   Session& main = *worlds_.main;
-  if (push_active_ && Clock::now() > push_until_) {
+  if (push_active_ && push_now() > push_until_) {
     push_active_ = false;
     main.clear_user_push();
     if (worlds_.compare) worlds_.compare->clear_user_push();

@@ -13,6 +13,7 @@
 // Sessions are built by the caller (off this thread) and handed over.
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <deque>
 #include <functional>
@@ -129,6 +130,9 @@ struct SimRunnerConfig {
   double ring_s = 60.0;                  // the ring holds this much simulated time
   double record_cap_s = 300.0;           // an explicit recording stops here
   double push_timeout_s = 0.5;           // wall time without a repeated push
+  // The clock of that timeout; empty: std::chrono::steady_clock::now (tests
+  // pass their own so that a push's life does not depend on the machine's load).
+  std::function<std::chrono::steady_clock::time_point()> push_clock;
 };
 
 class SimRunner {
@@ -171,6 +175,9 @@ class SimRunner {
   void loop();
   void apply(SimCommand& command);
   void step_worlds();
+  std::chrono::steady_clock::time_point push_now() const {
+    return config_.push_clock ? config_.push_clock() : std::chrono::steady_clock::now();
+  }
   void publish();
   void fill(Session& session, const SceneInfo& scene, WorldFrame* frame);
   void record_sample(const Sample& sample);

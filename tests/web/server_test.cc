@@ -292,7 +292,7 @@ TEST(Server, RateLimitsEachClientByItsClockAndAppliesNothingBeyondTheLimit) {
     std::pair<int, int> counts{0, 0};
     while (!waiting.empty()) {
       std::string text;
-      if (!client->next(&text, 20000)) {
+      if (!client->next(&text, 20000 * kWaitScale)) {
         ADD_FAILURE() << waiting.size() << " of " << n << " not answered";
         break;
       }
@@ -402,8 +402,11 @@ TEST(Server, PauseAndStepAdvanceExactlyTheRequestedPeriods) {
 }
 
 // q after a pause, an optional push of link4 and 150 periods, from the start.
+// The push's clock stands still: the push lasts however long the steps take.
 std::array<double, 4> q_after_steps(bool push) {
-  LiveServer live(paused_options());
+  web::ServeOptions options = paused_options();
+  options.push_clock = ManualClock().function();
+  LiveServer live(options);
   auto client = connect(live);
   EXPECT_TRUE(client);
   EXPECT_EQ(command(*client, "pause")["type"], "ack");
@@ -436,6 +439,39 @@ TEST(Server, APushMovesTheArmTheWayItPushes) {
   // 30 N at ~0.5 m for 0.15 s against a 45 Nm/rad spring and the controller:
   // several milliradians; 2 mrad is far above the run-to-run difference (0).
   EXPECT_GT(pushed[0] - unpushed[0], 2e-3) << "q1 pushed " << pushed[0] << ", unpushed " << unpushed[0];
+}
+
+TEST(Server, APushEndsAfterHalfASecondOfItsClockWithoutARepeat) {
+  // A drag whose mouse-up is lost (a closed tab) must not push forever.
+  ManualClock clock;
+  web::ServeOptions options = paused_options();
+  options.push_clock = clock.function();
+  LiveServer live(options);
+  auto client = connect(live);
+  ASSERT_TRUE(client);
+  ASSERT_EQ(command(*client, "pause")["type"], "ack");
+  auto http = live.http();
+  // The push field of the state after one more period.
+  const auto push_after_a_step = [&] {
+    const Json step = command(*client, "step");
+    EXPECT_EQ(step["type"], "ack") << step.dump();
+    Json state;
+    EXPECT_TRUE(eventually([&] {
+      state = get_json(http, "/api/state");
+      return state["periods"] == step["periods"];
+    }));
+    return state["push"];
+  };
+  const Json push = {{"body", "link4"}, {"force", {0, 30, 0}}, {"point", {0, 0, 0.17}}};
+  ASSERT_EQ(command(*client, "push", push)["type"], "ack");
+  clock.advance(std::chrono::milliseconds(400));
+  EXPECT_EQ(push_after_a_step()["body"], "link4") << "0.4 s after the push";
+  // A repeated push starts the 0.5 s again.
+  ASSERT_EQ(command(*client, "push", push)["type"], "ack");
+  clock.advance(std::chrono::milliseconds(400));
+  EXPECT_EQ(push_after_a_step()["body"], "link4") << "0.8 s after the first push, 0.4 s after the second";
+  clock.advance(std::chrono::milliseconds(200));
+  EXPECT_TRUE(push_after_a_step().is_null()) << "0.6 s after the last push";
 }
 
 TEST(Server, ASlowClientLosesFramesWithoutHoldingUpTheOthers) {
@@ -497,7 +533,8 @@ TEST(Server, CompareRunsTheOtherControllerBesideTheFirst) {
   EXPECT_EQ(ack["compare"], "basic");
   EXPECT_TRUE(ack["reset"].get<bool>());
   ASSERT_EQ(command(*client, "pause")["type"], "ack");
-  ASSERT_EQ(command(*client, "step", {{"periods", 3000}})["type"], "ack");
+  // Two worlds for 3000 periods: seconds, far more in the sanitizer build.
+  ASSERT_EQ(request(*client, {{"type", "command"}, {"name", "step"}, {"periods", 3000}}, 60000)["type"], "ack");
   auto http = live.http();
   Json state;
   ASSERT_TRUE(eventually([&] {

@@ -2,6 +2,9 @@
 // A live server on loopback (any free ports) and helpers to talk to it with
 // real clients: a websocketpp client (web/ws_endpoint.h) and cpp-httplib's
 // client. Every wait has a timeout and waits for a condition, never for time.
+// The timeouts only end a hang: the sanitizer build, several times slower,
+// stretches each by kWaitScale, so that a loaded machine makes a test slow,
+// not failed.
 
 #include <chrono>
 #include <functional>
@@ -21,6 +24,16 @@ namespace seabed::testing {
 
 using Json = nlohmann::json;
 
+#if defined(__SANITIZE_ADDRESS__)
+constexpr int kWaitScale = 5;
+#else
+constexpr int kWaitScale = 1;
+#endif
+
+inline std::chrono::steady_clock::time_point deadline_after(int timeout_ms) {
+  return std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<long long>(timeout_ms) * kWaitScale);
+}
+
 inline web::ServeOptions loopback_options() {
   web::ServeOptions o;
   o.port = 0;
@@ -37,7 +50,7 @@ struct LiveServer {
 
   httplib::Client http() const {
     httplib::Client c("127.0.0.1", server->http_port());
-    c.set_read_timeout(20, 0);
+    c.set_read_timeout(20 * kWaitScale, 0);
     return c;
   }
   std::string ws_url(const std::string& query = "") const {
@@ -48,7 +61,7 @@ struct LiveServer {
 // The next message of `type` (skipping others), or null after timeout_ms.
 inline Json next_of_type(web::WsClient& client, const std::string& type, int timeout_ms = 20000,
                          const std::function<bool(const Json&)>& also = nullptr) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
+  const auto deadline = deadline_after(timeout_ms);
   std::string text;
   for (;;) {
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
@@ -63,7 +76,7 @@ inline Json next_of_type(web::WsClient& client, const std::string& type, int tim
 inline std::unique_ptr<web::WsClient> connect(const LiveServer& live, Json* hello = nullptr,
                                               const std::string& query = "") {
   auto client = std::make_unique<web::WsClient>();
-  if (!client->connect(live.ws_url(query), 10000)) return nullptr;
+  if (!client->connect(live.ws_url(query), 10000 * kWaitScale)) return nullptr;
   Json h = next_of_type(*client, "hello");
   if (h.is_null()) return nullptr;
   if (hello) *hello = h;
@@ -76,7 +89,7 @@ inline Json request(web::WsClient& client, Json message, int timeout_ms = 20000)
   const int id = next_id++;
   message["id"] = id;
   client.send(message.dump());
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
+  const auto deadline = deadline_after(timeout_ms);
   std::string text;
   for (;;) {
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
@@ -99,7 +112,7 @@ inline Json set(web::WsClient& client, const std::string& path, const Json& valu
 
 // Polls until `condition` holds or timeout_ms passes.
 inline bool eventually(const std::function<bool()>& condition, int timeout_ms = 20000) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
+  const auto deadline = deadline_after(timeout_ms);
   while (std::chrono::steady_clock::now() < deadline) {
     if (condition()) return true;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
