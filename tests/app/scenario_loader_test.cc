@@ -237,6 +237,33 @@ TEST(ScenarioLoader, ConvertsEverySectionOfTheFullFixture) {
   EXPECT_EQ(s.disturbances[0].start_s, 2.0);
   EXPECT_EQ(s.disturbances[0].end_s, 2.5);
 
+  // safety.speed_limit: the two phantoms as zones, then the declared one;
+  // each with its region's body model and the force limit that binds.
+  const SpeedLimitParams& limit = s.speed_limit;
+  EXPECT_FALSE(limit.enabled);
+  EXPECT_EQ(limit.margin, 0.7);
+  EXPECT_EQ(limit.distance_m, 0.25);
+  EXPECT_EQ(limit.deceleration_m_per_s2, 1.5);
+  EXPECT_EQ(limit.tool_radius_m, 0.05);
+  ASSERT_EQ(limit.zones.size(), 3u);
+  EXPECT_EQ(limit.zones[0].name, "left_hand");
+  EXPECT_EQ(limit.zones[0].centre_m, Eigen::Vector3d(0.3, 0.4, -0.16));
+  EXPECT_EQ(limit.zones[0].radius_m, 0.2);
+  EXPECT_TRUE(std::isinf(limit.zones[0].human_mass_kg));  // clamped: backed
+  EXPECT_EQ(limit.zones[0].force_limit_N, 280.0);         // 2 x 140 N below 2 x 190 N/cm2 x 2 cm2
+  EXPECT_EQ(limit.zones[1].name, "head");
+  EXPECT_EQ(limit.zones[1].human_mass_kg, 4.4);
+  EXPECT_EQ(limit.zones[1].stiffness_N_per_m, 150e3);
+  EXPECT_EQ(limit.zones[1].force_limit_N, 130.0);  // no 2x for the skull
+  const SpeedLimitZone& op = limit.zones[2];
+  EXPECT_EQ(op.name, "operator");
+  EXPECT_EQ(op.region, "chest");
+  EXPECT_EQ(op.centre_m, Eigen::Vector3d(0.6, 0.3, 0.3));
+  EXPECT_EQ(op.radius_m, 0.15);
+  EXPECT_TRUE(std::isinf(op.human_mass_kg));
+  EXPECT_EQ(op.stiffness_N_per_m, 25e3);
+  EXPECT_EQ(op.force_limit_N, 240.0);  // the pressure binds: 2 x 120 N/cm2 x 1 cm2 below 2 x 140 N
+
   // One expectation per comparison, in the order written.
   ASSERT_EQ(s.expect.size(), 5u);
   EXPECT_EQ(s.expect[0].metric, "contact.max_true_force_N");
