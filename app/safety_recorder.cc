@@ -21,17 +21,21 @@ SafetyRecorder::SafetyRecorder(const Scenario& scenario, const World& world, int
   touching_.reserve(static_cast<std::size_t>(periods) + 1);
 }
 
-void SafetyRecorder::record(const Plant& plant) {
-  const World& world = plant.world();
-  const GroundTruth& truth = plant.truth();
+bool arm_touches(const World& world, const GroundTruth& truth) {
   const std::vector<BodyInfo>& bodies = world.bodies();
   const auto arm_side = [&](BodyId b) {
     return bodies[b].kind == BodyInfo::Kind::kLink || world.is_grasped(b);
   };
-  bool touching = false;
   for (const ContactPoint& c : truth.contacts)
-    if (arm_side(c.body_a) != arm_side(c.body_b)) touching = true;
-  touching_.push_back(touching ? 1 : 0);
+    if (arm_side(c.body_a) != arm_side(c.body_b)) return true;
+  return false;
+}
+
+void SafetyRecorder::record(const Plant& plant) {
+  const World& world = plant.world();
+  const GroundTruth& truth = plant.truth();
+  const std::vector<BodyInfo>& bodies = world.bodies();
+  touching_.push_back(arm_touches(world, truth) ? 1 : 0);
 
   for (PhantomTrack& track : phantoms_) {
     track.force_N.push_back(truth.peak_normal_force_N[track.body]);

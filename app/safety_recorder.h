@@ -44,6 +44,11 @@ class SafetyRecorder {
   std::vector<char> touching_;
 };
 
+// The period's "touching" of the detection metrics: a link or a grasped body
+// touches a body that is neither (contacts within the arm and its grasp do
+// not count).
+bool arm_touches(const World& world, const GroundTruth& truth);
+
 // How long before a contact-mode entry a true contact still explains it: the
 // momentum observer lags the force by its time constant (tens of ms).
 inline constexpr double kFalseTriggerLookback_s = 0.1;

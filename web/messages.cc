@@ -40,16 +40,37 @@ void world_fields(const WorldFrame& w, const SceneInfo& scene, nlohmann::json* j
                         {"f", c.f_N}});
   m["contacts"] = std::move(contacts);
   nlohmann::json phantoms = nlohmann::json::array();
+  const auto since = [](double t_s) { return t_s >= 0.0 ? nlohmann::json(t_s) : nlohmann::json(nullptr); };
   for (std::size_t k = 0; k < scene.phantoms.size() && k < w.phantom_force_N.size(); ++k) {
     const PhantomInfo& ph = scene.phantoms[k];
-    phantoms.push_back({{"name", ph.name},
+    nlohmann::json p = {{"name", ph.name},
                         {"region", ph.region},
                         {"kind", ph.kind},
                         {"force_N", w.phantom_force_N[k]},
                         {"limit_N", ph.limit_N},
-                        {"over_limit", w.phantom_force_N[k] > ph.limit_N}});
+                        {"quasi_static_limit_N", ph.quasi_static_limit_N},
+                        {"transient_limit_N", ph.transient_limit_N},
+                        {"over_limit", w.phantom_force_N[k] > ph.limit_N}};
+    if (k < w.run.phantom_peak_N.size()) {
+      p["peak_force_N"] = w.run.phantom_peak_N[k];
+      p["peak_time_s"] = since(w.run.phantom_peak_s[k]);
+      p["first_over_limit_s"] = since(w.run.phantom_first_over_s[k]);
+      p["last_over_limit_s"] = since(w.run.phantom_last_over_s[k]);
+    }
+    phantoms.push_back(std::move(p));
   }
   m["phantoms"] = std::move(phantoms);
+  const RunFigures& r = w.run;
+  m["detection"] = {{"first_true_contact_s", since(r.first_true_contact_s)},
+                    {"contact_mode_entered_s", since(r.contact_mode_entered_s)},
+                    {"detection_delay_s", r.first_true_contact_s >= 0.0 && r.contact_mode_entered_s >= 0.0
+                                              ? nlohmann::json(r.contact_mode_entered_s - r.first_true_contact_s)
+                                              : nlohmann::json(nullptr)},
+                    {"contact_mode_entries", r.entries},
+                    {"false_entries", r.false_entries},
+                    {"last_entry_s", since(r.last_entry_s)},
+                    {"last_entry_false", r.last_entry_false},
+                    {"last_exit_s", since(r.last_exit_s)}};
   nlohmann::json objects = nlohmann::json::array();
   for (std::size_t k = 0; k < w.object_p_m.size() && k < scene.scenario.obstacles.size(); ++k) {
     const Eigen::Quaterniond& q = w.object_q[k];
@@ -70,6 +91,8 @@ nlohmann::json state_message(const Frame& f, const SceneInfo& scene) {
   nlohmann::json m = {{"type", "state"}, {"seq", f.seq}, {"t", f.t_s}, {"periods", f.periods}};
   world_fields(f.main, scene, &m);
   m["paused"] = f.paused;
+  m["run_over"] = f.run_over;
+  m["recording"] = f.recording ? nlohmann::json{{"recorded_s", f.recorded_s}} : nlohmann::json(nullptr);
   m["time_scale"] = f.time_scale;
   m["real_time_factor"] = f.real_time_factor;
   m["push"] = f.push_active ? nlohmann::json{{"body", body_name(scene, f.push_body)},

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "app/recorder.h"
+#include "app/safety_recorder.h"
 
 namespace seabed::web {
 namespace {
@@ -23,9 +24,56 @@ void prepare(WorldFrame* f, int dof, std::size_t objects, std::size_t phantoms) 
   f->object_p_m.assign(objects, Eigen::Vector3d::Zero());
   f->object_q.assign(objects, Eigen::Quaterniond::Identity());
   f->phantom_force_N.assign(phantoms, 0.0);
+  f->run.reset(phantoms);
 }
 
 }  // namespace
+
+void RunFigures::reset(std::size_t phantoms) {
+  first_true_contact_s = contact_mode_entered_s = last_touching_s = last_entry_s = last_exit_s = -1.0;
+  last_entry_false = false;
+  entries = false_entries = 0;
+  contact_mode = false;
+  phantom_peak_N.assign(phantoms, 0.0);
+  phantom_peak_s.assign(phantoms, -1.0);
+  phantom_first_over_s.assign(phantoms, -1.0);
+  phantom_last_over_s.assign(phantoms, -1.0);
+}
+
+void RunFigures::add(double t_s, bool touching, bool mode, const std::vector<double>& force_by_body_N,
+                     const std::vector<PhantomInfo>& phantoms) {
+  const bool entry = mode && !contact_mode;
+  if (!mode && contact_mode) last_exit_s = t_s;
+  contact_mode = mode;
+  if (touching && first_true_contact_s < 0.0) {
+    first_true_contact_s = t_s;
+    // Already holding when the contact comes: detected at once.
+    if (mode) contact_mode_entered_s = t_s;
+  }
+  if (touching) last_touching_s = t_s;
+  if (entry) {
+    ++entries;
+    // Within the lookback, as metrics.json counts periods (times are
+    // multiples of the period: the tolerance only absorbs rounding).
+    last_entry_s = t_s;
+    last_entry_false = last_touching_s < 0.0 || t_s - last_touching_s > kFalseTriggerLookback_s + 1e-6;
+    if (last_entry_false) ++false_entries;
+    if (first_true_contact_s >= 0.0 && contact_mode_entered_s < 0.0) contact_mode_entered_s = t_s;
+  }
+  for (std::size_t k = 0; k < phantoms.size() && k < phantom_peak_N.size(); ++k) {
+    const int id = phantoms[k].body;
+    const double f = id >= 0 && id < static_cast<int>(force_by_body_N.size()) ? force_by_body_N[id] : 0.0;
+    if (f > phantom_peak_N[k]) {
+      phantom_peak_N[k] = f;
+      phantom_peak_s[k] = t_s;
+    }
+    // The stream's over_limit, latched (messages.cc).
+    if (f > phantoms[k].limit_N) {
+      if (phantom_first_over_s[k] < 0.0) phantom_first_over_s[k] = t_s;
+      phantom_last_over_s[k] = t_s;
+    }
+  }
+}
 
 std::unique_ptr<Session> make_live_session(const Scenario& scenario) {
   auto session = std::make_unique<Session>(scenario);
@@ -51,6 +99,8 @@ std::shared_ptr<SceneInfo> describe_scene(Session& session, std::vector<std::str
     info.kind = ph.clamped ? "quasi_static" : "transient";
     info.body = world.find_body(ph.name);
     info.limit_N = ph.clamped ? ph.region.quasi_static_force_N : ph.region.transient_force_N();
+    info.quasi_static_limit_N = ph.region.quasi_static_force_N;
+    info.transient_limit_N = ph.region.transient_force_N();
     scene->phantoms.push_back(info);
   }
   for (const BodyInfo& b : world.bodies()) {
@@ -192,6 +242,8 @@ void SimRunner::replace(LiveWorlds worlds) {
   }
   compare_on_ = worlds_.compare != nullptr;
   time_s_ = worlds_.main->time_s();
+  run_main_.reset(scene.phantoms.size());
+  run_compare_.reset(scene.phantoms.size());
   run_over_sent_ = false;
   diverged_ = false;
   push_active_ = false;
@@ -315,7 +367,11 @@ void SimRunner::step_worlds() {
     if (worlds_.compare) worlds_.compare->clear_user_push();
   }
   const bool ok = main.step();
-  if (worlds_.compare) worlds_.compare->step();
+  track(main, &run_main_);
+  if (worlds_.compare) {
+    worlds_.compare->step();
+    track(*worlds_.compare, &run_compare_);
+  }
   record_sample(main.last_sample());
   time_s_ = main.time_s();
   periods_total_.fetch_add(1, std::memory_order_relaxed);
@@ -330,7 +386,13 @@ void SimRunner::step_worlds() {
   }
 }
 
-void SimRunner::fill(Session& s, const SceneInfo& scene, WorldFrame* f) {
+void SimRunner::track(Session& s, RunFigures* run) {
+  const GroundTruth& truth = s.plant().truth();
+  run->add(s.time_s(), arm_touches(s.plant().world(), truth), s.last_sample().contact_mode,
+           truth.peak_normal_force_N, scene_->phantoms);
+}
+
+void SimRunner::fill(Session& s, const SceneInfo& scene, const RunFigures& run, WorldFrame* f) {
   const Sample& x = s.last_sample();
   const GroundTruth& truth = s.plant().truth();
   f->q_rad = x.q_rad;
@@ -376,6 +438,18 @@ void SimRunner::fill(Session& s, const SceneInfo& scene, WorldFrame* f) {
     f->phantom_force_N[k] =
         id >= 0 && id < static_cast<int>(truth.peak_normal_force_N.size()) ? truth.peak_normal_force_N[id] : 0.0;
   }
+  f->run.first_true_contact_s = run.first_true_contact_s;
+  f->run.contact_mode_entered_s = run.contact_mode_entered_s;
+  f->run.entries = run.entries;
+  f->run.false_entries = run.false_entries;
+  f->run.last_entry_s = run.last_entry_s;
+  f->run.last_exit_s = run.last_exit_s;
+  f->run.last_entry_false = run.last_entry_false;
+  // Same sizes (both prepared for the scene's phantoms): copies, no allocation.
+  f->run.phantom_peak_N = run.phantom_peak_N;
+  f->run.phantom_peak_s = run.phantom_peak_s;
+  f->run.phantom_first_over_s = run.phantom_first_over_s;
+  f->run.phantom_last_over_s = run.phantom_last_over_s;
   const std::size_t n = std::min(scene.obstacle_ids.size(), f->object_p_m.size());
   for (std::size_t k = 0; k < n; ++k) {
     const int id = scene.obstacle_ids[k];
@@ -392,15 +466,20 @@ void SimRunner::publish() {
   f.t_s = worlds_.main->time_s();
   f.periods = worlds_.main->periods_done();
   f.paused = paused_;
+  f.run_over = run_over_sent_;
+  // recording_ changes on this thread only: read without the lock.
+  f.recording = recording_on_;
+  f.recorded_s = static_cast<double>(recording_.size()) * config_.record_every *
+                 worlds_.main->scenario().control_period_s;
   f.time_scale = time_scale_;
   f.real_time_factor = rtf_;
   f.generation = scene_->generation;
   f.push_active = push_active_;
   f.push_body = push_body_;
   f.push_force_N = push_force_N_;
-  fill(*worlds_.main, *scene_, &f.main);
+  fill(*worlds_.main, *scene_, run_main_, &f.main);
   f.has_compare = worlds_.compare != nullptr;
-  if (worlds_.compare) fill(*worlds_.compare, *scene_, &f.compare);
+  if (worlds_.compare) fill(*worlds_.compare, *scene_, run_compare_, &f.compare);
   std::swap(write_, ready_);
   fresh_ = true;
 }

@@ -35,6 +35,8 @@ struct PhantomInfo {
   std::string name, region, kind;        // kind: "quasi_static" (clamped) | "transient" (free)
   int body = -1;                         // BodyId
   double limit_N = 0.0;                  // ISO/TS 15066 limit for that kind
+  double quasi_static_limit_N = 0.0;     // the region's two limits
+  double transient_limit_N = 0.0;
 };
 
 struct SceneInfo {
@@ -58,6 +60,33 @@ struct ContactFrame {
   double f_N = 0.0;                      // normal force
 };
 
+// What one world did since its run (re)started, kept by the simulation
+// thread over every control period (a client sees one period in about 16),
+// with the definitions of metrics.json's detection (app/safety_recorder.h):
+// the first period the arm touches something; the first contact-mode entry
+// at or after it (or that period itself when contact mode already holds);
+// the entries, and those with no touching period in the
+// kFalseTriggerLookback_s before them (false entries). Per phantom: the peak
+// force, when it was, and the first and the latest period over its limit.
+struct RunFigures {
+  double first_true_contact_s = -1.0;    // -1: no contact yet
+  double contact_mode_entered_s = -1.0;  // -1: not detected (yet)
+  int entries = 0, false_entries = 0;
+  double last_entry_s = -1.0, last_exit_s = -1.0;  // -1: none yet
+  bool last_entry_false = false;
+  double last_touching_s = -1.0;
+  bool contact_mode = false;             // in the previous period
+  // -1: never. A stream frame shows one period in many: the last period over
+  // the limit lets a client hold its alarm for an excursion shorter than that.
+  std::vector<double> phantom_peak_N, phantom_peak_s, phantom_first_over_s, phantom_last_over_s;
+
+  void reset(std::size_t phantoms);
+  // One control period: `force_by_body_N` is the ground truth's peak normal
+  // force per BodyId. Does not allocate.
+  void add(double t_s, bool touching, bool contact_mode, const std::vector<double>& force_by_body_N,
+           const std::vector<PhantomInfo>& phantoms);
+};
+
 // One world's state after a control period (preallocated; copied into).
 struct WorldFrame {
   JointVector q_rad, theta_rad, q_d_rad, tau_m_Nm, tau_el_hat_Nm, tau_ext_hat_Nm;
@@ -71,6 +100,7 @@ struct WorldFrame {
   std::vector<Eigen::Quaterniond> object_q;
   std::vector<double> phantom_force_N;   // per scene phantom: largest normal force in the period
   bool diverged = false;
+  RunFigures run;                        // since the run started
 };
 
 struct Frame {
@@ -78,6 +108,9 @@ struct Frame {
   double t_s = 0.0;
   long periods = 0;
   bool paused = false;
+  bool run_over = false;                 // the scenario's duration is reached
+  bool recording = false;                // between record_start and record_stop
+  double recorded_s = 0.0;               // simulated time recorded so far
   double time_scale = 1.0;
   double real_time_factor = 0.0;         // sim time over wall time of the last second
   long generation = 0;
@@ -172,7 +205,8 @@ class SimRunner {
   void apply(SimCommand& command);
   void step_worlds();
   void publish();
-  void fill(Session& session, const SceneInfo& scene, WorldFrame* frame);
+  void fill(Session& session, const SceneInfo& scene, const RunFigures& run, WorldFrame* frame);
+  void track(Session& session, RunFigures* run);
   void record_sample(const Sample& sample);
   void replace(LiveWorlds worlds);
   void event(const std::string& name);
@@ -206,6 +240,7 @@ class SimRunner {
   std::function<void(const nlohmann::json&)> step_done_;
   bool run_over_sent_ = false;
   bool diverged_ = false;
+  RunFigures run_main_, run_compare_;
 
   bool push_active_ = false;
   int push_body_ = -1;
