@@ -15,4 +15,4 @@ add_test(NAME browser.viewer
           --artifacts ${CMAKE_CURRENT_BINARY_DIR}/artifacts)
 # Alone: Chromium's software WebGL and the real-time simulation need the CPU,
 # and the time limits are for a machine that is not also running other tests.
-set_tests_properties(browser.viewer PROPERTIES TIMEOUT 450 RUN_SERIAL TRUE SKIP_RETURN_CODE 77 LABELS browser)
+set_tests_properties(browser.viewer PROPERTIES TIMEOUT 660 RUN_SERIAL TRUE SKIP_RETURN_CODE 77 LABELS browser)

@@ -2,11 +2,15 @@
 // headless Chromium (Debian's, driven by playwright-core, WebGL through
 // SwiftShader). Checks, each with its own time limit (docs/viewer.md lists
 // them): the arm is drawn; the scenario picker loads table_contact and the
-// contact-mode badge turns on; the threshold slider reaches GET /api/params;
-// dragging a link pushes the arm off its unpushed path; compare mode; pause,
-// step and resume; two pages stay in step; a refused value snaps back;
-// --token; replay of a seabed run timeseries.csv; reconnection after a
-// server restart.
+// contact-mode badge turns on; the threshold slider reaches GET /api/params
+// and the hysteresis follows; dragging a link pushes the arm off its
+// unpushed path; compare mode with the controllers' figures; the pause
+// toggle, step; recording with its indicator; two pages stay in step; a
+// refused value snaps back; a 2 N threshold counts false entries; the safety
+// panel, detection delay and alarm in hand_clamp; a page opened after the
+// run ended starts it again; the layout at 800x600 and 1280x720; --token;
+// replay of a seabed run (file and --replay) with its verdicts; no file
+// system path in any page's text; reconnection after a server restart.
 // A console error or an uncaught exception on a page fails the test.
 //
 // node viewer_test.mjs --seabed PATH --source-root DIR --artifacts DIR
@@ -19,7 +23,7 @@ import net from 'node:net';
 import path from 'node:path';
 
 const kSkip = 77;
-const kTotalTimeout_ms = 400000;
+const kTotalTimeout_ms = 600000;
 
 function argument(name, fallback) {
   const i = process.argv.indexOf(`--${name}`);
@@ -92,7 +96,7 @@ for (const signal of ['SIGINT', 'SIGTERM']) {
 // arguments; resolves when /healthz answers. Its output goes to LOGNAME.
 async function startServer(scenario, { ports = null, extra = [], logName = 'server.log', append = false } = {}) {
   const [httpPort, wsPort] = ports || await freePorts();
-  const args = ['serve', scenario, '--port', String(httpPort), '--ws-port', String(wsPort), ...extra];
+  const args = ['serve', ...(scenario ? [scenario] : []), '--port', String(httpPort), '--ws-port', String(wsPort), ...extra];
   const child = spawn(seabed, args, { cwd: sourceRoot, stdio: ['ignore', 'pipe', 'pipe'] });
   servers.add(child);
   child.on('exit', () => servers.delete(child));
@@ -154,18 +158,55 @@ const consoleErrors = [];
 let serverDownOnPurpose = false;
 const kConnectionRefused = /ERR_CONNECTION_REFUSED|WebSocket connection to .* failed|Failed to fetch/;
 
-async function openViewer(browser, url, name) {
-  const page = await browser.newPage({ viewport: { width: 1400, height: 850 } });
+// Every page, for the final check that no page text shows a file path.
+const pages = new Set();
+const closedTexts = [];
+
+// Opens the viewer and waits until it drew the arm and (live) got a state
+// frame. The view draws on changes only: a paused run draws once.
+async function openViewer(browser, url, name, viewport = { width: 1400, height: 850 }, { live = true } = {}) {
+  const page = await browser.newPage({ viewport });
+  page.name = name;
+  pages.add(page);
+  page.on('close', () => pages.delete(page));
+  // What the page showed, kept for the path check when it closes.
+  const close = page.close.bind(page);
+  page.close = async (...args) => {
+    try {
+      closedTexts.push({ name, text: await pageTexts(page) });
+    } catch (e) {
+      // a page that cannot answer any more has nothing to check
+    }
+    return close(...args);
+  };
   page.on('console', (m) => {
     if (m.type() !== 'error') return;
     if (serverDownOnPurpose && kConnectionRefused.test(m.text())) return;
     consoleErrors.push(`${name}: console error: ${m.text()}`);
   });
   page.on('pageerror', (e) => consoleErrors.push(`${name}: uncaught: ${e.message}`));
+  // Every error text the server sends this page, for the path check.
+  await page.addInitScript(() => {
+    window.seabedServerErrors = [];
+    const Native = window.WebSocket;
+    window.WebSocket = class extends Native {
+      constructor(...args) {
+        super(...args);
+        this.addEventListener('message', (e) => {
+          if (typeof e.data === 'string' && e.data.includes('"error"')) window.seabedServerErrors.push(e.data);
+        });
+      }
+    };
+  });
   await page.goto(url);
-  await until(40000, `${name}: the viewer did not load the arm and receive a state frame`,
-    () => page.evaluate(() => !!(window.seabedViewer && window.seabedViewer.ready &&
-      window.seabedViewer.state && window.seabedViewer.scene.frameCount > 3)));
+  try {
+    await until(40000, `${name}: the viewer did not load the arm${live ? ' and receive a state frame' : ''}`,
+      () => page.evaluate((needState) => !!(window.seabedViewer && window.seabedViewer.ready &&
+        (!needState || window.seabedViewer.state) && window.seabedViewer.scene.frameCount >= 1), live));
+  } catch (e) {
+    await page.close();
+    throw e;
+  }
   return page;
 }
 
@@ -213,6 +254,108 @@ async function postParams(base, body) {
   });
   if (!r.ok) throw new Error(`POST /api/params ${JSON.stringify(body)}: HTTP ${r.status} ${await r.text()}`);
   return r.json();
+}
+
+async function postCommand(base, name, body = {}) {
+  const r = await fetch(`${base}/api/commands/${name}`, {
+    method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify(body),
+  });
+  if (!r.ok) throw new Error(`POST /api/commands/${name}: HTTP ${r.status} ${await r.text()}`);
+  return r.json();
+}
+
+async function getState(base) {
+  const r = await fetch(`${base}/api/state`);
+  if (!r.ok) throw new Error(`GET /api/state: HTTP ${r.status}`);
+  return r.json();
+}
+
+// What of a text looks like a file system path: the source tree or the
+// artefacts folder, an absolute path, or folders before a file name.
+function pathsIn(text) {
+  const found = [];
+  for (const root of [sourceRoot, path.resolve(artifacts), process.env.HOME || '/root']) {
+    if (root.length > 1 && text.includes(root)) found.push(root);
+  }
+  const re = /(?:^|[\s"'(=:])((?:\/|\.{1,2}\/|[\w.-]+\/)(?:[\w.-]+\/)*[\w.-]+\.(?:json|csv|urdf|obj|html|xml|txt|mjs|js|cc|h))\b/g;
+  for (const m of text.matchAll(re)) {
+    // The page's own URL routes are not file system paths.
+    if (/^\/(?:api|viewer|vendor|robots)\//.test(m[1])) continue;
+    found.push(m[1]);
+  }
+  return found;
+}
+
+// The text a person sees on a page, its tooltips and the server's error
+// texts it received.
+async function pageTexts(page) {
+  return page.evaluate(() => {
+    const titles = [...document.querySelectorAll('[title]')].map((e) => e.title);
+    return [document.body.innerText, ...titles, ...(window.seabedServerErrors || [])].join('\n');
+  });
+}
+
+// Whether every control of the page can be reached: each control scrolled
+// into view inside its own scrolling container, then inside the window and
+// on top at its centre, without the page itself having scrolled. The
+// controls outside the panel are checked with the panel as the page opened
+// (closed where it would cover the view), those inside it with the panel
+// opened and its folders unfolded.
+async function unreachableControls(page) {
+  return page.evaluate(async () => {
+    const frame = () => new Promise((r) => requestAnimationFrame(() => r()));
+    const settle = async () => {
+      await frame();
+      await frame();
+      // lil-gui opens its folders with a transition of their height.
+      for (let i = 0; i < 100 && document.querySelector('.lil-transition'); ++i) {
+        await new Promise((r) => setTimeout(r, 50));
+      }
+      await frame();
+    };
+    const bad = [];
+    let count = 0;
+    const checkAll = (selector) => {
+      for (const e of document.querySelectorAll(selector)) {
+        if (e.closest('.hidden')) continue;
+        count++;
+        const target = e.type === 'file' ? e.closest('label') : e;
+        target.scrollIntoView({ block: 'nearest', inline: 'nearest' });
+        const scrolled = window.scrollX !== 0 || window.scrollY !== 0 ||
+          document.documentElement.scrollTop !== 0 || document.body.scrollTop !== 0;
+        const r = target.getBoundingClientRect();
+        const x = r.left + Math.min(r.width / 2, 8);
+        const y = r.top + r.height / 2;
+        const inside = r.width > 0 && r.height > 0 && x >= 0 && y >= 0 && x < innerWidth && y < innerHeight;
+        const hit = inside ? document.elementFromPoint(x, y) : null;
+        const controller = target.closest('.lil-controller');
+        const onTop = hit && (hit === target || target.contains(hit) || hit.contains(target) ||
+          (controller && controller.contains(hit)));
+        if (scrolled || !inside || !onTop) {
+          const name = controller && controller.querySelector('.lil-name')
+            ? controller.querySelector('.lil-name').textContent : (e.id || e.textContent || e.className);
+          bad.push(`${name.trim()}${scrolled ? ' (the page scrolled)' : !inside ? ' (outside the window)' : ` (covered by ${hit && (hit.id || hit.className)})`}`);
+          window.scrollTo(0, 0);
+          document.documentElement.scrollTop = 0;
+          document.body.scrollTop = 0;
+        }
+      }
+    };
+    for (const b of document.querySelectorAll('.plot-box.folded .fold')) b.click();
+    await settle();
+    checkAll('header button, #camera-buttons button, #threshold-row input, #force-scale, .plot-head button, ' +
+      '#replay-bar input, #replay-bar button, #legend3d summary');
+    if (document.body.classList.contains('panel-closed')) document.getElementById('panel-toggle').click();
+    for (const t of document.querySelectorAll('.lil-gui .lil-title')) {
+      if (t.parentElement.classList.contains('lil-closed')) t.click();
+    }
+    await settle();
+    checkAll('#panel .lil-controller input, #panel .lil-controller select, #panel .lil-controller button');
+    const pageSize = {
+      scrollWidth: document.documentElement.scrollWidth, scrollHeight: document.documentElement.scrollHeight,
+    };
+    return { bad, page: pageSize, count };
+  });
 }
 
 // Clicks a lil-gui slider at a fraction of its width; returns the value the
@@ -358,15 +501,26 @@ async function main() {
       return `badge "${seen.text}" at t = ${seen.t.toFixed(2)} s`;
     });
 
-    await check('the threshold slider sets control.contact_threshold_N', 15000, async () => {
+    await check('the threshold slider sets control.contact_threshold_N and the hysteresis follows', 15000, async () => {
       const p = 'control.contact_threshold_N';
-      const before = (await getParams(base))[p];
+      const h = 'control.contact_hysteresis_N';
+      const before = await getParams(base);
       const { shown, confirmed } = await clickSlider(page, p, 0.7);
       if (shown !== confirmed) throw new Error(`the slider shows ${shown}, the server confirmed ${confirmed}`);
       const after = await until(5000, `GET /api/params did not report ${shown}`,
-        async () => { const v = (await getParams(base))[p]; return v === shown ? v : null; });
-      await postParams(base, { [p]: before });
-      return `${before} N -> ${after} N`;
+        async () => { const v = await getParams(base); return v[p] === shown ? v : null; });
+      // "hysteresis follows threshold" (on by default) keeps the release
+      // level's share: the new hysteresis is the old share of the new
+      // threshold (the viewer rounds it to 1 mN).
+      const want = Math.round(shown * (before[h] / before[p]) * 1000) / 1000;
+      if (Math.abs(after[h] - want) > 1e-9) {
+        throw new Error(`the hysteresis is ${after[h]} N, not ${want} N (${before[h]} / ${before[p]} of ${shown} N)`);
+      }
+      const release = await until(5000, 'the threshold row does not show the new release level', () => page.evaluate((r) =>
+        (document.getElementById('release-value').textContent.includes(r.toFixed(2)) ? document.getElementById('release-value').textContent : null),
+      shown - want));
+      await postParams(base, { [p]: before[p], [h]: before[h] });
+      return `${before[p]} N -> ${after[p]} N, hysteresis ${before[h]} N -> ${after[h]} N ("${release}")`;
     });
 
     await check('dragging a link pushes the arm off its unpushed path', 90000, async () => {
@@ -439,6 +593,19 @@ async function main() {
         return Math.max(...v.hello.joints.map((j, i) => Math.abs(v.scene.compareRobot.joints[j].angle - q[i])));
       });
       if (mismatch > 1e-9) throw new Error(`the compare arm is ${mismatch} rad off the compare world's q`);
+      // Both controllers' key figures side by side.
+      const table = await until(5000, 'no table of both controllers\' figures in compare mode', () => page.evaluate(() => {
+        const t = document.getElementById('compare-figures');
+        if (!t) return null;
+        return [...t.querySelectorAll('tr')].map((r) => [...r.children].map((c) => c.textContent));
+      }));
+      const heads = table[0].join(' ');
+      if (!heads.includes('basic') || !heads.includes('extended')) throw new Error(`the compare table's heads are "${heads}"`);
+      for (const row of ['peak', 'detection delay', 'false entries', 'RMS joint error']) {
+        const r = table.find((cells) => cells[0].startsWith(row));
+        if (!r || r.length !== 3) throw new Error(`the compare table has no row "${row}" with two values: ${JSON.stringify(table)}`);
+      }
+      if (!table.find((c) => c[0].startsWith('RMS'))[1].includes('mrad')) throw new Error('the RMS joint error has no value');
       await page.screenshot({ path: path.join(artifacts, 'compare.png') });
       await box.uncheck();
       await until(10000, 'the compare arm stayed after unticking compare', () => page.evaluate(() =>
@@ -446,25 +613,36 @@ async function main() {
       return `second world with the ${other} controller, then off again`;
     });
 
-    await check('pause, step and resume from the panel', 15000, async () => {
-      const button = (name) => page.locator(`[data-path="command.${name}"] button`);
-      await button('pause').click();
-      const paused = await until(5000, 'the state did not report paused after "pause"',
+    await check('the pause toggle pauses with an obvious PAUSED, step while paused, and resumes', 15000, async () => {
+      const toggle = page.locator('[data-path="command.pause_toggle"] button');
+      const step = page.locator('[data-path="command.step"] button');
+      if (await step.isEnabled()) throw new Error('"step" is enabled while the run goes on');
+      await toggle.click();
+      const paused = await until(5000, 'the state did not report paused after the toggle',
         () => page.evaluate(() => (window.seabedViewer.state.paused ? window.seabedViewer.state : null)));
+      const badge = await until(5000, 'the header does not show PAUSED', () => page.evaluate(() => {
+        const b = document.getElementById('run-state');
+        return b.dataset.state === 'paused' && b.textContent === 'PAUSED' && b.offsetWidth > 0
+          ? { text: b.textContent, header: document.getElementById('pause-toggle').textContent } : null;
+      }));
+      if (!badge.header.includes('resume')) throw new Error(`the header's toggle says "${badge.header}" while paused`);
+      const label = await toggle.textContent();
+      if (!label.includes('resume')) throw new Error(`the panel's toggle says "${label}" while paused`);
       await page.waitForTimeout(300);
       const still = await page.evaluate(() => window.seabedViewer.state);
       if (still.periods !== paused.periods) throw new Error(`paused, yet the run went on from ${paused.periods} to ${still.periods} periods`);
-      await button('step').click();
+      await until(3000, '"step" is not enabled while paused', () => step.isEnabled());
+      await step.click();
       // The panel steps 10 control periods; the run then stands still again.
       await until(5000, 'no new state after "step"', () => page.evaluate((n) =>
         window.seabedViewer.state.periods !== n, still.periods));
       await page.waitForTimeout(300);
       const stepped = await page.evaluate(() => window.seabedViewer.state);
       if (stepped.periods - still.periods !== 10) throw new Error(`"step" advanced ${stepped.periods - still.periods} periods, not 10`);
-      await button('resume').click();
-      await until(5000, 'the state still reports paused after "resume"',
-        () => page.evaluate(() => !window.seabedViewer.state.paused));
-      return `paused at ${still.periods} periods, stepped to ${stepped.periods}, resumed`;
+      await page.locator('#pause-toggle').click();
+      await until(5000, 'the state still reports paused after the header\'s toggle',
+        () => page.evaluate(() => !window.seabedViewer.state.paused && document.getElementById('run-state').dataset.state !== 'paused'));
+      return `paused at ${still.periods} periods ("${badge.text}"), stepped to ${stepped.periods}, resumed`;
     });
 
     await check('record, stop and download the recording as CSV', 20000, async () => {
@@ -473,9 +651,20 @@ async function main() {
       await button('record_start').click();
       await until(10000, 'the run did not go on by 0.5 s after "start recording"',
         () => page.evaluate((t) => window.seabedViewer.state.t > t + 0.5, t0));
+      // The indicator shows while recording, with the recorded time.
+      const rec = await until(5000, 'no REC indicator with its running time while recording', () => page.evaluate(() => {
+        const b = document.getElementById('rec-badge');
+        const m = /REC (\d+):(\d+\.\d)/.exec(b.textContent);
+        return !b.classList.contains('hidden') && m && Number(m[1]) * 60 + Number(m[2]) >= 0.4 ? b.textContent : null;
+      }));
       await button('record_stop').click();
-      await page.waitForTimeout(300);
+      await until(5000, 'the REC indicator stayed after "stop recording"',
+        () => page.evaluate(() => document.getElementById('rec-badge').classList.contains('hidden')));
       const [download] = await Promise.all([page.waitForEvent('download'), button('download').click()]);
+      const name = download.suggestedFilename();
+      if (!/^table_contact_\d{4}-\d\d-\d\d_\d\d-\d\d-\d\d\.csv$/.test(name)) {
+        throw new Error(`the download is named "${name}", not after the scenario and the time`);
+      }
       const file = path.join(artifacts, 'recording.csv');
       await download.saveAs(file);
       const lines = fs.readFileSync(file, 'utf8').trim().split('\n');
@@ -490,7 +679,7 @@ async function main() {
       if (Math.abs(ts.length - 1 - span_s / 0.01) > 2) {
         throw new Error(`the downloaded CSV has ${ts.length} rows over ${span_s.toFixed(3)} s, not one per 10 ms`);
       }
-      return `${ts.length} rows over ${span_s.toFixed(2)} s of simulated time (${file})`;
+      return `"${rec}" while recording; ${name}: ${ts.length} rows over ${span_s.toFixed(2)} s of simulated time`;
     });
 
     await check('a change in one page shows in another', 50000, async () => {
@@ -525,7 +714,208 @@ async function main() {
         }, [p, before]));
       const after = (await getParams(base))[p];
       if (after !== before) throw new Error(`GET /api/params has ${after}, not the unchanged ${before}`);
+      const paths = pathsIn(text);
+      if (paths.length) throw new Error(`the reason shows a file system path (${paths.join(', ')}): "${text}"`);
+      if (!/hysteresis/.test(text)) throw new Error(`the reason does not name the hysteresis: "${text}"`);
       return `12 N with a ${threshold} N threshold: back to ${shown.v} N, "${text}"`;
+    });
+
+    await check('a 2 N threshold shows a non-zero false-entry count', 40000, async () => {
+      const p = 'control.contact_threshold_N';
+      const h = 'control.contact_hysteresis_N';
+      const before = await getParams(base);
+      // The threshold row's logarithmic slider, as a person would set it.
+      const slider = page.locator('#threshold-slider');
+      const position = await page.evaluate(() => {
+        const s = document.getElementById('threshold-slider');
+        for (let x = 0; x <= Number(s.max); ++x) {
+          s.value = String(x);
+          s.dispatchEvent(new Event('input'));
+          if (document.getElementById('threshold-value').textContent === '2.0 N') return x;
+        }
+        return null;
+      });
+      if (position == null) throw new Error('the threshold slider has no position for 2.0 N');
+      await slider.fill(String(position));
+      await slider.dispatchEvent('change');
+      const applied = await until(5000, 'GET /api/params did not report a 2 N threshold', async () => {
+        const v = await getParams(base);
+        return v[p] === 2 ? v : null;
+      });
+      await page.evaluate(() => window.seabedViewer.connection.command('reset'));
+      await postParams(base, { 'server.time_scale': 3 });
+      // table_contact at 2 N: the estimate's noise in free motion passes the
+      // threshold long before the arm touches the table.
+      const shown = await until(25000, 'the page shows no false entry at a 2 N threshold', () => page.evaluate(() => {
+        const f = document.querySelector('[data-figure="false-entries"] b');
+        const e = document.querySelector('[data-figure="entries"] b');
+        const st = window.seabedViewer.state;
+        return f && Number(f.textContent) > 0 && st.t < 30
+          ? { shown: Number(f.textContent), entries: Number(e.textContent), state: st.detection, t: st.t } : null;
+      }));
+      await page.screenshot({ path: path.join(artifacts, 'threshold_2N.png') });
+      // The page shows the server's count (the stream's detection figures).
+      const now = await page.evaluate(() => window.seabedViewer.state.detection);
+      if (!(shown.shown <= now.false_entries && shown.shown >= 1)) {
+        throw new Error(`the page shows ${shown.shown} false entries, the stream ${now.false_entries}`);
+      }
+      if (shown.entries < shown.shown) throw new Error(`${shown.entries} entries but ${shown.shown} false ones`);
+      await postParams(base, { [p]: before[p], [h]: before[h], 'server.time_scale': 1 });
+      return `threshold 2 N, hysteresis ${applied[h]} N: ${shown.shown} false of ${shown.entries} entries by t = ${shown.t.toFixed(2)} s`;
+    });
+
+    // hand_clamp, started paused and stepped: the same run every time.
+    let handRun = null;
+    await check('the safety panel shows the hand\'s limit, a PASS and the detection delay in hand_clamp', 60000, async () => {
+      // The same scenario run headless, for its metrics.json (and the replay check).
+      const out = path.join(artifacts, 'run_hand_clamp');
+      const run = spawn(seabed, ['run', 'assets/scenarios/hand_clamp.json', '--out', out, '--csv-every', '10',
+        '--set', 'duration_s=2.5'], { cwd: sourceRoot, stdio: 'ignore' });
+      const runDone = new Promise((resolve) => run.on('exit', resolve));
+      const hand = await startServer('assets/scenarios/hand_clamp.json', { extra: ['--paused'], logName: 'server_hand.log' });
+      handRun = { server: hand, out };
+      const hp = await openViewer(browser, `${hand.base}/`, 'hand page', { width: 1600, height: 1000 });
+      handRun.page = hp;
+      handRun.close = async () => {
+        if (!hp.isClosed()) await hp.close();
+        hand.kill('SIGKILL');
+      };
+      await postCommand(hand.base, 'step', { periods: 2500 });
+      const code = await runDone;
+      if (code !== 0 && code !== 1) throw new Error(`seabed run hand_clamp exited with ${code}`);
+      const metrics = JSON.parse(fs.readFileSync(path.join(out, 'metrics.json'), 'utf8'));
+      // The hand's limit from the body-region table itself.
+      const table = JSON.parse(fs.readFileSync(path.join(sourceRoot, 'assets/safety/iso_ts_15066.json'), 'utf8'));
+      const regions = table.regions || table.body_regions || table;
+      const handRegion = Array.isArray(regions) ? regions.find((r) => r.name === 'hand') : regions.hand;
+      const limit = handRegion && (handRegion.quasi_static_force_N ?? (handRegion.quasi_static && handRegion.quasi_static.force_N));
+      if (!Number.isFinite(limit)) throw new Error('no quasi-static force for the hand in assets/safety/iso_ts_15066.json');
+      const row = await until(10000, 'the safety panel has no row for the hand after the press', () => hp.evaluate(() => {
+        const r = document.querySelector('[data-phantom="hand"]');
+        const st = window.seabedViewer.state;
+        return r && st.t >= 2.49 ? { text: r.innerText, verdict: r.querySelector('.verdict').textContent } : null;
+      }));
+      if (!row.text.includes(`limit ${limit} N`) || !row.text.includes(`${limit} N QS`)) {
+        throw new Error(`the hand's row does not show its ${limit} N limit: "${row.text}"`);
+      }
+      if (!/^PASS/.test(row.verdict)) throw new Error(`the hand's verdict shows "${row.verdict}", not PASS`);
+      const delay = await hp.evaluate(() => {
+        const b = document.querySelector('[data-figure="detection-delay"] b');
+        return b ? b.textContent : null;
+      });
+      const want = metrics.detection.detection_delay_s;
+      if (!(want >= 0)) throw new Error(`seabed run hand_clamp detected no contact (detection_delay_s ${want})`);
+      // The stream's figure is the simulation thread's, over every period: the
+      // same as the headless run's to the millisecond shown.
+      if (delay !== `${(want * 1000).toFixed(0)} ms`) {
+        throw new Error(`the page shows a detection delay of "${delay}", seabed run's metrics.json ${want} s`);
+      }
+      await hp.screenshot({ path: path.join(artifacts, 'hand_clamp_pass.png') });
+      return `hand: limit ${limit} N, "${row.verdict}", detection delay ${delay} (seabed run: ${(want * 1000).toFixed(1)} ms)`;
+    });
+
+    await check('the alarm shows when a push drives the hand over its limit', 60000, async () => {
+      if (!handRun || !handRun.page) throw new Error('the hand_clamp page did not open');
+      const { server: hand, page: hp } = handRun;
+      // Pushes on the forearm near the wrist, stepped 50 periods at a time
+      // (the push holds 0.5 s of wall time, each step takes far less): the
+      // run is the same every time. Two directions, in case one does not
+      // reach the limit in some version of the physics.
+      let over = null;
+      for (const force of [[-35, 0, -35], [50, 0, 0]]) {
+        await postCommand(hand.base, 'reset');
+        await postCommand(hand.base, 'step', { periods: 2000 });
+        for (let k = 0; k < 80 && !over; ++k) {
+          await postCommand(hand.base, 'push', { body: 'link3', force, point: [0, 0, 0.3] });
+          await postCommand(hand.base, 'step', { periods: 50 });
+          const st = await getState(hand.base);
+          const ph = st.phantoms.find((p) => p.name === 'hand');
+          if (ph.first_over_limit_s != null) over = { t: st.t, ph, force };
+        }
+        if (over) break;
+      }
+      if (!over) throw new Error('no push drove the hand over its limit: the check of the alarm needs one');
+      const alarm = await until(5000, 'no alarm banner while the hand is over its limit', () => hp.evaluate(() => {
+        const a = document.getElementById('alarm');
+        return !a.classList.contains('hidden') && /OVER/.test(a.textContent) && document.body.classList.contains('alarm')
+          ? a.textContent : null;
+      }));
+      const shown = await hp.evaluate(() => {
+        const v = window.seabedViewer;
+        const e = v.scene.phantoms.get('hand');
+        return {
+          red: e && e.over && e.material.color.getHex() === 0xff1f1f,
+          verdict: document.querySelector('[data-phantom="hand"] .verdict').textContent,
+          label: e && e.label.element.className,
+        };
+      });
+      if (!shown.red) throw new Error(`the hand phantom is not drawn red (${JSON.stringify(shown)})`);
+      if (!/FAIL|OVER/.test(shown.verdict)) throw new Error(`the hand's verdict shows "${shown.verdict}"`);
+      await hp.screenshot({ path: path.join(artifacts, 'alarm.png') });
+      // The 3D view still shows the scene (drawn on changes only).
+      const view = await pngStats(hp, await hp.locator('#canvas-host canvas').screenshot());
+      if (view.stddev < 3) throw new Error(`the 3D view is blank during the alarm (luminance std dev ${view.stddev.toFixed(2)})`);
+      return `push [${over.force}] N on link3: ${over.ph.peak_force_N.toFixed(0)} N at t = ${over.ph.first_over_limit_s.toFixed(3)} s; "${alarm.trim()}"`;
+    });
+    if (handRun && handRun.close) await handRun.close();
+    else if (handRun) handRun.server.kill('SIGKILL');
+
+    await check('a page opened after the run ended starts it again, and "run again" restarts it', 60000, async () => {
+      const short = await startServer('assets/scenarios/pick.json', { extra: ['--set', 'duration_s=1.5'], logName: 'server_short.log' });
+      let sp = null;
+      try {
+        await until(20000, 'the short run did not end', async () => (await (await fetch(`${short.base}/healthz`)).json()).sim_time_s > 1.7);
+        sp = await openViewer(browser, `${short.base}/`, 'late page', { width: 1280, height: 720 });
+        const first = await until(10000, 'the page opened after the end does not show the run from its start',
+          () => sp.evaluate(() => (window.seabedViewer.state.t < 1.0 ? window.seabedViewer.state.t : null)));
+        const over = await until(20000, 'no lasting "RUN OVER" state at the end of the run', () => sp.evaluate(() => {
+          const b = document.getElementById('run-state');
+          const box = document.getElementById('run-over');
+          return b.dataset.state === 'over' && !box.classList.contains('hidden') ? b.textContent : null;
+        }));
+        // It lasts: still there a moment later.
+        await sp.waitForTimeout(1500);
+        const lasting = await sp.evaluate(() => document.getElementById('run-state').dataset.state);
+        if (lasting !== 'over') throw new Error(`the "run over" state went away by itself (now ${lasting})`);
+        await sp.screenshot({ path: path.join(artifacts, 'run_over.png') });
+        await sp.locator('#run-over-again').click();
+        const again = await until(10000, '"run it again" did not start the run from t = 0', () => sp.evaluate(() => {
+          const st = window.seabedViewer.state;
+          return st.t < 0.5 && !st.run_over && document.getElementById('run-state').dataset.state === 'running' ? st.t : null;
+        }));
+        return `opened at t > 1.7 s: shown from t = ${first.toFixed(2)} s; "${over}" lasted; run again from t = ${again.toFixed(2)} s`;
+      } finally {
+        if (sp && !sp.isClosed()) await sp.close();
+        short.kill('SIGKILL');
+      }
+    });
+
+    await check('at 800x600 and 1280x720 the 3D view keeps half the width and every control is reachable', 60000, async () => {
+      const out = [];
+      for (const [w, hgt] of [[1280, 720], [800, 600], [1600, 1000]]) {
+        const lp = await openViewer(browser, `${base}/`, `page ${w}x${hgt}`, { width: w, height: hgt });
+        try {
+        await lp.screenshot({ path: path.join(artifacts, `layout_${w}x${hgt}.png`) });
+        const box = await lp.evaluate(() => {
+          const r = (id) => document.getElementById(id).getBoundingClientRect();
+          return { view: r('view'), side: r('side'), width: innerWidth };
+        });
+        const stacked = box.view.bottom <= box.side.top + 1;
+        const share = box.view.width / box.width;
+        if (!(share >= 0.5 || stacked)) {
+          throw new Error(`${w}x${hgt}: the 3D view is ${box.view.width.toFixed(0)} px of ${box.width} (${(100 * share).toFixed(0)} %) and not above the plots`);
+        }
+        const reach = await unreachableControls(lp);
+        if (reach.bad.length) throw new Error(`${w}x${hgt}: controls out of reach: ${reach.bad.join('; ')}`);
+        if (reach.page.scrollWidth > w || reach.page.scrollHeight > hgt) {
+          throw new Error(`${w}x${hgt}: the page is ${reach.page.scrollWidth}x${reach.page.scrollHeight}: it scrolls`);
+        }
+        out.push(`${w}x${hgt}: view ${(100 * share).toFixed(0)} % wide, ${reach.count} controls reachable`);
+        } finally {
+          await lp.close();
+        }
+      }
+      return out.join('; ');
     });
 
     await check('with --token the page passes ?token= on to every request', 50000, async () => {
@@ -595,10 +985,79 @@ async function main() {
       const start = await shownAt(0);
       expectRow(0, start);
       if (start.badge.split(' ').includes('on')) throw new Error('at row 0 the badge still shows contact mode');
+      // The run's metrics.json beside it: its verdict and detection figures.
+      const metrics = JSON.parse(fs.readFileSync(path.join(out, 'metrics.json'), 'utf8'));
+      await page.setInputFiles('#replay-metrics', path.join(out, 'metrics.json'));
+      const verdict = await until(5000, 'the replay shows no verdict from metrics.json', () => page.evaluate(() => {
+        const v = document.querySelector('[data-figure="run-verdict"] b');
+        return v ? v.textContent : null;
+      }));
+      if (verdict !== String(metrics.verdict).toUpperCase()) throw new Error(`the replay shows "${verdict}", metrics.json says ${metrics.verdict}`);
+      const entries = await page.evaluate(() => document.querySelector('[data-figure="entries"] b').textContent);
+      if (entries !== String(metrics.detection.contact_mode_entries)) {
+        throw new Error(`the replay shows ${entries} entries, metrics.json ${metrics.detection.contact_mode_entries}`);
+      }
       await page.locator('#replay-exit').click();
       await until(5000, 'the viewer did not return to the live stream after "back to live"',
         () => page.evaluate(() => !window.seabedViewer.replay.active));
-      return `${rows.length} rows; contact mode from t = ${rows[inContact][col('t_s')]} s shown at the slider`;
+      return `${rows.length} rows; contact mode from t = ${rows[inContact][col('t_s')]} s shown at the slider; verdict ${verdict}, ${entries} entries`;
+    });
+
+    await check('seabed serve --replay draws the scene, its threshold lines and the run\'s verdicts', 40000, async () => {
+      if (!handRun) throw new Error('no hand_clamp run to replay');
+      const metrics = JSON.parse(fs.readFileSync(path.join(handRun.out, 'metrics.json'), 'utf8'));
+      const rs = await startServer('', { extra: ['--replay', handRun.out], logName: 'server_replay.log' });
+      let rp = null;
+      try {
+        rp = await openViewer(browser, `${rs.base}/`, 'replay page', { width: 1600, height: 1000 }, { live: false });
+        const shown = await until(15000, 'the replay page does not show the recorded run', () => rp.evaluate(() => {
+          const v = window.seabedViewer;
+          const row = document.querySelector('[data-phantom="hand"] .verdict');
+          const verdict = document.querySelector('[data-figure="run-verdict"] b');
+          return v.replay.active && row && verdict ? {
+            objects: [...v.scene.objects.keys()],
+            phantom: v.scene.phantoms.has('hand'),
+            row: row.textContent,
+            verdict: verdict.textContent,
+            delay: document.querySelector('[data-figure="detection-delay"] b').textContent,
+            threshold: v.plots.force.latest(v.plots.force.series.findIndex((x) => x.label === 'threshold')),
+          } : null;
+        }));
+        await rp.locator('#replay-slider').fill(String(Math.floor(await rp.evaluate(() => window.seabedViewer.replay.frames.length * 0.9))));
+        await rp.waitForTimeout(300);
+        await rp.screenshot({ path: path.join(artifacts, 'replay_server.png') });
+        for (const name of ['table', 'hand']) {
+          if (!shown.objects.includes(name)) throw new Error(`the replay draws no ${name} (objects: ${shown.objects.join(', ')})`);
+        }
+        if (!shown.phantom) throw new Error('the replay does not draw the hand as a phantom');
+        const want = metrics.safety.find((x) => x.name === 'hand');
+        if (shown.row !== (want.pass ? 'PASS' : 'FAIL')) throw new Error(`the hand's verdict shows "${shown.row}", metrics.json pass = ${want.pass}`);
+        if (shown.verdict !== String(metrics.verdict).toUpperCase()) throw new Error(`the run verdict shows "${shown.verdict}", metrics.json ${metrics.verdict}`);
+        if (shown.delay !== `${(metrics.detection.detection_delay_s * 1000).toFixed(0)} ms`) {
+          throw new Error(`the replay shows a detection delay of "${shown.delay}", metrics.json ${metrics.detection.detection_delay_s} s`);
+        }
+        const scenario = JSON.parse(fs.readFileSync(path.join(sourceRoot, 'assets/scenarios/hand_clamp.json'), 'utf8')
+          .replace(/^\s*\/\/.*$/gm, ''));
+        if (shown.threshold !== scenario.control.contact_threshold_N) {
+          throw new Error(`the replay's threshold line is at ${shown.threshold} N, the scenario's threshold ${scenario.control.contact_threshold_N} N`);
+        }
+        return `objects ${shown.objects.join(', ')}; hand ${shown.row}; run ${shown.verdict}; delay ${shown.delay}; threshold ${shown.threshold} N`;
+      } finally {
+        if (rp && !rp.isClosed()) await rp.close();
+        rs.kill('SIGKILL');
+      }
+    });
+
+    await check('no page text, tooltip or server error shows a file system path', 10000, async () => {
+      const texts = [...closedTexts];
+      for (const p of pages) texts.push({ name: p.name, text: await pageTexts(p) });
+      const found = [];
+      for (const { name, text } of texts) {
+        const paths = pathsIn(text);
+        if (paths.length) found.push(`${name}: ${[...new Set(paths)].join(', ')}`);
+      }
+      if (found.length) throw new Error(`file system paths on pages: ${found.join('; ')}`);
+      return `${texts.length} pages (${texts.reduce((a, t) => a + t.text.length, 0)} characters) without a path`;
     });
 
     await check('the page reconnects when the server restarts', 30000, async () => {

@@ -5,10 +5,13 @@
 
 import GUI from 'lil-gui';
 
+export const kThreshold = 'control.contact_threshold_N';
+export const kHysteresis = 'control.contact_hysteresis_N';
+
 // Known parameters (docs/protocol.md): folder, label with unit, slider range.
 const kParams = {
-  'control.contact_threshold_N': { folder: 'Contact supervisor', label: 'threshold (N)', min: 0.5, max: 50, step: 0.5 },
-  'control.contact_hysteresis_N': { folder: 'Contact supervisor', label: 'hysteresis (N)', min: 0, max: 20, step: 0.5 },
+  'control.contact_threshold_N': { folder: 'Contact supervisor', label: 'threshold (N)', min: 0.5, max: 50, step: 0.1 },
+  'control.contact_hysteresis_N': { folder: 'Contact supervisor', label: 'hysteresis (N)', min: 0, max: 20, step: 0.1 },
   'control.contact_min_dwell_s': { folder: 'Contact supervisor', label: 'min dwell (s)', min: 0, max: 2, step: 0.01 },
   'control.contact_release_distance_m': { folder: 'Contact supervisor', label: 'release distance (m)', min: 0, max: 0.1, step: 0.001 },
   'control.contact_release_blend_s': { folder: 'Contact supervisor', label: 'release blend (s)', min: 0, max: 2, step: 0.01 },
@@ -35,9 +38,35 @@ function same(a, b) {
   return JSON.stringify(a) === JSON.stringify(b);
 }
 
+// A label for a parameter path, for messages in plain words.
+export function paramLabel(path) {
+  const meta = kParams[path];
+  return meta ? `${meta.label.replace(/ \(.*\)$/, '')}` : path;
+}
+
+// An error text for people: known parameter paths and JSON pointers as
+// their labels, the name before the message not repeated, and anything
+// that looks like a file system path cut to its file name (the server sends
+// none; this keeps one from showing if it ever does).
+export function plainError(text, prefix = '') {
+  let t = String(text || '');
+  t = t.replace(/(?:[A-Za-z]:)?(?:\.{0,2}\/|\/)?(?:[\w.~-]+\/)+([\w.-]+\.[A-Za-z0-9]{1,6})\b/g, '$1');
+  t = t.replace(/\.\.\.\/|…\//g, '');
+  // How the server names the source of an override means nothing in a browser.
+  t = t.replace(/ \(set by --set [^)]*\)/g, '');
+  for (const path of Object.keys(kParams)) {
+    const pointer = `/${path.replace(/\./g, '/')}`;
+    t = t.split(pointer).join(paramLabel(path)).split(path).join(paramLabel(path));
+  }
+  t = t.replace(/\bcontact_threshold_N\b/g, 'threshold').replace(/\bcontact_hysteresis_N\b/g, 'hysteresis');
+  if (prefix && !t.startsWith(`${prefix}:`)) t = `${prefix}: ${t}`;
+  return t;
+}
+
 export class Controls {
-  // actions: {set(path, value) -> Promise<ack>, command(name, args) ->
-  // Promise<ack>, message(text, isError), download(), onView(key, value)}.
+  // actions: {set(path, value) -> Promise<ack>, setMany({path: value}) ->
+  // Promise<{applied}>, command(name, args) -> Promise<ack>,
+  // message(text, isError), recording(on), download(), onView(key, value)}.
   constructor(container, actions) {
     this.actions = actions;
     this.gui = new GUI({ container, title: 'seabed controls' });
@@ -53,38 +82,37 @@ export class Controls {
   commandButtons() {
     const sim = this.folders['Simulation'];
     const a = this.actions;
-    const run = (name, args) => () => a.command(name, args)
-      .catch((e) => a.message(`${name}: ${e.message}`, true));
+    const fail = (name) => (e) => a.message(plainError(e.message, name), true);
+    const run = (name, args) => () => a.command(name, args).catch(fail(name));
+    this.paused = false;
     this.buttons = {
-      pause: run('pause'),
-      resume: run('resume'),
-      step: () => a.command('step', { periods: this.buttons.periods })
-        .catch((e) => a.message(`step: ${e.message}`, true)),
+      pauseToggle: () => a.command(this.paused ? 'resume' : 'pause').catch(fail(this.paused ? 'resume' : 'pause')),
+      step: () => a.command('step', { periods: this.buttons.periods }).catch(fail('step')),
       periods: 10,
       reset: run('reset'),
-      record_start: () => a.command('record_start').then(() => a.message('recording…', false))
-        .catch((e) => a.message(`record_start: ${e.message}`, true)),
-      record_stop: () => a.command('record_stop').then(() => a.message('recording stopped', false))
-        .catch((e) => a.message(`record_stop: ${e.message}`, true)),
+      record_start: () => a.command('record_start').then(() => a.recording(true)).catch(fail('start recording')),
+      record_stop: () => a.command('record_stop').then(() => a.recording(false)).catch(fail('stop recording')),
       download: () => a.download(),
       scenario: '',
       compare: false,
+      follow: true,
+      release: '–',
       pushGain: 150,
       torqueJoint: 1,
     };
     const b = this.buttons;
     this.controllers = {};
-    this.controllers.pause = sim.add(b, 'pause').name('pause');
-    this.controllers.resume = sim.add(b, 'resume').name('resume');
+    this.controllers.pauseToggle = sim.add(b, 'pauseToggle').name('❚❚ pause');
     this.controllers.step = sim.add(b, 'step').name('step (while paused)');
     this.controllers.periods = sim.add(b, 'periods', 1, 10000, 1).name('step: control periods');
-    this.controllers.reset = sim.add(b, 'reset').name('reset scenario');
+    this.controllers.reset = sim.add(b, 'reset').name('⟲ run again from t = 0');
+    this.controllers.step.disable();
 
     const scenario = this.folders['Scenario'];
     this.onScenarioPicked = (file) => {
       if (!file || file === this.currentScenario) return;
       a.command('load_scenario', { file }).catch((e) => {
-        a.message(`load_scenario: ${e.message}`, true);
+        a.message(plainError(e.message, 'load scenario'), true);
         b.scenario = this.currentScenario;
         this.controllers.scenario.updateDisplay();
       });
@@ -96,17 +124,28 @@ export class Controls {
     this.controllers.compare.domElement.dataset.path = 'compare';
     this.controllers.compare.onFinishChange((on) => {
       a.command('compare', { on }).catch((e) => {
-        a.message(`compare: ${e.message}`, true);
+        a.message(plainError(e.message, 'compare'), true);
         b.compare = !on;
         this.controllers.compare.updateDisplay();
       });
     });
 
-    for (const name of ['pause', 'resume', 'step', 'reset']) this.controllers[name].domElement.dataset.path = `command.${name}`;
+    for (const name of ['step', 'reset']) this.controllers[name].domElement.dataset.path = `command.${name}`;
+    this.controllers.pauseToggle.domElement.dataset.path = 'command.pause_toggle';
+
+    const sup = this.folders['Contact supervisor'];
+    this.controllers.follow = sup.add(b, 'follow').name('hysteresis follows threshold');
+    this.controllers.follow.domElement.dataset.path = 'view.follow';
+    this.controllers.follow.domElement.title =
+      'changing the threshold also scales the hysteresis, so the release level keeps its share of the threshold';
+    this.controllers.follow.onChange((v) => a.onView('follow', v));
+    this.controllers.release = sup.add(b, 'release').name('release level (N)').disable();
+    this.controllers.release.domElement.dataset.path = 'view.release';
+    this.controllers.release.domElement.classList.add('readout');
 
     const rec = this.folders['Recording'];
-    this.controllers.record_start = rec.add(b, 'record_start').name('start recording');
-    this.controllers.record_stop = rec.add(b, 'record_stop').name('stop recording');
+    this.controllers.record_start = rec.add(b, 'record_start').name('● start recording');
+    this.controllers.record_stop = rec.add(b, 'record_stop').name('■ stop recording');
     this.controllers.download = rec.add(b, 'download').name('download recording (CSV)');
     for (const name of ['record_start', 'record_stop', 'download']) this.controllers[name].domElement.dataset.path = `command.${name}`;
 
@@ -116,6 +155,27 @@ export class Controls {
     this.onTorqueJoint = (v) => a.onView('torqueJoint', v);
     this.controllers.torqueJoint = view.add(b, 'torqueJoint', { 'joint 1': 0 }).name('torque plot')
       .onChange(this.onTorqueJoint);
+  }
+
+  // The run's pause state: one toggle, and step only while paused.
+  setPaused(paused) {
+    if (paused === this.paused) return;
+    this.paused = paused;
+    this.controllers.pauseToggle.name(paused ? '▶ resume' : '❚❚ pause');
+    this.controllers.step.enable(paused && this.simulationEnabled !== false);
+  }
+
+  setRecording(on) {
+    this.controllers.record_start.enable(!on);
+    this.controllers.record_stop.enable(on);
+  }
+
+  // The release level (threshold − hysteresis) the server confirmed.
+  showRelease() {
+    const t = this.value(kThreshold);
+    const h = this.value(kHysteresis);
+    this.buttons.release = Number.isFinite(t) && Number.isFinite(h) ? `${(t - h).toFixed(2)} N` : '–';
+    this.controllers.release.updateDisplay();
   }
 
   setScenarios(list, current) {
@@ -204,12 +264,22 @@ export class Controls {
     if (!e) return;
     e.confirmed = value;
     if (!e.pending) this.show(path, value);
+    if (path === kThreshold || path === kHysteresis) this.showRelease();
+  }
+
+  confirmed(path) {
+    const e = this.params.get(path);
+    return e ? e.confirmed : undefined;
   }
 
   send(path) {
     const e = this.params.get(path);
     const value = this.value(path);
     if (same(value, e.confirmed)) return;
+    if (path === kThreshold) {
+      this.setThreshold(value).catch(() => {});
+      return;
+    }
     e.pending = true;
     e.controllers.forEach((c) => c.domElement.classList.add('pending'));
     const done = () => {
@@ -223,14 +293,57 @@ export class Controls {
     }).catch((err) => {
       done();
       this.show(path, e.confirmed);
-      this.actions.message(err.message.includes(path) ? err.message : `${path}: ${err.message}`, true);
+      this.actions.message(plainError(err.message, paramLabel(path)), true);
+    });
+  }
+
+  // A new threshold; with "hysteresis follows" the hysteresis keeps its
+  // share of the threshold, both sent as one change (validated together, so
+  // lowering the threshold below the old hysteresis is no refusal).
+  // Resolves with the applied values; rejects (after showing why) when refused.
+  setThreshold(threshold_N) {
+    const t = this.params.get(kThreshold);
+    const h = this.params.get(kHysteresis);
+    if (!t) return Promise.reject(new Error('no threshold parameter'));
+    const changes = { [kThreshold]: threshold_N };
+    if (this.buttons.follow && h && Number.isFinite(h.confirmed) && t.confirmed > 0) {
+      const share = h.confirmed / t.confirmed;
+      changes[kHysteresis] = Math.round(threshold_N * share * 1000) / 1000;
+    }
+    const entries = Object.keys(changes).map((p) => this.params.get(p)).filter(Boolean);
+    for (const e of entries) {
+      e.pending = true;
+      e.controllers.forEach((c) => c.domElement.classList.add('pending'));
+    }
+    this.show(kThreshold, threshold_N);
+    const done = () => entries.forEach((e) => {
+      e.pending = false;
+      e.controllers.forEach((c) => c.domElement.classList.remove('pending'));
+    });
+    return this.actions.setMany(changes).then((answer) => {
+      done();
+      for (const [p, v] of Object.entries(answer.applied || changes)) this.confirm(p, v);
+      return answer.applied || changes;
+    }).catch((err) => {
+      done();
+      for (const p of Object.keys(changes)) this.show(p, this.params.get(p).confirmed);
+      this.showRelease();
+      let why = plainError(err.message, 'threshold');
+      if (!this.buttons.follow && /hysteresis/.test(why)) {
+        why += ' (lower the hysteresis first, or tick "hysteresis follows threshold")';
+      }
+      this.actions.message(why, true);
+      throw err;
     });
   }
 
   // Replay: the simulation cannot be changed; only the view settings stay.
   setSimulationEnabled(on) {
+    this.simulationEnabled = on;
     for (const [name, folder] of Object.entries(this.folders)) {
       if (name !== 'View') folder.controllersRecursive().forEach((c) => c.enable(on));
     }
+    this.controllers.release.disable();
+    this.controllers.step.enable(on && this.paused);
   }
 }

@@ -1,59 +1,161 @@
 // The seabed viewer: connects to `seabed serve` (docs/protocol.md), draws
-// the arm and its scene, plots the last 10 s, offers the controls, and
-// replays recorded runs. docs/viewer.md describes it.
+// the arm and its scene, shows the safety figures, plots the last 10 s,
+// offers the controls, and replays recorded runs. docs/viewer.md describes it.
 
 import { Connection, fetchJson, withToken } from './connection.js';
-import { Scene3D, kGridSpacing_m, kForceArrow_m_per_N } from './scene.js';
-import { Plots } from './plots.js';
-import { Controls } from './controls.js';
+import { Scene3D, kGridSpacing_m, kForceArrow_m_per_N, kMaxArrow_m, kColors } from './scene.js';
+import { Plots, threshold } from './plots.js';
+import { Controls, plainError, kThreshold, kHysteresis } from './controls.js';
 import { PushTool } from './push.js';
 import { ReplayBar, parseTimeseries } from './replay.js';
+import { SafetyPanel } from './safety.js';
 
 const el = (id) => document.getElementById(id);
-const kHelpLive = 'drag a link to push it · drag elsewhere to orbit · wheel to zoom';
+const kHelpLive = 'drag a link to push it · drag elsewhere to orbit · right-drag to pan · wheel to zoom to the cursor';
+const kNarrow_px = 1100;
 
 const scene = new Scene3D(el('canvas-host'));
 const plots = new Plots({ jointError: el('plot-joint-error'), force: el('plot-force'), torque: el('plot-torque') });
-el('scale-label').textContent =
-  `grid: ${kGridSpacing_m * 100} cm squares · forces: ${kForceArrow_m_per_N * 100} cm per N ` +
-  '(red contact, cyan estimate, yellow push)';
+const safety = new SafetyPanel({
+  panel: el('safety'), figures: el('detection-figures'), alarm: el('alarm'), badge: el('contact-mode'),
+});
 
 let hello = null;
 let lastState = null;
 let messageTimer = null;
-let scenariosFetched = false;
+let scenarios = null;
+let recording = null; // {t0, wall0} while this page's recording runs
+let runOverShown = false;
 
 function showMessage(text, isError = true) {
   const m = el('message');
-  m.textContent = text;
+  m.textContent = plainError(text);
   m.classList.toggle('info', !isError);
   m.classList.remove('hidden');
-  if (isError) console.warn(`seabed: ${text}`);
+  if (isError) console.warn(`seabed: ${m.textContent}`);
   clearTimeout(messageTimer);
-  messageTimer = setTimeout(() => m.classList.add('hidden'), isError ? 8000 : 4000);
+  messageTimer = setTimeout(() => m.classList.add('hidden'), isError ? 10000 : 4000);
 }
 
 function showConnection(state, detail) {
   const c = el('connection');
   c.className = `badge ${state}`;
   c.textContent = state === 'connected' ? 'connected' : state === 'reconnecting' ? 'reconnecting…' : 'connecting…';
-  c.title = detail || 'connection to seabed serve';
+  c.title = plainError(detail || 'connection to seabed serve');
 }
 
-function showFrame(frame) {
-  const badge = el('contact-mode');
-  const on = !!frame.contact_mode;
-  badge.className = `badge ${on ? 'on' : 'off'}`;
-  badge.dataset.state = on ? 'on' : 'off';
-  badge.textContent = on ? 'CONTACT MODE' : 'free motion';
-  const paused = frame.paused ? ' (paused)' : '';
-  el('sim-time').textContent = `t = ${frame.t.toFixed(2)} s${paused}`;
+// --- the legend of the 3D view ---
+
+function hex(c) {
+  return `#${c.toString(16).padStart(6, '0')}`;
+}
+
+function buildLegend() {
+  const rows = [
+    ['sw', kColors.staticObject, 'table, fixed objects'],
+    ['sw', kColors.dynamicObject, 'movable objects'],
+    ['sw', kColors.phantom, 'body-region phantom (red: over its limit)'],
+    ['sw', 0xb0401f, 'arm tinted red: contact mode'],
+    ['sw', kColors.compareArm, 'compare arm (translucent)'],
+    ['sw', kColors.path, 'planned tool path · green ball: target'],
+    ['sw', kColors.tool, 'yellow ball: the tool'],
+    ['arrow', kColors.contactArrow, 'true contact force'],
+    ['arrow', kColors.estimateArrow, 'estimated force F̂ext'],
+    ['arrow', kColors.pushArrow, 'your push'],
+  ];
+  const legend = el('legend3d').querySelector('.rows');
+  legend.textContent = '';
+  for (const [kind, color, text] of rows) {
+    const row = document.createElement('div');
+    row.className = 'row';
+    const mark = document.createElement('span');
+    mark.className = kind;
+    if (kind === 'sw') mark.style.background = hex(color);
+    else {
+      mark.style.color = hex(color);
+      mark.textContent = '⟶';
+    }
+    row.append(mark, text);
+    legend.append(row);
+  }
+  const scale = document.createElement('div');
+  scale.className = 'row';
+  scale.textContent = `arrows ${kForceArrow_m_per_N * 100} cm per N (at most ${kMaxArrow_m * 100} cm) · grid ${kGridSpacing_m * 100} cm`;
+  legend.append(scale);
+}
+buildLegend();
+// Small views keep the legend folded (its summary line stays).
+if (window.innerHeight < 800 || window.innerWidth < kNarrow_px) el('legend3d').open = false;
+
+// --- the run: time, pause, run over, recording ---
+
+function duration() {
+  return hello && hello.scenario && Number.isFinite(hello.scenario.duration_s) ? hello.scenario.duration_s : null;
+}
+
+function isRunOver(frame) {
+  if (frame.run_over !== undefined) return !!frame.run_over;
+  const d = duration();
+  return d != null && frame.t >= d - 1e-9;
+}
+
+function showRun(frame, replaying) {
+  const d = duration();
+  el('sim-time').textContent = `t = ${frame.t.toFixed(2)}${d != null ? ` / ${d.toFixed(2)}` : ''} s`;
   el('rtf').textContent = frame.real_time_factor != null
-    ? `real-time factor ${frame.real_time_factor.toFixed(2)} (time scale ${frame.time_scale}×)` : '';
+    ? `real time × ${frame.real_time_factor.toFixed(2)} (scale ${frame.time_scale}×)` : '';
+  const over = !replaying && isRunOver(frame);
+  const state = replaying ? 'replay' : frame.diverged ? 'diverged' : frame.paused ? 'paused' : over ? 'over' : 'running';
+  const badge = el('run-state');
+  const text = { replay: 'REPLAY', diverged: 'DIVERGED', paused: 'PAUSED', over: 'RUN OVER', running: 'running' }[state];
+  if (badge.textContent !== text) {
+    badge.textContent = text;
+    badge.className = `badge ${state === 'replay' ? 'running' : state}`;
+    badge.dataset.state = state;
+  }
+  const pauseButton = el('pause-toggle');
+  pauseButton.textContent = frame.paused ? '▶ resume' : '❚❚ pause';
+  pauseButton.classList.toggle('prominent', !!frame.paused && !over);
+  pauseButton.disabled = replaying;
+  el('run-again').classList.toggle('prominent', over || !!frame.diverged);
+  el('run-again').disabled = replaying;
+  controls.setPaused(!!frame.paused);
+  // The lasting "run over" state, with the way to start again.
+  const showOver = (over || !!frame.diverged) && !replaying;
+  if (showOver !== runOverShown) {
+    runOverShown = showOver;
+    el('run-over').classList.toggle('hidden', !showOver);
+  }
+  if (showOver) {
+    el('run-over-text').textContent = frame.diverged
+      ? `the simulation diverged at t = ${frame.t.toFixed(3)} s`
+      : `run over at ${d != null ? d.toFixed(2) : frame.t.toFixed(2)} s: the arm holds its last pose`;
+  }
   el('compare-badge').classList.toggle('hidden', !frame.compare);
   if (frame.compare && frame.compare.controller) {
-    el('compare-badge').textContent = `compare: ${frame.compare.controller} (translucent)`;
+    el('compare-badge').textContent = `compare: ${frame.compare.controller} (translucent, dashed)`;
   }
+  showRecording(frame);
+}
+
+function showRecording(frame) {
+  // The stream says whether a recording runs (any page may have started it).
+  const r = frame.recording !== undefined ? frame.recording : recording;
+  const badge = el('rec-badge');
+  badge.classList.toggle('hidden', !r);
+  if (r) {
+    const s = Math.max(0, Number.isFinite(r.recorded_s) ? r.recorded_s : frame.t - r.t0);
+    badge.textContent = `● REC ${Math.floor(s / 60)}:${(s % 60).toFixed(1).padStart(4, '0')}`;
+    badge.title = `recording: ${s.toFixed(1)} s of simulated time so far`;
+  }
+  controls.setRecording(!!r);
+}
+
+function showFrame(frame, replaying = false) {
+  safety.annotate(frame);
+  scene.update(frame);
+  safety.update(frame);
+  showRun(frame, replaying);
 }
 
 const connection = new Connection({
@@ -62,14 +164,42 @@ const connection = new Connection({
   message: onMessage,
 });
 
+function togglePause() {
+  const paused = lastState && lastState.paused;
+  connection.command(paused ? 'resume' : 'pause').catch((e) => showMessage(plainError(e.message, paused ? 'resume' : 'pause')));
+}
+
+function runAgain() {
+  connection.command('reset').catch((e) => showMessage(plainError(e.message, 'run again')));
+}
+
+// A file name for downloads: the scenario and the local time.
+function downloadName(ext) {
+  const d = new Date();
+  const p = (n) => String(n).padStart(2, '0');
+  const stamp = `${d.getFullYear()}-${p(d.getMonth() + 1)}-${p(d.getDate())}_${p(d.getHours())}-${p(d.getMinutes())}-${p(d.getSeconds())}`;
+  const name = (hello && hello.scenario && hello.scenario.name) || 'seabed';
+  return `${name.replace(/[^\w.-]+/g, '_')}_${stamp}.${ext}`;
+}
+
 const controls = new Controls(el('gui-host'), {
   set: (path, value) => connection.set(path, value),
+  setMany: (changes) => fetchJson('/api/params', {
+    method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify(changes),
+  }).catch((e) => {
+    throw new Error(e.message.replace(/^\/api\/params: HTTP \d+: /, ''));
+  }),
   command: (name, args) => connection.command(name, args),
   message: showMessage,
+  recording: (on) => {
+    recording = on ? { t0: lastState ? lastState.t : 0 } : null;
+    if (lastState) showRecording(lastState);
+    showMessage(on ? 'recording: "stop recording", then "download"' : 'recording stopped: "download" saves it', false);
+  },
   download: () => {
     const a = document.createElement('a');
     a.href = withToken('/api/recording.csv');
-    a.download = 'recording.csv';
+    a.download = downloadName('csv');
     document.body.appendChild(a);
     a.click();
     a.remove();
@@ -78,8 +208,10 @@ const controls = new Controls(el('gui-host'), {
     if (key === 'pushGain') push.gain_N_per_m = value;
     if (key === 'torqueJoint') {
       plots.configure({ torqueJoint: value });
+      el('torque-title').textContent = `Torques of ${(hello && hello.joints && hello.joints[value]) || `joint ${value + 1}`} (Nm)`;
       if (replay.active) replay.show(replay.k);
     }
+    if (key === 'follow') thresholdRow.follow.checked = value;
   },
 });
 
@@ -88,24 +220,189 @@ const push = new PushTool(scene, (msg) => connection.send(msg), el('push-label')
 const replay = new ReplayBar(
   { slider: el('replay-slider'), play: el('replay-play'), time: el('replay-time'), exit: el('replay-exit') },
   (frames, k) => {
-    scene.update(frames[k]);
     plots.showWindow(frames, k);
-    showFrame(frames[k]);
+    showFrame(frames[k], true);
   },
   () => {
     push.enabled = true;
     plots.clear();
+    safety.setMetrics(null);
+    safety.reset();
     el('help').textContent = kHelpLive;
   });
+
+// --- the threshold row above the force plot ---
+
+// A logarithmic slider from 0.5 to 200 N: fine steps where thresholds are small.
+const kSliderMin_N = 0.5;
+const kSliderMax_N = 200;
+const kSliderSteps = 1000;
+const toSlider = (v) => Math.round(kSliderSteps * Math.log(v / kSliderMin_N) / Math.log(kSliderMax_N / kSliderMin_N));
+const fromSlider = (x) => {
+  const v = kSliderMin_N * (kSliderMax_N / kSliderMin_N) ** (x / kSliderSteps);
+  return v < 10 ? Math.round(v * 10) / 10 : Math.round(v * 2) / 2;
+};
+
+const thresholdRow = (() => {
+  const host = el('threshold-row');
+  const label = document.createElement('label');
+  label.textContent = 'threshold ';
+  label.title = 'the contact threshold: contact mode starts when ‖F̂ext‖ passes it';
+  const slider = document.createElement('input');
+  slider.type = 'range';
+  slider.min = '0';
+  slider.max = String(kSliderSteps);
+  slider.id = 'threshold-slider';
+  slider.title = 'contact threshold (logarithmic: 0.5 to 200 N); sent when you let go';
+  const value = document.createElement('span');
+  value.className = 'value';
+  value.id = 'threshold-value';
+  label.append(slider, ' ', value);
+  const release = document.createElement('span');
+  release.id = 'release-value';
+  const followLabel = document.createElement('label');
+  followLabel.title = 'changing the threshold also scales the hysteresis, so the release level keeps its share';
+  const follow = document.createElement('input');
+  follow.type = 'checkbox';
+  follow.checked = true;
+  follow.id = 'threshold-follow';
+  followLabel.append(follow, ' hyst. follows');
+  release.title = 'contact mode ends when ‖F̂ext‖ falls below the release level (threshold − hysteresis)';
+  host.append(label, release, followLabel);
+  slider.addEventListener('input', () => { value.textContent = `${fromSlider(Number(slider.value)).toFixed(1)} N`; });
+  slider.addEventListener('change', () => {
+    controls.setThreshold(fromSlider(Number(slider.value))).catch(() => {}).finally(() => row.show());
+  });
+  follow.addEventListener('change', () => {
+    controls.buttons.follow = follow.checked;
+    controls.controllers.follow.updateDisplay();
+  });
+  const row = {
+    slider, follow,
+    show() {
+      const t = controls.confirmed(kThreshold);
+      const h = controls.confirmed(kHysteresis);
+      host.classList.toggle('hidden', !Number.isFinite(t));
+      if (!Number.isFinite(t)) return;
+      if (document.activeElement !== slider) slider.value = String(toSlider(Math.max(kSliderMin_N, t)));
+      value.textContent = `${t.toFixed(1)} N`;
+      release.textContent = Number.isFinite(h) ? `release ${(t - h).toFixed(2)} N` : '';
+      release.title = Number.isFinite(h)
+        ? `contact mode ends below ${(t - h).toFixed(2)} N: the threshold ${t.toFixed(2)} N minus the hysteresis ${h.toFixed(2)} N` : '';
+    },
+  };
+  return row;
+})();
+
+// --- layout: the panel, the splitter, folding and enlarging plots ---
+
+function setPanel(open) {
+  document.body.classList.toggle('panel-closed', !open);
+  el('panel-toggle').setAttribute('aria-expanded', String(open));
+}
+setPanel(window.innerWidth >= kNarrow_px);
+el('panel-toggle').addEventListener('click', () => setPanel(document.body.classList.contains('panel-closed')));
+
+(() => {
+  const splitter = el('splitter');
+  let drag = null;
+  splitter.addEventListener('pointerdown', (e) => {
+    drag = { x: e.clientX, width: el('side').getBoundingClientRect().width };
+    splitter.setPointerCapture(e.pointerId);
+    splitter.classList.add('dragging');
+  });
+  splitter.addEventListener('pointermove', (e) => {
+    if (!drag) return;
+    const main = document.querySelector('main').getBoundingClientRect().width;
+    const width = Math.max(260, Math.min(main - 240, drag.width + drag.x - e.clientX));
+    document.documentElement.style.setProperty('--side-w', `${width}px`);
+  });
+  const end = () => {
+    drag = null;
+    splitter.classList.remove('dragging');
+  };
+  splitter.addEventListener('pointerup', end);
+  splitter.addEventListener('pointercancel', end);
+})();
+
+for (const box of document.querySelectorAll('.plot-box')) {
+  box.querySelector('.fold').addEventListener('click', () => {
+    box.classList.remove('enlarged');
+    box.classList.toggle('folded');
+    plots.dirty = true;
+  });
+  box.querySelector('.enlarge').addEventListener('click', () => {
+    const on = !box.classList.contains('enlarged');
+    document.querySelectorAll('.plot-box.enlarged').forEach((b) => b.classList.remove('enlarged'));
+    box.classList.remove('folded');
+    box.classList.toggle('enlarged', on);
+    box.querySelector('.enlarge').textContent = on ? '✕' : '⤢';
+    box.querySelector('.enlarge').title = on ? 'back to the column (Esc)' : 'enlarge this plot';
+    plots.dirty = true;
+  });
+}
+// Short windows: the torques (and below 700 px the joint errors too) start
+// folded, so the force plot keeps its room; a click on ▸ unfolds them.
+if (window.innerHeight < 800) el('box-torque').classList.add('folded');
+if (window.innerHeight < 700) el('box-joint-error').classList.add('folded');
+
+el('force-scale').addEventListener('change', (e) => {
+  plots.configure({ forceScale: e.target.value });
+  if (replay.active) replay.show(replay.k);
+});
+
+document.addEventListener('keydown', (e) => {
+  if (e.key === 'Escape') {
+    document.querySelectorAll('.plot-box.enlarged').forEach((b) => {
+      b.classList.remove('enlarged');
+      b.querySelector('.enlarge').textContent = '⤢';
+    });
+    plots.dirty = true;
+  }
+  const typing = e.target && /^(INPUT|SELECT|TEXTAREA|BUTTON)$/.test(e.target.tagName);
+  if (e.key === ' ' && !typing && hello && hello.mode !== 'replay') {
+    e.preventDefault();
+    togglePause();
+  }
+});
+
+el('pause-toggle').addEventListener('click', togglePause);
+el('run-again').addEventListener('click', runAgain);
+el('run-over-again').addEventListener('click', runAgain);
+el('camera-reset').addEventListener('click', () => scene.resetCamera());
+el('camera-focus').addEventListener('click', () => {
+  if (!scene.focusTool()) showMessage('no tool position yet', false);
+});
+
+// --- messages from the server ---
+
+function showDescription() {
+  const file = hello && hello.scenario ? hello.scenario.file : null;
+  const listed = scenarios && scenarios.find((s) => s.file === file);
+  const text = (hello && hello.scenario && hello.scenario.description) || (listed && listed.description) || '';
+  const name = hello && hello.scenario ? hello.scenario.name : '';
+  el('scenario-description').textContent = text ? `${name}: ${text}` : '';
+}
 
 function onInfo(info) {
   el('scenario-name').textContent = info.scenario ? `${info.scenario.name} (${info.scenario.controller})` : '';
   scene.loadRobot(info.robot_url).catch((e) => showMessage(e.message));
-  if (!scenariosFetched && info.mode !== 'replay') {
+  if (!scenarios && info.mode !== 'replay') {
     fetchJson('/api/scenarios').then((r) => {
-      scenariosFetched = true;
+      scenarios = r.scenarios;
       controls.setScenarios(r.scenarios, hello && hello.scenario ? hello.scenario.file : info.scenario.file);
-    }).catch((e) => showMessage(`scenario list: ${e.message}`));
+      showDescription();
+    }).catch((e) => showMessage(`the scenario list: ${e.message}`));
+  }
+}
+
+async function fetchReplayMetrics(url) {
+  try {
+    const m = await fetchJson(url);
+    safety.setMetrics(m);
+  } catch (e) {
+    safety.setMetrics(null);
+    showMessage(`the run's metrics.json: ${e.message}`);
   }
 }
 
@@ -114,11 +411,21 @@ async function startServerReplay() {
     const url = (hello.replay && hello.replay.timeseries_url) || '/api/replay/timeseries.csv';
     const response = await fetch(withToken(url));
     if (!response.ok) throw new Error(`HTTP ${response.status}`);
-    const { frames } = parseTimeseries(await response.text(), 'the server\'s timeseries.csv');
+    const { frames } = parseTimeseries(await response.text(), 'the recorded timeseries.csv', replayLevels());
     replay.load(frames, hello.scenario ? hello.scenario.name : 'recording', false);
   } catch (e) {
     showMessage(`the recording to replay: ${e.message}`);
   }
+  fetchReplayMetrics((hello.replay && hello.replay.metrics_url) || '/api/replay/metrics.json');
+}
+
+// The contact levels for a replay whose file has none: the server's replay
+// scene when it has them.
+function replayLevels() {
+  const p = (hello && hello.params) || {};
+  const t = p[kThreshold];
+  const h = p[kHysteresis];
+  return Number.isFinite(t) ? { threshold_N: t, release_N: Number.isFinite(h) ? t - h : null } : null;
 }
 
 function onHello(msg) {
@@ -126,14 +433,18 @@ function onHello(msg) {
   hello = msg;
   scene.loadRobot(msg.robot_url).catch((e) => showMessage(e.message));
   scene.setHello(msg);
+  safety.reset();
   plots.configure({ joints: msg.joints || [], compare: !!msg.compare });
   plots.clear();
   if (firstJoints) controls.setJoints(msg.joints || [], plots.torqueJoint);
+  el('torque-title').textContent = `Torques of ${(msg.joints || [])[plots.torqueJoint] || `joint ${plots.torqueJoint + 1}`} (Nm)`;
   controls.setParams(msg.params || {});
+  thresholdRow.show();
   if (msg.scenario) {
     controls.setCurrentScenario(msg.scenario.file);
     el('scenario-name').textContent = `${msg.scenario.name} (${msg.scenario.controller})`;
   }
+  showDescription();
   controls.setCompare(!!msg.compare);
   const replaying = msg.mode === 'replay';
   controls.setSimulationEnabled(!replaying);
@@ -156,8 +467,8 @@ function onMessage(msg) {
         plots.configure({ compare });
         controls.setCompare(compare);
       }
+      if (hello && hello.scenario) msg.controller = hello.scenario.controller;
       if (!replay.active) {
-        scene.update(msg);
         plots.push(msg);
         showFrame(msg);
       }
@@ -165,17 +476,22 @@ function onMessage(msg) {
     }
     case 'params':
       controls.setParams(msg.params || {});
+      thresholdRow.show();
       break;
     case 'event':
-      if (msg.name === 'run_over') showMessage(`the scenario is over at t = ${msg.t.toFixed(2)} s (reset to run it again)`, false);
-      else if (msg.name === 'diverged') showMessage(`the simulation diverged at t = ${msg.t.toFixed(3)} s`);
+      // run_over: the lasting "run over" state shows it (showRun).
+      if (msg.name === 'diverged') showMessage(`the simulation diverged at t = ${msg.t.toFixed(3)} s`);
       else if (msg.name === 'scenario_loaded') showMessage('scenario loaded', false);
-      else if (msg.name === 'recording_full') showMessage('the recording is full and stopped (300 s): download it', false);
+      else if (msg.name === 'reset') recording = null;
+      else if (msg.name === 'recording_full') {
+        recording = null;
+        showMessage('the recording is full and stopped (300 s): download it', false);
+      }
       break;
     case 'error':
       // Errors of requests with a caller were shown by it; the rest (pushes,
       // messages the server could not read) here.
-      if (!msg.answered) showMessage(`server: ${msg.message}`);
+      if (!msg.answered) showMessage(plainError(msg.message, 'server'));
       break;
     default:
       break;
@@ -186,8 +502,9 @@ el('replay-file').addEventListener('change', async (e) => {
   const file = e.target.files[0];
   if (!file) return;
   try {
-    const { frames } = parseTimeseries(await file.text(), file.name);
+    const { frames } = parseTimeseries(await file.text(), file.name, null);
     push.enabled = false;
+    safety.setMetrics(null);
     replay.load(frames, file.name, !(hello && hello.mode === 'replay'));
     el('help').textContent = `replaying ${file.name}: move the time slider below · "back to live" returns`;
   } catch (err) {
@@ -196,18 +513,35 @@ el('replay-file').addEventListener('change', async (e) => {
   e.target.value = '';
 });
 
+el('replay-metrics').addEventListener('change', async (e) => {
+  const file = e.target.files[0];
+  if (!file) return;
+  try {
+    const m = JSON.parse(await file.text());
+    if (!m || typeof m !== 'object' || !('verdict' in m)) throw new Error('not a metrics.json of seabed run (no verdict)');
+    safety.setMetrics(m);
+    if (replay.active) replay.show(replay.k);
+  } catch (err) {
+    showMessage(`${file.name}: ${err.message}`);
+  }
+  e.target.value = '';
+});
+
 // For the browser tests and the curious: the viewer's state on the console.
 window.seabedViewer = {
   scene,
   plots,
+  safety,
   controls,
   connection,
   replay,
   push,
+  thresholdRow,
   get hello() { return hello; },
   get state() { return lastState; },
   get ready() { return scene.ready; },
   linkScreenPoint: (name) => scene.linkScreenPoint(name),
+  threshold,
 };
 
 connection.start();

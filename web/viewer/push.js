@@ -67,6 +67,7 @@ export class PushTool {
     this.scene.controls.enabled = true;
     this.send({ type: 'command', name: 'push_end' });
     this.scene.pushArrow.visible = false;
+    this.scene.invalidate();
     this.label.classList.add('hidden');
   }
 
@@ -95,8 +96,9 @@ export class PushTool {
     });
   }
 
+  // Draws the push arrow; true while a link is held (the view redraws then).
   draw() {
-    if (!this.drag) return;
+    if (!this.drag) return false;
     const f = this.force();
     const arrow = this.scene.pushArrow;
     const root = this.scene.root;
@@ -112,5 +114,6 @@ export class PushTool {
     this.label.textContent = `push ${this.drag.link.urdfName || this.drag.link.name}: ${f.length().toFixed(1)} N` +
       (f.length() >= kMaxPushForce_N * (1 - 1e-6) ? ' (max)' : '');
     this.label.classList.remove('hidden');
+    return true;
   }
 }

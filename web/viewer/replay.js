@@ -18,7 +18,9 @@ function axisColumns(index, stem, unit) {
 }
 
 // Parses the CSV text; throws with the reason when it is not a timeseries.csv.
-export function parseTimeseries(text, name = 'timeseries.csv') {
+// The contact levels come from the file's threshold_N and release_N columns
+// when it has them, else from `levels` ({threshold_N, release_N}, or null).
+export function parseTimeseries(text, name = 'timeseries.csv', levels = null) {
   const lines = text.split(/\r?\n/).filter((l) => l.length);
   if (lines.length < 2) throw new Error(`${name}: no data rows`);
   const header = lines[0].split(',');
@@ -37,6 +39,11 @@ export function parseTimeseries(text, name = 'timeseries.csv') {
   const toolD = axisColumns(index, 'tool_d_', 'm');
   const cMode = index.get('contact_mode');
   const inContact = index.get('in_contact');
+  const thresholdCol = index.get('threshold_N');
+  const releaseCol = index.get('release_N');
+  const level = (col, key) => (col !== undefined ? (v) => v[col] : () => (levels ? levels[key] : null));
+  const thresholdOf = level(thresholdCol, 'threshold_N');
+  const releaseOf = level(releaseCol, 'release_N');
 
   const frames = [];
   for (let r = 1; r < lines.length; ++r) {
@@ -63,6 +70,9 @@ export function parseTimeseries(text, name = 'timeseries.csv') {
       ee: { p: pick(tool), p_d: pick(toolD) },
       contact_mode: cMode !== undefined ? v[cMode] === 1 : false,
       in_contact: inContact !== undefined ? v[inContact] === 1 : false,
+      threshold_N: thresholdOf(v),
+      release_N: releaseOf(v),
+      replayed: true,
     });
   }
   return { frames, dof: q.length };

@@ -1,0 +1,502 @@
+// The safety panel: per body-region phantom a bar of the force on it against
+// its ISO/TS 15066 limits, the peak so far and a verdict; the alarm (banner,
+// colour, the phantom turning red) while a force is over its limit; the
+// contact supervisor's state (armed, in contact mode, disarmed and why), its
+// detector and levels; the detection figures of the threshold experiment;
+// in compare mode each controller's key figures side by side; in replay the
+// verdicts and detection figures of the run's metrics.json.
+//
+// Stream fields (docs/protocol.md) this reads when they are there, and
+// shows "n/a" for when they are not: supervisor {state, reason, detector,
+// reaction, threshold_N, release_N, entries, false_entries}, f_ext_hat_valid,
+// detection {first_true_contact_s, contact_mode_entered_s, detection_delay_s,
+// contact_mode_entries, false_entries},
+// phantoms[] {name, region, kind, force_N, limit_N, over_limit, peak_force_N,
+// peak_time_s, first_over_limit_s, quasi_static_limit_N, transient_limit_N,
+// m_R_kg, v_normal_m_per_s, v_max_m_per_s}, run_over.
+
+import { threshold } from './plots.js';
+
+const kRedraw_ms = 100;
+// The alarm stays this long after the latest period over a limit: an
+// excursion of a few milliseconds may fall between two stream frames.
+export const kAlarmHold_s = 2.0;
+const kKindText = { quasi_static: 'clamped, quasi-static', transient: 'free, transient' };
+const kReasonText = {
+  started_in_contact: 'it started in contact',
+  biased_estimate: 'the force estimate is biased',
+  ill_conditioned: 'the force estimate is ill-conditioned (near a singular pose)',
+  switched_off: 'it is switched off',
+};
+
+function num(v, digits = 1, unit = '') {
+  return Number.isFinite(v) ? `${v.toFixed(digits)}${unit}` : 'n/a';
+}
+
+function ms(v) {
+  return Number.isFinite(v) && v >= 0 ? `${(v * 1000).toFixed(0)} ms` : 'n/a';
+}
+
+function el(tag, cls, text) {
+  const e = document.createElement(tag);
+  if (cls) e.className = cls;
+  if (text !== undefined) e.textContent = text;
+  return e;
+}
+
+function setText(e, text) {
+  if (e.textContent !== text) e.textContent = text;
+}
+
+export function reasonText(reason) {
+  if (!reason) return '';
+  return kReasonText[reason] || reason.replace(/_/g, ' ');
+}
+
+// What one world did since its run started, from its frames (the server's
+// per-period figures take precedence where the stream has them).
+class WorldTrack {
+  constructor() {
+    this.reset();
+  }
+
+  reset() {
+    this.t = -Infinity;
+    this.phantoms = new Map(); // name -> {peak, peakT, firstOver}
+    this.errorSq = 0;
+    this.frames = 0;
+    this.peakTrue = 0;
+    this.firstContact = null;
+    this.entered = null;
+  }
+
+  add(w, t) {
+    if (t < this.t) this.reset();
+    this.t = t;
+    for (const ph of w.phantoms || []) {
+      let p = this.phantoms.get(ph.name);
+      if (!p) {
+        p = { peak: 0, peakT: null, firstOver: null };
+        this.phantoms.set(ph.name, p);
+      }
+      if (Number.isFinite(ph.peak_force_N)) {
+        p.peak = ph.peak_force_N;
+        p.peakT = ph.peak_time_s;
+      } else if (ph.force_N > p.peak) {
+        p.peak = ph.force_N;
+        p.peakT = t;
+      }
+      if (ph.first_over_limit_s !== undefined) p.firstOver = ph.first_over_limit_s;
+      else if (ph.over_limit && p.firstOver == null) p.firstOver = t;
+    }
+    if (Array.isArray(w.joint_error)) {
+      let sq = 0;
+      for (const e of w.joint_error) sq += e * e;
+      this.errorSq += sq;
+      this.frames++;
+    }
+    if (w.f_contact_true_norm > this.peakTrue) this.peakTrue = w.f_contact_true_norm;
+  }
+
+  get rmsError() {
+    return this.frames ? Math.sqrt(this.errorSq / this.frames) : null;
+  }
+}
+
+export class SafetyPanel {
+  // hosts: {panel, figures (under the force plot), alarm (banner), badge
+  // (the header's supervisor badge)}.
+  constructor(hosts) {
+    this.hosts = hosts;
+    this.main = new WorldTrack();
+    this.compare = new WorldTrack();
+    this.rows = new Map();
+    this.rowKey = null;
+    this.metrics = null;
+    this.frame = null;
+    this.lastDraw = 0;
+    this.alarmText = '';
+    this.build();
+  }
+
+  build() {
+    const p = this.hosts.panel;
+    p.textContent = '';
+    const h = el('h2');
+    h.append(el('span', '', 'Safety (ISO/TS 15066)'));
+    this.note = el('span', 'note', '');
+    h.append(this.note);
+    p.append(h);
+    this.supLine = el('div', 'sup');
+    p.append(this.supLine);
+    this.rowsHost = el('div');
+    p.append(this.rowsHost);
+    this.compareHost = el('div');
+    p.append(this.compareHost);
+    this.metricsHost = el('div', 'figures');
+    p.append(this.metricsHost);
+  }
+
+  // A new scene (hello): forget the run.
+  reset() {
+    this.main.reset();
+    this.compare.reset();
+    this.rowKey = null;
+    this.frame = null;
+  }
+
+  // Replay: the run's metrics.json (null: none).
+  setMetrics(metrics) {
+    this.metrics = metrics;
+    this.rowKey = null;
+    this.draw(true);
+  }
+
+  // Marks each phantom of a frame (and its compare world) with `alarm`: over
+  // its limit now, or within kAlarmHold_s after the latest period over it.
+  annotate(frame) {
+    for (const w of [frame, frame.compare]) {
+      if (!w) continue;
+      for (const ph of w.phantoms || []) {
+        const last = ph.last_over_limit_s;
+        ph.alarm = !!ph.over_limit ||
+          (Number.isFinite(last) && frame.t >= last && frame.t - last < kAlarmHold_s);
+      }
+    }
+  }
+
+  update(frame) {
+    this.frame = frame;
+    this.main.add(frame, frame.t);
+    if (frame.compare) this.compare.add(frame.compare, frame.t);
+    this.alarm(frame);
+    this.draw(false);
+  }
+
+  // The banner, the view's red frame and the header badge follow every frame.
+  alarm(frame) {
+    const over = [];
+    const worlds = [['', frame]];
+    if (frame.compare) worlds.push([` (compare world, ${frame.compare.controller || 'other'} controller)`, frame.compare]);
+    for (const [suffix, w] of worlds) {
+      for (const ph of w.phantoms || []) {
+        if (!ph.alarm) continue;
+        const kind = ph.kind === 'transient' ? 'transient' : 'quasi-static';
+        const force = ph.over_limit ? `${num(ph.force_N, 0, ' N')} now` : `${num(ph.peak_force_N, 0, ' N')} peak`;
+        const when = ph.over_limit ? '' : ` at t = ${num(ph.last_over_limit_s, 3, ' s')}`;
+        over.push(`${ph.name}: ${force}, over its ${num(ph.limit_N, 0, ' N')} ${kind} limit${when}${suffix}`);
+      }
+    }
+    const sup = frame.supervisor;
+    const disarmed = sup && sup.state === 'disarmed';
+    let text = '';
+    let cls = '';
+    if (over.length) {
+      text = `⚠ OVER THE ISO/TS 15066 LIMIT — ${over.join(' · ')}`;
+      cls = 'over';
+    } else if (disarmed) {
+      text = `⚠ SUPERVISOR DISARMED: ${reasonText(sup.reason) || 'no reason given'} — contacts are not detected`;
+      cls = 'disarmed';
+    }
+    const a = this.hosts.alarm;
+    if (text !== this.alarmText) {
+      this.alarmText = text;
+      a.textContent = text;
+      a.classList.toggle('hidden', !text);
+      a.dataset.kind = cls;
+      document.body.classList.toggle('alarm', cls === 'over');
+    }
+    this.badge(frame);
+  }
+
+  badge(frame) {
+    const b = this.hosts.badge;
+    const sup = frame.supervisor;
+    const on = !!frame.contact_mode;
+    let state;
+    let text;
+    if (sup && sup.state) {
+      state = sup.state === 'contact' ? 'on' : sup.state === 'disarmed' ? 'disarmed' : 'armed';
+      text = sup.state === 'contact' ? 'CONTACT MODE' : sup.state === 'disarmed'
+        ? `DISARMED${sup.reason ? ': ' + reasonText(sup.reason) : ''}` : 'armed · free motion';
+    } else {
+      state = on ? 'on' : 'off';
+      text = on ? 'CONTACT MODE' : 'free motion';
+    }
+    // `on`/`off` keep their meaning (contact mode or not) for scripts.
+    const cls = `badge ${state}${state !== 'on' && state !== 'off' ? (on ? ' on' : ' off') : ''}`;
+    if (b.className !== cls) b.className = cls;
+    b.dataset.state = on ? 'on' : 'off';
+    setText(b, text);
+  }
+
+  // Redraws at most every kRedraw_ms; a frame that comes sooner is drawn
+  // then (a paused run's last frame must show too).
+  draw(force) {
+    const now = performance.now();
+    if (!force && now - this.lastDraw < kRedraw_ms) {
+      if (!this.trailing) this.trailing = setTimeout(() => this.draw(true), kRedraw_ms - (now - this.lastDraw));
+      return;
+    }
+    clearTimeout(this.trailing);
+    this.trailing = null;
+    this.lastDraw = now;
+    const f = this.frame;
+    this.drawSupervisor(f);
+    this.drawRows(f);
+    this.drawCompare(f);
+    this.drawDetection(f);
+    this.drawMetrics();
+  }
+
+  drawSupervisor(f) {
+    const line = this.supLine;
+    line.textContent = '';
+    if (!f) return;
+    const sup = f.supervisor;
+    const lv = threshold(f);
+    line.append(el('span', '', 'supervisor'));
+    if (sup && sup.state) {
+      const s = el('span', `state ${sup.state}`, sup.state === 'contact' ? 'CONTACT MODE' : sup.state.toUpperCase());
+      line.append(s);
+      if (sup.state === 'disarmed') line.append(el('span', 'warn', `because ${reasonText(sup.reason) || 'of no reason given'}`));
+    } else {
+      line.append(el('span', `state ${f.contact_mode ? 'contact' : 'unknown'}`, f.contact_mode ? 'CONTACT MODE' : 'free motion'));
+    }
+    line.append(el('span', 'numbers', `detector ${sup && sup.detector ? sup.detector : 'n/a'}`));
+    line.append(el('span', 'numbers', `in ${num(lv.enter, 1, ' N')} / out ${num(lv.release, 1, ' N')}`));
+    if (sup && sup.reaction) line.append(el('span', 'numbers', `reaction ${sup.reaction}`));
+    if (f.f_ext_hat_valid === false) line.append(el('span', 'warn', 'F̂ext invalid (near a singular pose)'));
+  }
+
+  // One row per phantom, rebuilt when the set of phantoms changes.
+  drawRows(f) {
+    const live = f ? f.phantoms || [] : [];
+    const recorded = this.metrics && Array.isArray(this.metrics.safety) ? this.metrics.safety : [];
+    const names = live.length ? live.map((p) => p.name) : recorded.map((p) => p.name);
+    const key = names.join();
+    if (key !== this.rowKey) {
+      this.rowKey = key;
+      this.rowsHost.textContent = '';
+      this.rows.clear();
+      if (!names.length) this.rowsHost.append(el('div', 'numbers', 'no body-region phantom in this scenario'));
+      for (const name of names) {
+        const row = el('div', 'phantom-row');
+        row.dataset.phantom = name;
+        const line = el('div', 'line');
+        const nameEl = el('span', 'name', name);
+        const kind = el('span', 'kind');
+        const verdict = el('span', 'verdict none', '–');
+        line.append(nameEl, kind, verdict);
+        const bar = el('div', 'bar');
+        const fill = el('div', 'fill');
+        const peak = el('div', 'peak');
+        const qs = el('div', 'limit');
+        const tr = el('div', 'limit transient');
+        const qsTick = el('div', 'tick');
+        const trTick = el('div', 'tick');
+        bar.append(fill, qs, tr, qsTick, trTick, peak);
+        const numbers = el('div', 'numbers');
+        const pfl = el('div', 'numbers');
+        row.append(line, bar, numbers, pfl);
+        this.rowsHost.append(row);
+        this.rows.set(name, { row, kind, verdict, bar, fill, peak, qs, tr, qsTick, trTick, numbers, pfl });
+      }
+    }
+    for (const name of names) {
+      const r = this.rows.get(name);
+      const ph = live.find((p) => p.name === name) || null;
+      const rec = recorded.find((p) => p.name === name) || null;
+      this.drawRow(r, ph, rec, this.main.phantoms.get(name), f);
+    }
+  }
+
+  drawRow(r, ph, rec, track, f) {
+    const region = (ph && ph.region) || (rec && rec.body_region) || '';
+    const kind = (ph && ph.kind) || (rec && rec.kind) || '';
+    setText(r.kind, `${region.replace(/_/g, ' ')} · ${kKindText[kind] || kind}`);
+    // The limits: the kind's own from the stream; both from metrics.json or
+    // the stream when it carries them.
+    const limit = ph ? ph.limit_N : rec ? rec.limit_N : null;
+    const qsLimit = (ph && ph.quasi_static_limit_N) ?? (rec && rec.quasi_static_limit_N) ??
+      (kind === 'quasi_static' ? limit : null);
+    const trLimit = (ph && ph.transient_limit_N) ?? (rec && rec.transient_limit_N) ??
+      (kind === 'transient' ? limit : null);
+    const force = ph ? ph.force_N : null;
+    const peak = track && ph ? track.peak : rec ? rec.peak_force_N : null;
+    const peakT = track && ph ? track.peakT : rec ? rec.peak_time_s : null;
+    const scale = 1.15 * Math.max(limit || 0, qsLimit || 0, trLimit || 0, peak || 0, 1);
+    const pct = (v) => `${Math.max(0, Math.min(100, (100 * v) / scale)).toFixed(2)}%`;
+    const over = !!(ph && (ph.alarm ?? ph.over_limit));
+    r.row.classList.toggle('over', over);
+    r.fill.style.width = pct(force || 0);
+    r.fill.className = `fill${force > (limit || Infinity) ? ' over' : force > 0.5 * (limit || Infinity) ? ' near' : ''}`;
+    r.peak.style.left = pct(peak || 0);
+    r.peak.classList.toggle('hidden', !(peak > 0));
+    r.peak.title = `peak ${num(peak, 1, ' N')}`;
+    const place = (line, tick, v, label) => {
+      line.classList.toggle('hidden', !Number.isFinite(v));
+      tick.classList.toggle('hidden', !Number.isFinite(v));
+      if (!Number.isFinite(v)) return;
+      line.style.left = pct(v);
+      tick.style.left = pct(v);
+      // Labels of limits in the right half go to the left of their line.
+      tick.classList.toggle('left', v / scale > 0.5);
+      setText(tick, `${v.toFixed(0)} N ${label}`);
+    };
+    const sameLimits = Number.isFinite(qsLimit) && qsLimit === trLimit;
+    place(r.qs, r.qsTick, qsLimit, sameLimits ? 'limit' : 'QS');
+    place(r.tr, r.trTick, sameLimits ? null : trLimit, 'transient');
+    r.bar.title = sameLimits ? `limit ${num(qsLimit, 0, ' N')} (this region has no 2× transient allowance)`
+      : `quasi-static (QS) limit ${num(qsLimit, 0, ' N')}, transient limit ${num(trLimit, 0, ' N')}; black: the peak`;
+
+    // The verdict. Live: FAIL from the first period over the limit on (it
+    // stays), PASS so far otherwise. Replay with metrics.json: the run's.
+    let verdict;
+    let cls;
+    let why = '';
+    if (rec && !ph) {
+      verdict = rec.pass ? 'PASS' : 'FAIL';
+      cls = rec.pass ? 'pass' : 'fail';
+      why = rec.verdict || '';
+    } else if (track && track.firstOver != null) {
+      verdict = ph && ph.over_limit ? 'OVER LIMIT' : 'FAIL';
+      cls = 'fail';
+      why = `over the ${num(limit, 0, ' N')} limit at t = ${num(track.firstOver, 2, ' s')}`;
+    } else if (ph) {
+      verdict = f && f.run_over ? 'PASS (force)' : 'PASS so far';
+      cls = 'pass';
+      why = `every period within the ${num(limit, 0, ' N')} limit`;
+    } else {
+      verdict = '–';
+      cls = 'none';
+    }
+    setText(r.verdict, verdict);
+    r.verdict.className = `verdict ${cls}`;
+    r.verdict.title = why;
+    const parts = [];
+    if (ph) parts.push(`now ${num(force, 1, ' N')}`);
+    parts.push(`peak ${num(peak, 1, ' N')}${Number.isFinite(peakT) && peakT >= 0 ? ` at ${peakT.toFixed(2)} s` : ''}`);
+    if (rec && Number.isFinite(rec.quasi_static_force_N) && rec.kind === 'quasi_static') {
+      parts.push(`held ${num(rec.quasi_static_force_N, 1, ' N')}`);
+    }
+    parts.push(`limit ${num(limit, 0, ' N')}`);
+    if (why && cls === 'fail') parts.push(why);
+    setText(r.numbers, parts.join(' · '));
+    const pfl = [];
+    const src = ph || rec || {};
+    if (Number.isFinite(src.m_R_kg)) pfl.push(`arm's effective mass m_R ${src.m_R_kg.toFixed(2)} kg`);
+    if (Number.isFinite(src.v_normal_m_per_s)) pfl.push(`speed towards it ${src.v_normal_m_per_s.toFixed(2)} m/s`);
+    if (Number.isFinite(src.v_max_m_per_s)) pfl.push(`permissible ${src.v_max_m_per_s.toFixed(2)} m/s`);
+    setText(r.pfl, pfl.join(' · '));
+    r.pfl.classList.toggle('hidden', !pfl.length);
+    r.pfl.style.color = Number.isFinite(src.v_normal_m_per_s) && Number.isFinite(src.v_max_m_per_s) &&
+      src.v_normal_m_per_s > src.v_max_m_per_s ? '#c62828' : '';
+  }
+
+  // The threshold experiment's figures, under the force plot.
+  drawDetection(f) {
+    const host = this.hosts.figures;
+    const parts = [];
+    const d = (f && f.detection) || (!f || f.replayed ? this.metrics && this.metrics.detection : null) || null;
+    const sup = f && f.supervisor;
+    const entries = sup && Number.isFinite(sup.entries) ? sup.entries
+      : d && Number.isFinite(d.contact_mode_entries) ? d.contact_mode_entries : null;
+    const falseEntries = sup && Number.isFinite(sup.false_entries) ? sup.false_entries
+      : d && Number.isFinite(d.false_entries) ? d.false_entries
+        : d && Number.isFinite(d.false_triggers) ? d.false_triggers : null;
+    const first = d && Number.isFinite(d.first_true_contact_s) && d.first_true_contact_s >= 0 ? d.first_true_contact_s : null;
+    const entered = d && Number.isFinite(d.contact_mode_entered_s) && d.contact_mode_entered_s >= 0 ? d.contact_mode_entered_s : null;
+    let delay = 'n/a';
+    if (d) {
+      if (first == null) delay = 'no contact yet';
+      else if (entered == null) delay = `not detected (contact at ${first.toFixed(3)} s)`;
+      else delay = ms(d.detection_delay_s);
+    }
+    parts.push(['detection delay', delay, 'detection-delay']);
+    parts.push(['entries', entries == null ? 'n/a' : String(entries), 'entries']);
+    parts.push(['false entries', falseEntries == null ? 'n/a' : String(falseEntries), 'false-entries', falseEntries > 0]);
+    if (first != null) parts.push(['first true contact', `${first.toFixed(3)} s`, 'first-contact']);
+    if (d && Number.isFinite(d.peak_force_before_detection_N) && this.metrics && f && f.replayed) {
+      parts.push(['peak before detection', `${d.peak_force_before_detection_N.toFixed(1)} N`, 'peak-before']);
+    }
+    const key = JSON.stringify(parts);
+    if (key === this.detectionKey) return;
+    this.detectionKey = key;
+    host.textContent = '';
+    for (const [label, value, id, bad] of parts) {
+      const s = el('span');
+      s.dataset.figure = id;
+      s.append(`${label} `);
+      s.append(el('b', bad ? 'bad' : '', value));
+      host.append(s);
+    }
+  }
+
+  // Compare mode: the key figures of both worlds side by side.
+  drawCompare(f) {
+    const host = this.compareHost;
+    if (!f || !f.compare) {
+      if (host.childNodes.length) host.textContent = '';
+      return;
+    }
+    const worlds = [[f.controller || 'this', f, this.main], [f.compare.controller || 'other', f.compare, this.compare]];
+    const rows = [];
+    const peakOf = (w, track) => {
+      const phs = w.phantoms || [];
+      if (phs.length) return Math.max(...phs.map((p) => (track.phantoms.get(p.name) || { peak: 0 }).peak));
+      return track.peakTrue;
+    };
+    const anyPhantom = (f.phantoms || []).length > 0;
+    rows.push([anyPhantom ? 'peak phantom force' : 'peak contact force', ...worlds.map(([, w, t]) => num(peakOf(w, t), 1, ' N'))]);
+    rows.push(['detection delay', ...worlds.map(([, w]) => (w.detection ? ms(w.detection.detection_delay_s) : 'n/a'))]);
+    const falseOf = (w) => {
+      const v = w.supervisor && Number.isFinite(w.supervisor.false_entries) ? w.supervisor.false_entries
+        : w.detection && Number.isFinite(w.detection.false_entries) ? w.detection.false_entries : null;
+      return v == null ? 'n/a' : String(v);
+    };
+    rows.push(['false entries', ...worlds.map(([, w]) => falseOf(w))]);
+    rows.push(['RMS joint error ‖e‖', ...worlds.map(([, , t]) => (t.rmsError == null ? 'n/a' : `${(t.rmsError * 1000).toFixed(2)} mrad`))]);
+    const key = JSON.stringify([worlds.map(([n]) => n), rows]);
+    if (key === this.compareKey && host.childNodes.length) return;
+    this.compareKey = key;
+    host.textContent = '';
+    const table = el('table', 'compare');
+    table.id = 'compare-figures';
+    const head = el('tr');
+    head.append(el('th', '', 'compare'), ...worlds.map(([n], i) => el('th', '', `${n}${i ? ' (translucent, dashed)' : ''}`)));
+    table.append(head);
+    for (const r of rows) {
+      const tr = el('tr');
+      r.forEach((c) => tr.append(el('td', '', c)));
+      table.append(tr);
+    }
+    host.append(table);
+  }
+
+  // Replay: the run's overall verdict from metrics.json.
+  drawMetrics() {
+    const host = this.metricsHost;
+    const m = this.metrics;
+    if (!m) {
+      if (host.childNodes.length) host.textContent = '';
+      setText(this.note, this.frame && this.frame.replayed ? 'replay: open its metrics.json for the verdicts' : 'live');
+      this.note.title = this.frame && this.frame.replayed ? ''
+        : 'live: FAIL from the first control period over the limit of its kind (the stream checks every period); ' +
+          'the full verdict of a run (quasi-static median, pressure) is seabed run\'s metrics.json';
+      return;
+    }
+    setText(this.note, 'recorded run (metrics.json)');
+    const key = JSON.stringify([m.verdict, m.failed_expectations]);
+    if (key === this.metricsKey) return;
+    this.metricsKey = key;
+    host.textContent = '';
+    const v = el('span');
+    v.dataset.figure = 'run-verdict';
+    v.append('run verdict ');
+    v.append(el('b', m.verdict === 'pass' ? '' : 'bad', String(m.verdict || 'n/a').toUpperCase()));
+    host.append(v);
+    const failed = Array.isArray(m.failed_expectations) ? m.failed_expectations : [];
+    if (failed.length) host.append(el('span', 'bad', `failed: ${failed.join('; ')}`));
+  }
+}
