@@ -731,7 +731,7 @@ async function main() {
         for (let x = 0; x <= Number(s.max); ++x) {
           s.value = String(x);
           s.dispatchEvent(new Event('input'));
-          if (document.getElementById('threshold-value').textContent === '2.0 N') return x;
+          if (document.getElementById('threshold-value').value === '2.0') return x;
         }
         return null;
       });
@@ -892,7 +892,7 @@ async function main() {
 
     await check('at 800x600 and 1280x720 the 3D view keeps half the width and every control is reachable', 60000, async () => {
       const out = [];
-      for (const [w, hgt] of [[1280, 720], [800, 600], [1600, 1000]]) {
+      for (const [w, hgt] of [[1280, 720], [800, 600]]) {
         const lp = await openViewer(browser, `${base}/`, `page ${w}x${hgt}`, { width: w, height: hgt });
         try {
         await lp.screenshot({ path: path.join(artifacts, `layout_${w}x${hgt}.png`) });

@@ -254,10 +254,15 @@ const thresholdRow = (() => {
   slider.max = String(kSliderSteps);
   slider.id = 'threshold-slider';
   slider.title = 'contact threshold (logarithmic: 0.5 to 200 N); sent when you let go';
-  const value = document.createElement('span');
+  // The value as a number box: type an exact threshold, Enter sends it.
+  const value = document.createElement('input');
+  value.type = 'number';
   value.className = 'value';
   value.id = 'threshold-value';
-  label.append(slider, ' ', value);
+  value.min = '0.1';
+  value.step = '0.1';
+  value.title = 'the threshold in N: type a value and press Enter';
+  label.append(slider, ' ', value, ' N');
   const release = document.createElement('span');
   release.id = 'release-value';
   const followLabel = document.createElement('label');
@@ -269,7 +274,16 @@ const thresholdRow = (() => {
   followLabel.append(follow, ' hyst. follows');
   release.title = 'contact mode ends when ‖F̂ext‖ falls below the release level (threshold − hysteresis)';
   host.append(label, release, followLabel);
-  slider.addEventListener('input', () => { value.textContent = `${fromSlider(Number(slider.value)).toFixed(1)} N`; });
+  slider.addEventListener('input', () => { value.value = fromSlider(Number(slider.value)).toFixed(1); });
+  value.addEventListener('change', () => {
+    const v = Number(value.value);
+    if (!(v > 0)) {
+      showMessage(`threshold: expected a force above 0 N, got "${value.value}"`);
+      row.show();
+      return;
+    }
+    controls.setThreshold(v).catch(() => {}).finally(() => row.show());
+  });
   slider.addEventListener('change', () => {
     controls.setThreshold(fromSlider(Number(slider.value))).catch(() => {}).finally(() => row.show());
   });
@@ -285,7 +299,7 @@ const thresholdRow = (() => {
       host.classList.toggle('hidden', !Number.isFinite(t));
       if (!Number.isFinite(t)) return;
       if (document.activeElement !== slider) slider.value = String(toSlider(Math.max(kSliderMin_N, t)));
-      value.textContent = `${t.toFixed(1)} N`;
+      if (document.activeElement !== value) value.value = String(Math.round(t * 100) / 100);
       release.textContent = Number.isFinite(h) ? `release ${(t - h).toFixed(2)} N` : '';
       release.title = Number.isFinite(h)
         ? `contact mode ends below ${(t - h).toFixed(2)} N: the threshold ${t.toFixed(2)} N minus the hysteresis ${h.toFixed(2)} N` : '';

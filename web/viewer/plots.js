@@ -74,6 +74,7 @@ class RollingPlot {
         { label: 't (s)', value: (u, v, si, idx) => format(idx == null ? lastValue(u.data[0]) : v, 2) },
         ...series.map((s) => ({
           label: s.label,
+          points: { show: false },
           stroke: s.color,
           width: s.width || 1.5,
           dash: s.dash,
@@ -223,6 +224,8 @@ function thresholdPlugin() {
         ctx.font = `${11 * px}px system-ui, sans-serif`;
         ctx.textBaseline = 'top';
         const marks = plot.entryMarks();
+        // Every entry and exit gets its line; labels only where there is room.
+        let lastLabel = -Infinity;
         for (const m of marks) {
           const xm = u.valToPos(m.t, 'x', true);
           ctx.strokeStyle = m.exit ? '#2ca02c' : m.false ? '#b0006d' : '#e65100';
@@ -232,9 +235,11 @@ function thresholdPlugin() {
           ctx.moveTo(xm, top);
           ctx.lineTo(xm, top + height);
           ctx.stroke();
+          if (m.exit || xm - lastLabel < 34 * px) continue;
+          lastLabel = xm;
           ctx.fillStyle = ctx.strokeStyle;
           ctx.textBaseline = 'bottom';
-          ctx.fillText(m.exit ? 'out' : m.false ? '✕ in (false)' : 'in', xm + 2 * px, top + height - (m.exit ? 20 : 8) * px);
+          ctx.fillText(m.false ? '✕ in' : 'in', xm + 2 * px, top + height - 8 * px);
         }
         ctx.setLineDash([]);
         // Values above a clipped axis: a mark with the peak of each run over

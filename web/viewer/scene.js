@@ -22,6 +22,9 @@ const kGridSize_m = 2.0;
 export const kForceArrow_m_per_N = 0.01;
 export const kMaxArrow_m = 0.6;
 const kContactTint = new THREE.Color(0.55, 0.06, 0.02);
+// In software GL a frame costs about its pixel count: a large view draws at
+// most this many pixels and is scaled up (0.8 of the resolution at 1600x1000).
+const kSoftwarePixels = 500000;
 const kArrowPool = 16;
 
 // Colours of the view; the legend (main.js) shows the same ones.
@@ -171,7 +174,6 @@ export class Scene3D {
     this.host = host;
     this.software = softwareRenderer();
     this.renderer = new THREE.WebGLRenderer({ antialias: !this.software });
-    this.renderer.setPixelRatio(this.software ? 1 : window.devicePixelRatio);
     host.appendChild(this.renderer.domElement);
     this.canvas = this.renderer.domElement;
     // three.js restores a lost context itself; the view then needs drawing.
@@ -278,6 +280,8 @@ export class Scene3D {
   resize() {
     const w = Math.max(1, this.host.clientWidth);
     const h = Math.max(1, this.host.clientHeight);
+    this.renderer.setPixelRatio(this.software ? Math.min(1, Math.sqrt(kSoftwarePixels / (w * h)))
+      : window.devicePixelRatio);
     this.renderer.setSize(w, h, false);
     this.labels.setSize(w, h);
     this.camera.aspect = w / h;
