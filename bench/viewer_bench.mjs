@@ -8,8 +8,10 @@
 //
 // - frame rate: requestAnimationFrame callbacks per second of wall time, counted
 //   in the page over --seconds, after the arm is drawn and --warmup seconds of
-//   the live stream (the run loops, so the arm keeps moving); the median of
-//   --repeats windows, with the scene's own rendered-frame count as a check;
+//   the live stream (the run loops, so the arm keeps moving), and the frames
+//   the 3D view drew per second (it draws on changes; an older viewer drew at
+//   every animation frame, so there both are the same); the median of
+//   --repeats windows;
 // - page weight: every response the page loads until the arm is drawn: count,
 //   bytes on the wire (headers + encoded body) and decoded body bytes, by kind.
 
@@ -109,7 +111,7 @@ async function main() {
       }), seconds * 1000));
     }
     await context.close();
-    const fps = windows.map((w) => w.fps).sort((a, b) => a - b);
+    const median = (xs) => xs.slice().sort((a, b) => a - b)[Math.floor(xs.length / 2)];
     const kind = (u) => {
       if (u.startsWith('/vendor/')) return u.split('/').slice(0, 3).join('/');
       if (u.startsWith('/robots/')) return '/robots';
@@ -127,7 +129,8 @@ async function main() {
     const result = {
       viewport: `${width}x${height}`,
       scenario,
-      fps_median: fps[Math.floor(fps.length / 2)],
+      drawn_fps_median: median(windows.map((w) => w.scene_fps)),
+      raf_fps_median: median(windows.map((w) => w.fps)),
       fps_windows: windows,
       requests: loaded.length,
       wire_bytes: loaded.reduce((a, r) => a + r.wire, 0),
@@ -139,8 +142,9 @@ async function main() {
       console.log(JSON.stringify(result, null, 2));
     } else {
       console.log(`viewport ${result.viewport}, ${scenario}`);
-      console.log(`frame rate: median ${result.fps_median.toFixed(1)} fps over ${repeats} windows of ${seconds} s ` +
-        `(${windows.map((w) => `${w.fps.toFixed(1)}/${w.scene_fps.toFixed(1)}`).join(', ')} rAF/scene)`);
+      console.log(`frame rate: median ${result.drawn_fps_median.toFixed(1)} frames drawn per second ` +
+        `(${result.raf_fps_median.toFixed(1)} animation frames) over ${repeats} windows of ${seconds} s ` +
+        `(${windows.map((w) => `${w.scene_fps.toFixed(1)}/${w.fps.toFixed(1)}`).join(', ')} drawn/animation)`);
       console.log(`page weight: ${result.requests} requests, ${(result.wire_bytes / 1024).toFixed(0)} KiB on the wire, ` +
         `${(result.decoded_bytes / 1024).toFixed(0)} KiB decoded`);
       for (const [k, v] of Object.entries(byKind).sort()) {

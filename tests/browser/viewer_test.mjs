@@ -799,10 +799,10 @@ async function main() {
         throw new Error(`the hand's row does not show its ${limit} N limit: "${row.text}"`);
       }
       if (!/^PASS/.test(row.verdict)) throw new Error(`the hand's verdict shows "${row.verdict}", not PASS`);
-      const delay = await hp.evaluate(() => {
+      const delay = await until(10000, 'the page shows no detection delay after the contact', () => hp.evaluate(() => {
         const b = document.querySelector('[data-figure="detection-delay"] b');
-        return b ? b.textContent : null;
-      });
+        return b && / ms$/.test(b.textContent) ? b.textContent : null;
+      }));
       const want = metrics.detection.detection_delay_s;
       if (!(want >= 0)) throw new Error(`seabed run hand_clamp detected no contact (detection_delay_s ${want})`);
       // The stream's figure is the simulation thread's, over every period: the
@@ -814,20 +814,21 @@ async function main() {
       return `hand: limit ${limit} N, "${row.verdict}", detection delay ${delay} (seabed run: ${(want * 1000).toFixed(1)} ms)`;
     });
 
-    await check('the alarm shows when a push drives the hand over its limit', 60000, async () => {
+    await check('the alarm shows when a push drives the hand over its limit', 120000, async () => {
       if (!handRun || !handRun.page) throw new Error('the hand_clamp page did not open');
       const { server: hand, page: hp } = handRun;
-      // Pushes on the forearm near the wrist, stepped 50 periods at a time
-      // (the push holds 0.5 s of wall time, each step takes far less): the
-      // run is the same every time. Two directions, in case one does not
-      // reach the limit in some version of the physics.
+      // Pushes on the forearm near the wrist, repeated before each step of
+      // 25 periods (a push holds for 0.5 s of wall time: on a busy machine a
+      // gap may end one early, so a run is not always the same). A few
+      // directions, from the hand pressed at t = 2 s to the lift (6 s); the
+      // check needs one that drives the hand over its limit.
       let over = null;
-      for (const force of [[-35, 0, -35], [50, 0, 0]]) {
+      for (const force of [[-35, 0, -35], [50, 0, 0], [35, 0, -35]]) {
         await postCommand(hand.base, 'reset');
         await postCommand(hand.base, 'step', { periods: 2000 });
-        for (let k = 0; k < 80 && !over; ++k) {
+        for (let k = 0; k < 160 && !over; ++k) {
           await postCommand(hand.base, 'push', { body: 'link3', force, point: [0, 0, 0.3] });
-          await postCommand(hand.base, 'step', { periods: 50 });
+          await postCommand(hand.base, 'step', { periods: 25 });
           const st = await getState(hand.base);
           const ph = st.phantoms.find((p) => p.name === 'hand');
           if (ph.first_over_limit_s != null) over = { t: st.t, ph, force };

@@ -99,11 +99,16 @@ function isRunOver(frame) {
   return d != null && frame.t >= d - 1e-9;
 }
 
+// Sets a text only when it changed: each change costs the page a layout.
+function setText(e, text) {
+  if (e.textContent !== text) e.textContent = text;
+}
+
 function showRun(frame, replaying) {
   const d = duration();
-  el('sim-time').textContent = `t = ${frame.t.toFixed(2)}${d != null ? ` / ${d.toFixed(2)}` : ''} s`;
-  el('rtf').textContent = frame.real_time_factor != null
-    ? `real time × ${frame.real_time_factor.toFixed(2)} (scale ${frame.time_scale}×)` : '';
+  setText(el('sim-time'), `t = ${frame.t.toFixed(2)}${d != null ? ` / ${d.toFixed(2)}` : ''} s`);
+  setText(el('rtf'), frame.real_time_factor != null
+    ? `real time × ${frame.real_time_factor.toFixed(2)} (scale ${frame.time_scale}×)` : '');
   const over = !replaying && isRunOver(frame);
   const state = replaying ? 'replay' : frame.diverged ? 'diverged' : frame.paused ? 'paused' : over ? 'over' : 'running';
   const badge = el('run-state');
@@ -114,11 +119,14 @@ function showRun(frame, replaying) {
     badge.dataset.state = state;
   }
   const pauseButton = el('pause-toggle');
-  pauseButton.textContent = frame.paused ? '▶ resume' : '❚❚ pause';
-  pauseButton.classList.toggle('prominent', !!frame.paused && !over);
-  pauseButton.disabled = replaying;
-  el('run-again').classList.toggle('prominent', over || !!frame.diverged);
-  el('run-again').disabled = replaying;
+  setText(pauseButton, frame.paused ? '▶ resume' : '❚❚ pause');
+  const flag = (e, cls, on) => {
+    if (e.classList.contains(cls) !== on) e.classList.toggle(cls, on);
+  };
+  flag(pauseButton, 'prominent', !!frame.paused && !over);
+  if (pauseButton.disabled !== replaying) pauseButton.disabled = replaying;
+  flag(el('run-again'), 'prominent', over || !!frame.diverged);
+  if (el('run-again').disabled !== replaying) el('run-again').disabled = replaying;
   controls.setPaused(!!frame.paused);
   // The lasting "run over" state, with the way to start again.
   const showOver = (over || !!frame.diverged) && !replaying;
@@ -127,13 +135,13 @@ function showRun(frame, replaying) {
     el('run-over').classList.toggle('hidden', !showOver);
   }
   if (showOver) {
-    el('run-over-text').textContent = frame.diverged
+    setText(el('run-over-text'), frame.diverged
       ? `the simulation diverged at t = ${frame.t.toFixed(3)} s`
-      : `run over at ${d != null ? d.toFixed(2) : frame.t.toFixed(2)} s: the arm holds its last pose`;
+      : `run over at ${d != null ? d.toFixed(2) : frame.t.toFixed(2)} s: the arm holds its last pose`);
   }
-  el('compare-badge').classList.toggle('hidden', !frame.compare);
+  flag(el('compare-badge'), 'hidden', !frame.compare);
   if (frame.compare && frame.compare.controller) {
-    el('compare-badge').textContent = `compare: ${frame.compare.controller} (translucent, dashed)`;
+    setText(el('compare-badge'), `compare: ${frame.compare.controller} (translucent, dashed)`);
   }
   showRecording(frame);
 }
@@ -142,11 +150,10 @@ function showRecording(frame) {
   // The stream says whether a recording runs (any page may have started it).
   const r = frame.recording !== undefined ? frame.recording : recording;
   const badge = el('rec-badge');
-  badge.classList.toggle('hidden', !r);
+  if (badge.classList.contains('hidden') === !!r) badge.classList.toggle('hidden', !r);
   if (r) {
     const s = Math.max(0, Number.isFinite(r.recorded_s) ? r.recorded_s : frame.t - r.t0);
-    badge.textContent = `● REC ${Math.floor(s / 60)}:${(s % 60).toFixed(1).padStart(4, '0')}`;
-    badge.title = `recording: ${s.toFixed(1)} s of simulated time so far`;
+    setText(badge, `● REC ${Math.floor(s / 60)}:${(s % 60).toFixed(1).padStart(4, '0')}`);
   }
   controls.setRecording(!!r);
 }
@@ -156,6 +163,20 @@ function showFrame(frame, replaying = false) {
   scene.update(frame);
   safety.update(frame);
   showRun(frame, replaying);
+}
+
+// The 3D view takes every live frame (cheap: it draws at its next animation
+// frame); the page's text shows the newest once per animation frame: when
+// the page falls behind the stream, older frames are skipped there (the
+// plots and the run's figures still take every one; the alarm holds on the
+// stream's own record of the periods over a limit).
+let pendingFrame = null;
+function showLatest() {
+  const f = pendingFrame;
+  pendingFrame = null;
+  if (!f || replay.active) return;
+  safety.update(f);
+  showRun(f, false);
 }
 
 const connection = new Connection({
@@ -221,6 +242,8 @@ const replay = new ReplayBar(
   { slider: el('replay-slider'), play: el('replay-play'), time: el('replay-time'), exit: el('replay-exit') },
   (frames, k) => {
     plots.showWindow(frames, k);
+    safety.reset();
+    safety.track(frames[k]);
     showFrame(frames[k], true);
   },
   () => {
@@ -484,7 +507,11 @@ function onMessage(msg) {
       if (hello && hello.scenario) msg.controller = hello.scenario.controller;
       if (!replay.active) {
         plots.push(msg);
-        showFrame(msg);
+        safety.track(msg);
+        safety.annotate(msg);
+        scene.update(msg);
+        if (!pendingFrame) requestAnimationFrame(showLatest);
+        pendingFrame = msg;
       }
       break;
     }

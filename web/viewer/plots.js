@@ -124,10 +124,14 @@ class RollingPlot {
     for (const c of Object.values(this.extra)) c.length = 0;
   }
 
-  draw() {
-    if (!this.host.clientWidth) return; // folded
-    // The legend's height settles only once the page is laid out.
-    this.resize();
+  draw(now = performance.now()) {
+    if (this.host.classList.contains('hidden') || this.host.closest('.folded')) return;
+    // The legend's height settles only once the page is laid out, and moves
+    // when its values wrap; measuring costs a layout, so once a second.
+    if (!(now - this.lastResize < 1000)) {
+      this.lastResize = now;
+      this.resize();
+    }
     this.plot.setData(this.columns);
     if (this.plot.cursor.idx == null) this.plot.setLegend({ idx: null });
   }
@@ -288,13 +292,15 @@ export class Plots {
     this.dirty = false;
     this.lastDraw = 0;
     const observer = new ResizeObserver(() => {
-      this.plots.forEach((p) => p.resize());
+      this.plots.forEach((p) => {
+        p.lastResize = undefined;
+      });
       this.dirty = true;
     });
     Object.values(hosts).forEach((h) => observer.observe(h));
     const tick = (now) => {
       if (this.dirty && now - this.lastDraw > kRedrawInterval_ms) {
-        this.plots.forEach((p) => p.draw());
+        this.plots.forEach((p) => p.draw(now));
         this.dirty = false;
         this.lastDraw = now;
       }

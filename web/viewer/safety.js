@@ -48,6 +48,19 @@ function setText(e, text) {
   if (e.textContent !== text) e.textContent = text;
 }
 
+// Style and class writes only when they change (each costs a style pass).
+function setStyle(e, prop, value) {
+  if (e.style[prop] !== value) e.style[prop] = value;
+}
+
+function setClass(e, cls) {
+  if (e.className !== cls) e.className = cls;
+}
+
+function setFlag(e, cls, on) {
+  if (e.classList.contains(cls) !== on) e.classList.toggle(cls, on);
+}
+
 export function reasonText(reason) {
   if (!reason) return '';
   return kReasonText[reason] || reason.replace(/_/g, ' ');
@@ -149,6 +162,7 @@ export class SafetyPanel {
   setMetrics(metrics) {
     this.metrics = metrics;
     this.rowKey = null;
+    this.metricsKey = null;
     this.draw(true);
   }
 
@@ -165,10 +179,15 @@ export class SafetyPanel {
     }
   }
 
-  update(frame) {
-    this.frame = frame;
+  // Every frame of the stream (cheap: the run's figures the frames make).
+  track(frame) {
     this.main.add(frame, frame.t);
     if (frame.compare) this.compare.add(frame.compare, frame.t);
+  }
+
+  // The frame to show (at most one per animation frame).
+  update(frame) {
+    this.frame = frame;
     this.alarm(frame);
     this.draw(false);
   }
@@ -226,7 +245,7 @@ export class SafetyPanel {
     // `on`/`off` keep their meaning (contact mode or not) for scripts.
     const cls = `badge ${state}${state !== 'on' && state !== 'off' ? (on ? ' on' : ' off') : ''}`;
     if (b.className !== cls) b.className = cls;
-    b.dataset.state = on ? 'on' : 'off';
+    if (b.dataset.state !== (on ? 'on' : 'off')) b.dataset.state = on ? 'on' : 'off';
     setText(b, text);
   }
 
@@ -251,10 +270,13 @@ export class SafetyPanel {
 
   drawSupervisor(f) {
     const line = this.supLine;
+    const sup = f && f.supervisor;
+    const lv = f ? threshold(f) : null;
+    const key = f ? JSON.stringify([sup, lv, f.contact_mode, f.f_ext_hat_valid]) : '';
+    if (key === this.supKey) return;
+    this.supKey = key;
     line.textContent = '';
     if (!f) return;
-    const sup = f.supervisor;
-    const lv = threshold(f);
     line.append(el('span', '', 'supervisor'));
     if (sup && sup.state) {
       const s = el('span', `state ${sup.state}`, sup.state === 'contact' ? 'CONTACT MODE' : sup.state.toUpperCase());
@@ -328,27 +350,27 @@ export class SafetyPanel {
     const scale = 1.15 * Math.max(limit || 0, qsLimit || 0, trLimit || 0, peak || 0, 1);
     const pct = (v) => `${Math.max(0, Math.min(100, (100 * v) / scale)).toFixed(2)}%`;
     const over = !!(ph && (ph.alarm ?? ph.over_limit));
-    r.row.classList.toggle('over', over);
-    r.fill.style.width = pct(force || 0);
-    r.fill.className = `fill${force > (limit || Infinity) ? ' over' : force > 0.5 * (limit || Infinity) ? ' near' : ''}`;
-    r.peak.style.left = pct(peak || 0);
-    r.peak.classList.toggle('hidden', !(peak > 0));
-    r.peak.title = `peak ${num(peak, 1, ' N')}`;
+    setFlag(r.row, 'over', over);
+    setStyle(r.fill, 'width', pct(force || 0));
+    setClass(r.fill, `fill${force > (limit || Infinity) ? ' over' : force > 0.5 * (limit || Infinity) ? ' near' : ''}`);
+    setStyle(r.peak, 'left', pct(peak || 0));
+    setFlag(r.peak, 'hidden', !(peak > 0));
     const place = (line, tick, v, label) => {
-      line.classList.toggle('hidden', !Number.isFinite(v));
-      tick.classList.toggle('hidden', !Number.isFinite(v));
+      setFlag(line, 'hidden', !Number.isFinite(v));
+      setFlag(tick, 'hidden', !Number.isFinite(v));
       if (!Number.isFinite(v)) return;
-      line.style.left = pct(v);
-      tick.style.left = pct(v);
+      setStyle(line, 'left', pct(v));
+      setStyle(tick, 'left', pct(v));
       // Labels of limits in the right half go to the left of their line.
-      tick.classList.toggle('left', v / scale > 0.5);
+      setFlag(tick, 'left', v / scale > 0.5);
       setText(tick, `${v.toFixed(0)} N ${label}`);
     };
     const sameLimits = Number.isFinite(qsLimit) && qsLimit === trLimit;
     place(r.qs, r.qsTick, qsLimit, sameLimits ? 'limit' : 'QS');
     place(r.tr, r.trTick, sameLimits ? null : trLimit, 'transient');
-    r.bar.title = sameLimits ? `limit ${num(qsLimit, 0, ' N')} (this region has no 2× transient allowance)`
+    const barTitle = sameLimits ? `limit ${num(qsLimit, 0, ' N')} (this region has no 2× transient allowance)`
       : `quasi-static (QS) limit ${num(qsLimit, 0, ' N')}, transient limit ${num(trLimit, 0, ' N')}; black: the peak`;
+    if (r.bar.title !== barTitle) r.bar.title = barTitle;
 
     // The verdict. Live: FAIL from the first period over the limit on (it
     // stays), PASS so far otherwise. Replay with metrics.json: the run's.
@@ -372,8 +394,8 @@ export class SafetyPanel {
       cls = 'none';
     }
     setText(r.verdict, verdict);
-    r.verdict.className = `verdict ${cls}`;
-    r.verdict.title = why;
+    setClass(r.verdict, `verdict ${cls}`);
+    if (r.verdict.title !== why) r.verdict.title = why;
     const parts = [];
     if (ph) parts.push(`now ${num(force, 1, ' N')}`);
     parts.push(`peak ${num(peak, 1, ' N')}${Number.isFinite(peakT) && peakT >= 0 ? ` at ${peakT.toFixed(2)} s` : ''}`);
@@ -389,9 +411,10 @@ export class SafetyPanel {
     if (Number.isFinite(src.v_normal_m_per_s)) pfl.push(`speed towards it ${src.v_normal_m_per_s.toFixed(2)} m/s`);
     if (Number.isFinite(src.v_max_m_per_s)) pfl.push(`permissible ${src.v_max_m_per_s.toFixed(2)} m/s`);
     setText(r.pfl, pfl.join(' · '));
-    r.pfl.classList.toggle('hidden', !pfl.length);
-    r.pfl.style.color = Number.isFinite(src.v_normal_m_per_s) && Number.isFinite(src.v_max_m_per_s) &&
-      src.v_normal_m_per_s > src.v_max_m_per_s ? '#c62828' : '';
+    setFlag(r.pfl, 'hidden', !pfl.length);
+    const fast = Number.isFinite(src.v_normal_m_per_s) && Number.isFinite(src.v_max_m_per_s) &&
+      src.v_normal_m_per_s > src.v_max_m_per_s;
+    setFlag(r.pfl, 'bad', fast);
   }
 
   // The threshold experiment's figures, under the force plot.

@@ -585,6 +585,8 @@ export class Scene3D {
   // The URDF link under a canvas pixel: {link, point (scene coordinates)}.
   pick(clientX, clientY) {
     if (!this.robot) return null;
+    // The pose of the newest frame, drawn or not yet.
+    this.robot.updateMatrixWorld(true);
     const rect = this.canvas.getBoundingClientRect();
     const ndc = new THREE.Vector2(
       ((clientX - rect.left) / rect.width) * 2 - 1,
