@@ -48,6 +48,7 @@ target_include_directories(seabed_ws SYSTEM PRIVATE ${WEBSOCKETPP_INCLUDE_DIR} $
 target_link_libraries(seabed_ws PRIVATE PkgConfig::HTTPLIB Threads::Threads seabed_warnings)
 
 add_library(seabed_server STATIC
+  browser_text.cc
   messages.cc
   params.cc
   serve_command.cc

@@ -1,0 +1,38 @@
+#include "web/browser_text.h"
+
+#include <gtest/gtest.h>
+
+namespace seabed::web {
+namespace {
+
+TEST(BrowserText, KeepsTheFileNameOfAnAbsolutePath) {
+  EXPECT_EQ(strip_paths("/home/me/seabed/assets/scenarios/table_contact.json: /control/contact_hysteresis_N: "
+                        "expected a force in [0, contact_threshold_N), got 3",
+                        {}),
+            "table_contact.json: /control/contact_hysteresis_N: expected a force in [0, contact_threshold_N), got 3");
+}
+
+TEST(BrowserText, KeepsTheFileNameOfARelativePath) {
+  EXPECT_EQ(strip_paths("cannot read assets/robots/x5/meshes/link3.obj.", {}), "cannot read link3.obj.");
+  EXPECT_EQ(strip_paths("see ../out/run/metrics.json", {}), "see metrics.json");
+}
+
+TEST(BrowserText, LeavesJsonPointersRoutesAndPlainWordsAlone) {
+  const std::string text =
+      "/world/phantoms/0/radius_m: expected a length in (0, 2] m; load_scenario takes one of /api/scenarios' files, "
+      "e.g. 1.5 or a/b";
+  EXPECT_EQ(strip_paths(text, {}), text);
+}
+
+TEST(BrowserText, DropsTheServersOwnFoldersAlsoWithoutAFileName) {
+  const std::vector<std::string> folders = {"/srv/seabed", "/srv/seabed/out/run1", "/root"};
+  EXPECT_EQ(strip_paths("the server is replaying /srv/seabed/out/run1: sets are refused", folders),
+            "the server is replaying run1: sets are refused");
+  EXPECT_EQ(strip_paths("/srv/seabed/assets/scenarios/pick.json: bad", folders), "pick.json: bad");
+  EXPECT_EQ(strip_paths("no such folder /root/tmp", folders), "no such folder tmp");
+  // A name that only begins like a folder is not that folder.
+  EXPECT_EQ(strip_paths("/srv/seabedx is elsewhere", folders), "/srv/seabedx is elsewhere");
+}
+
+}  // namespace
+}  // namespace seabed::web

@@ -1,0 +1,97 @@
+#include "web/browser_text.h"
+
+#include <algorithm>
+#include <cctype>
+
+namespace seabed::web {
+namespace {
+
+// Characters of a path segment: what file and folder names here are made of.
+bool segment_char(char c) {
+  const unsigned char u = static_cast<unsigned char>(c);
+  return std::isalnum(u) || c == '_' || c == '-' || c == '.' || c == '~' || c == '+' || c == '@' || u >= 0x80;
+}
+
+// The last segment has an extension: a dot, then 1 to 8 letters or digits,
+// not the whole segment.
+bool has_extension(std::string_view segment) {
+  const std::size_t dot = segment.rfind('.');
+  if (dot == std::string_view::npos || dot == 0 || dot + 1 >= segment.size() || segment.size() - dot - 1 > 8)
+    return false;
+  return std::all_of(segment.begin() + static_cast<std::ptrdiff_t>(dot) + 1, segment.end(),
+                     [](char c) { return std::isalnum(static_cast<unsigned char>(c)) != 0; });
+}
+
+std::string last_segment(std::string_view path) {
+  while (!path.empty() && path.back() == '/') path.remove_suffix(1);
+  const std::size_t slash = path.rfind('/');
+  return std::string(slash == std::string_view::npos ? path : path.substr(slash + 1));
+}
+
+// Removes each folder (and a '/' after it); a folder not followed by more
+// of a path becomes its last segment.
+std::string drop_folders(std::string text, const std::vector<std::string>& folders) {
+  std::vector<std::string> sorted;
+  for (const std::string& f : folders) {
+    std::string g = f;
+    while (g.size() > 1 && g.back() == '/') g.pop_back();
+    if (g.size() > 1) sorted.push_back(g);
+  }
+  // Longer folders first: a replay folder inside the root goes as a whole.
+  std::sort(sorted.begin(), sorted.end(), [](const std::string& a, const std::string& b) { return a.size() > b.size(); });
+  for (const std::string& folder : sorted) {
+    std::size_t at = 0;
+    while ((at = text.find(folder, at)) != std::string::npos) {
+      const std::size_t end = at + folder.size();
+      if (end < text.size() && segment_char(text[end])) {
+        at = end;  // a longer name that begins like the folder
+        continue;
+      }
+      if (end < text.size() && text[end] == '/') {
+        text.erase(at, folder.size() + 1);
+      } else {
+        const std::string name = last_segment(folder);
+        text.replace(at, folder.size(), name);
+        at += name.size();
+      }
+    }
+  }
+  return text;
+}
+
+}  // namespace
+
+std::string strip_paths(std::string_view input, const std::vector<std::string>& folders) {
+  const std::string text = drop_folders(std::string(input), folders);
+  std::string out;
+  out.reserve(text.size());
+  std::size_t i = 0;
+  while (i < text.size()) {
+    // A run of segments and slashes, starting at a segment or a '/' that is
+    // not inside a word.
+    const bool starts = (text[i] == '/' || segment_char(text[i])) && (i == 0 || !segment_char(text[i - 1]));
+    if (!starts) {
+      out += text[i++];
+      continue;
+    }
+    std::size_t j = i;
+    while (j < text.size() && (segment_char(text[j]) || text[j] == '/')) ++j;
+    std::string_view run(text.data() + i, j - i);
+    // A sentence's full stop is no extension.
+    std::size_t trimmed = run.size();
+    while (trimmed > 0 && run[trimmed - 1] == '.') --trimmed;
+    const std::string_view path = run.substr(0, trimmed);
+    const std::size_t slashes = static_cast<std::size_t>(std::count(path.begin(), path.end(), '/'));
+    const bool inner_slash = path.find('/', path.front() == '/' ? 1 : 0) != std::string_view::npos;
+    if (slashes >= 1 && inner_slash && path.back() != '/' && has_extension(last_segment(path))) {
+      out += last_segment(path);
+      out.append(run.substr(trimmed));
+    } else {
+      out.append(run);
+    }
+    i = j;
+  }
+  return out;
+}
+
+}  // namespace seabed::web

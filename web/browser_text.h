@@ -1,0 +1,26 @@
+#pragma once
+// Texts the server sends to clients (error messages of HTTP answers and
+// WebSocket messages) carry no file system paths: the scenario loader's
+// messages name the file they come from, which is right on a terminal but
+// tells any browser where the project lives. strip_paths keeps a path's
+// file name and drops the folders before it; the folders a server knows to
+// be its own (the project root, a replay folder, the working directory, the
+// home folder) are dropped wherever they appear, also when no file name
+// follows them.
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace seabed::web {
+
+// `text` with each path-like run (two or more segments joined by '/', the
+// last with an extension, e.g. "/home/me/seabed/assets/scenarios/pick.json"
+// or "assets/scenarios/pick.json") cut to its last segment ("pick.json"),
+// and each of `folders` (absolute, as given) removed with the separator
+// after it; a folder named alone becomes its last segment. JSON pointers
+// (no extension on their last segment: "/control/contact_threshold_N") and
+// URL routes stay as they are.
+std::string strip_paths(std::string_view text, const std::vector<std::string>& folders);
+
+}  // namespace seabed::web
