@@ -417,6 +417,8 @@ export class Plots {
 // has them, else the frame's own.
 export function threshold(f) {
   const s = f.supervisor;
+  // A supervisor that judges per joint has no Cartesian level (null).
+  if (s && s.threshold_N === null) return { enter: null, release: null };
   const enter = s && Number.isFinite(s.threshold_N) ? s.threshold_N : f.threshold_N;
   const release = s && Number.isFinite(s.release_N) ? s.release_N : f.release_N;
   return { enter: Number.isFinite(enter) ? enter : null, release: Number.isFinite(release) ? release : null };

@@ -13,7 +13,11 @@
 // contact_mode_entries, false_entries},
 // phantoms[] {name, region, kind, force_N, limit_N, over_limit, peak_force_N,
 // peak_time_s, first_over_limit_s, quasi_static_limit_N, transient_limit_N,
-// m_R_kg, v_normal_m_per_s, v_max_m_per_s}, run_over.
+// m_R_kg, v_normal_m_per_s, v_max_m_per_s}, run_over, speed_limit
+// {time_rate, allowed_m_per_s}, alarms {contact_while_disarmed,
+// velocity_limit, velocity_joint, torque_limit, torque_joint, ...} (the time
+// each started, or null); a supervisor judging per joint has no Cartesian
+// threshold_N (null) but joint_threshold_Nm and joint_release_Nm.
 
 import { threshold } from './plots.js';
 
@@ -208,10 +212,15 @@ export class SafetyPanel {
     }
     const sup = frame.supervisor;
     const disarmed = sup && sup.state === 'disarmed';
+    const alarms = frame.alarms || {};
     let text = '';
     let cls = '';
     if (over.length) {
       text = `⚠ OVER THE ISO/TS 15066 LIMIT — ${over.join(' · ')}`;
+      cls = 'over';
+    } else if (Number.isFinite(alarms.contact_while_disarmed)) {
+      text = `⚠ A TRUE CONTACT WHILE THE SUPERVISOR WAS DISARMED (t = ${alarms.contact_while_disarmed.toFixed(2)} s): ` +
+        'the arm was not protected';
       cls = 'over';
     } else if (disarmed) {
       text = `⚠ SUPERVISOR DISARMED: ${reasonText(sup.reason) || 'no reason given'} — contacts are not detected`;
@@ -272,7 +281,7 @@ export class SafetyPanel {
     const line = this.supLine;
     const sup = f && f.supervisor;
     const lv = f ? threshold(f) : null;
-    const key = f ? JSON.stringify([sup, lv, f.contact_mode, f.f_ext_hat_valid]) : '';
+    const key = f ? JSON.stringify([sup, lv, f.contact_mode, f.f_ext_hat_valid, f.alarms, f.speed_limit]) : '';
     if (key === this.supKey) return;
     this.supKey = key;
     line.textContent = '';
@@ -286,9 +295,29 @@ export class SafetyPanel {
       line.append(el('span', `state ${f.contact_mode ? 'contact' : 'unknown'}`, f.contact_mode ? 'CONTACT MODE' : 'free motion'));
     }
     line.append(el('span', 'numbers', `detector ${sup && sup.detector ? sup.detector : 'n/a'}`));
-    line.append(el('span', 'numbers', `in ${num(lv.enter, 1, ' N')} / out ${num(lv.release, 1, ' N')}`));
+    if (sup && sup.joint_space && Array.isArray(sup.joint_threshold_Nm)) {
+      const levels = (xs) => xs.map((x) => num(x, 1)).join(', ');
+      line.append(el('span', 'numbers', `per joint: in [${levels(sup.joint_threshold_Nm)}] / out [${levels(sup.joint_release_Nm || [])}] Nm`));
+    } else {
+      line.append(el('span', 'numbers', `in ${num(lv.enter, 1, ' N')} / out ${num(lv.release, 1, ' N')}`));
+    }
     if (sup && sup.reaction) line.append(el('span', 'numbers', `reaction ${sup.reaction}`));
     if (f.f_ext_hat_valid === false) line.append(el('span', 'warn', 'F̂ext invalid (near a singular pose)'));
+    const alarms = f.alarms || {};
+    if (Number.isFinite(alarms.contact_while_disarmed)) {
+      line.append(el('span', 'warn', `a contact while disarmed at ${alarms.contact_while_disarmed.toFixed(2)} s`));
+    }
+    if (Number.isFinite(alarms.velocity_limit)) {
+      line.append(el('span', 'warn', `joint ${alarms.velocity_joint ?? '?'} over its velocity limit at ${alarms.velocity_limit.toFixed(2)} s`));
+    }
+    if (Number.isFinite(alarms.torque_limit)) {
+      line.append(el('span', 'warn', `joint ${alarms.torque_joint ?? '?'} at its torque limit at ${alarms.torque_limit.toFixed(2)} s`));
+    }
+    const speed = f.speed_limit;
+    if (speed && Number.isFinite(speed.allowed_m_per_s)) {
+      line.append(el('span', 'numbers', `speed limit ${speed.allowed_m_per_s.toFixed(2)} m/s` +
+        (Number.isFinite(speed.time_rate) ? `, timing × ${speed.time_rate.toFixed(2)}` : '')));
+    }
   }
 
   // One row per phantom, rebuilt when the set of phantoms changes.
