@@ -59,7 +59,16 @@ std::string drop_folders(std::string text, const std::vector<std::string>& folde
   return text;
 }
 
+std::vector<std::string>& server_folders() {
+  static std::vector<std::string> folders;
+  return folders;
+}
+
 }  // namespace
+
+void set_server_folders(std::vector<std::string> folders) { server_folders() = std::move(folders); }
+
+std::string for_clients(std::string_view text) { return strip_paths(text, server_folders()); }
 
 std::string strip_paths(std::string_view input, const std::vector<std::string>& folders) {
   const std::string text = drop_folders(std::string(input), folders);

@@ -23,4 +23,12 @@ namespace seabed::web {
 // URL routes stay as they are.
 std::string strip_paths(std::string_view text, const std::vector<std::string>& folders);
 
+// The folders of this server process (its root, a replay folder, the working
+// and the home folder): set once at start-up, before the server's threads
+// and clients exist, and only read after that.
+void set_server_folders(std::vector<std::string> folders);
+
+// An error text as a client may see it: strip_paths with the server's folders.
+std::string for_clients(std::string_view text);
+
 }  // namespace seabed::web

@@ -1,5 +1,7 @@
 #include "web/messages.h"
 
+#include "web/browser_text.h"
+
 namespace seabed::web {
 namespace {
 
@@ -112,7 +114,7 @@ nlohmann::json event_message(const std::string& name, double t_s) {
 }
 
 nlohmann::json error_message(const nlohmann::json& id, const std::string& message) {
-  return {{"type", "error"}, {"id", id}, {"message", message}};
+  return {{"type", "error"}, {"id", id}, {"message", for_clients(message)}};
 }
 
 }  // namespace seabed::web

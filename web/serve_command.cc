@@ -29,6 +29,8 @@ ServeCommand::ServeCommand(CLI::App& app) {
       ->capture_default_str();
   c->add_flag("--loop", options_.loop, "Restart the scenario at its end (else it goes on holding the last reference)");
   c->add_flag("--paused", options_.start_paused, "Start paused (resume from the viewer or the API)");
+  c->add_flag_callback("--no-restart-on-connect", [this] { options_.restart_on_connect = false; },
+                       "Keep the run going when the first browser connects (else it starts again from t = 0)");
   c->add_option("--replay", replay_, "Serve a folder written by seabed run --out instead of a live run");
   c->add_option("--controller", options_.controller, "Shorthand for --set control.controller=...")
       ->check(CLI::IsMember({"basic", "extended"}));

@@ -21,6 +21,7 @@
 
 #include "app/scenario_loader.h"
 #include "description/input_error.h"
+#include "web/browser_text.h"
 #include "web/messages.h"
 #include "web/params.h"
 #include "web/sim_runner.h"
@@ -214,7 +215,7 @@ struct Server::Impl {
     std::error_code ec;
     const fs::path rel = fs::weakly_canonical(f, ec).lexically_relative(fs::weakly_canonical(root, ec));
     if (!rel.empty() && *rel.begin() != "..") return rel.generic_string();
-    return f.string();
+    return f.filename().string();  // outside the project: no folders to a client
   }
 
   Json scenario_summary(const Scenario& s, const fs::path& f) const {
@@ -241,7 +242,7 @@ struct Server::Impl {
       h["joints"] = joints;
       h["links"] = links;
       h["scenario"] = {{"name", replay_metrics.value("scenario", "")},
-                       {"file", options.replay_dir.string()},
+                       {"file", fs::path(options.replay_dir).lexically_normal().filename().string()},
                        {"duration_s", replay_metrics.value("sim_time_s", 0.0)},
                        {"controller", replay_metrics.value("controller", "")}};
       h["objects"] = Json::array();
@@ -451,7 +452,7 @@ struct Server::Impl {
   }
 
   std::string replay_refusal() const {
-    return "the server is replaying " + options.replay_dir.string() +
+    return "the server is replaying the recorded run " + fs::path(options.replay_dir).lexically_normal().filename().string() +
            ": sets and commands are refused (start seabed serve without --replay for a live run)";
   }
 
@@ -569,11 +570,17 @@ struct Server::Impl {
   // ---- WebSocket ----
 
   void on_open(ClientId id) {
+    bool first = false;
     {
       std::lock_guard lock(clients_mutex);
       clients[id].bucket.tokens = options.rate_limit_per_s;
+      first = clients.size() == 1;
     }
     post({id, "", true});
+    // The first browser sees the run from its start (--no-restart-on-connect
+    // keeps it going): a reset, as the command, off the simulation thread.
+    if (first && options.restart_on_connect && !replay && runner->time_s() > 0.0)
+      run_on_worker([this] { command("reset", Json::object(), [](const Json&) {}); });
   }
 
   void on_close(ClientId id) {
@@ -797,7 +804,7 @@ struct Server::Impl {
     res.set_content(body.dump(), "application/json");
   }
   static void error_response(httplib::Response& res, int status, const std::string& message) {
-    json_response(res, status, {{"error", message}});
+    json_response(res, status, {{"error", for_clients(message)}});
   }
 
   // Waits for the worker and the simulation to answer.
@@ -997,6 +1004,18 @@ struct Server::Impl {
 Server::Server(ServeOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {
   Impl& m = *impl_;
   check_serve_options(m.options);
+  {
+    // What a client's error texts must not show (browser_text.h).
+    std::error_code ec;
+    std::vector<std::string> folders = {fs::weakly_canonical(m.root, ec).string(), m.root.string(),
+                                        fs::current_path(ec).string()};
+    if (!m.options.replay_dir.empty()) {
+      folders.push_back(fs::absolute(m.options.replay_dir, ec).lexically_normal().string());
+      folders.push_back(fs::weakly_canonical(m.options.replay_dir, ec).string());
+    }
+    if (const char* home = std::getenv("HOME")) folders.push_back(home);
+    set_server_folders(std::move(folders));
+  }
   m.stream_hz = m.options.stream_hz;
   m.server_params.stream_hz = m.options.stream_hz;
   m.server_params.time_scale = m.options.time_scale;

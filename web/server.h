@@ -36,6 +36,7 @@ struct ServeOptions {
   int max_clients = 64;
   int rate_limit_per_s = 200;            // per WebSocket client and per HTTP address
   bool start_paused = false;
+  bool restart_on_connect = true;        // the first browser to connect restarts the run
 };
 
 // Checks the options that do not need the scenario (ranges, --bind without

@@ -188,12 +188,16 @@ async function openViewer(browser, url, name, viewport = { width: 1400, height: 
   // Every error text the server sends this page, for the path check.
   await page.addInitScript(() => {
     window.seabedServerErrors = [];
+    window.seabedEarliestT = Infinity; // the earliest simulated time of any state frame
     const Native = window.WebSocket;
     window.WebSocket = class extends Native {
       constructor(...args) {
         super(...args);
         this.addEventListener('message', (e) => {
-          if (typeof e.data === 'string' && e.data.includes('"error"')) window.seabedServerErrors.push(e.data);
+          if (typeof e.data !== 'string') return;
+          if (e.data.includes('"error"')) window.seabedServerErrors.push(e.data);
+          const m = /"type":"state"/.test(e.data) && /"t":([0-9.eE+-]+)/.exec(e.data);
+          if (m) window.seabedEarliestT = Math.min(window.seabedEarliestT, Number(m[1]));
         });
       }
     };
@@ -867,8 +871,10 @@ async function main() {
       try {
         await until(20000, 'the short run did not end', async () => (await (await fetch(`${short.base}/healthz`)).json()).sim_time_s > 1.7);
         sp = await openViewer(browser, `${short.base}/`, 'late page', { width: 1280, height: 720 });
+        // The first frames it gets are from the start again (however long the
+        // page took to load).
         const first = await until(10000, 'the page opened after the end does not show the run from its start',
-          () => sp.evaluate(() => (window.seabedViewer.state.t < 1.0 ? window.seabedViewer.state.t : null)));
+          () => sp.evaluate(() => (window.seabedEarliestT < 1.0 ? window.seabedEarliestT : null)));
         const over = await until(20000, 'no lasting "RUN OVER" state at the end of the run', () => sp.evaluate(() => {
           const b = document.getElementById('run-state');
           const box = document.getElementById('run-over');

@@ -187,6 +187,69 @@ TEST(Server, RefusesOutOfRangeWrongTypeAndUnknownPathsNamingTheFieldAndChangingN
   EXPECT_NE(refused["error"].get<std::string>().find("contact_threshold_N"), std::string::npos);
 }
 
+// Error texts go to any browser: the loader names the scenario file by its
+// path, which a client must not learn. The file's name stays.
+TEST(Server, SendsClientsErrorTextsWithoutFileSystemPaths) {
+  LiveServer live;
+  auto client = connect(live);
+  ASSERT_TRUE(client);
+  const std::string root = std::filesystem::weakly_canonical(SEABED_SOURCE_ROOT).string();
+  const Json refused = set(*client, "control.contact_hysteresis_N", 9);  // above the 4 N threshold
+  ASSERT_EQ(refused["type"], "error");
+  const std::string ws_text = refused["message"].get<std::string>();
+  EXPECT_EQ(ws_text.find(root), std::string::npos) << ws_text;
+  EXPECT_EQ(ws_text.find("assets/scenarios"), std::string::npos) << ws_text;
+  EXPECT_NE(ws_text.find("table_contact.json: /control/contact_hysteresis_N: "), std::string::npos) << ws_text;
+  auto http = live.http();
+  int status = 0;
+  const Json answer = post_json(http, "/api/params", {{"path", "control.contact_threshold_N"}, {"value", -1}}, &status);
+  EXPECT_EQ(status, 400);
+  const std::string http_text = answer["error"].get<std::string>();
+  EXPECT_EQ(http_text.find(root), std::string::npos) << http_text;
+  EXPECT_NE(http_text.find("table_contact.json: /control/contact_threshold_N: "), std::string::npos) << http_text;
+}
+
+// A visitor's browser sees the run from its start: the first client to
+// connect restarts it; a second client does not.
+TEST(Server, TheFirstClientToConnectRestartsTheRun) {
+  LiveServer live;
+  auto http = live.http();
+  // The run goes on with nobody watching.
+  for (int i = 0; i < 200 && get_json(http, "/healthz")["sim_time_s"].get<double>() < 0.5; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_GE(get_json(http, "/healthz")["sim_time_s"].get<double>(), 0.5);
+  auto first = connect(live);
+  ASSERT_TRUE(first);
+  const Json reset = next_of_type(*first, "event", 10000, [](const Json& e) { return e["name"] == "reset"; });
+  ASSERT_FALSE(reset.is_null()) << "no reset for the first client";
+  const Json early =
+      next_of_type(*first, "state", 10000, [](const Json& st) { return st["t"].get<double>() < 0.3; });
+  EXPECT_FALSE(early.is_null()) << "no state from near the start after the reset";
+  // A second client joins the run as it is.
+  for (int i = 0; i < 200 && get_json(http, "/healthz")["sim_time_s"].get<double>() < 0.5; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  auto second = connect(live);
+  ASSERT_TRUE(second);
+  const Json joined = next_of_type(*second, "state", 10000);
+  ASSERT_FALSE(joined.is_null());
+  EXPECT_GE(joined["t"].get<double>(), 0.5);
+  EXPECT_TRUE(next_of_type(*second, "event", 500, [](const Json& e) { return e["name"] == "reset"; }).is_null());
+}
+
+TEST(Server, KeepsTheRunGoingForTheFirstClientWhenAskedTo) {
+  web::ServeOptions o = loopback_options();
+  o.restart_on_connect = false;
+  LiveServer live(o);
+  auto http = live.http();
+  for (int i = 0; i < 200 && get_json(http, "/healthz")["sim_time_s"].get<double>() < 0.5; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  auto client = connect(live);
+  ASSERT_TRUE(client);
+  const Json state = next_of_type(*client, "state", 10000);
+  ASSERT_FALSE(state.is_null());
+  EXPECT_GE(state["t"].get<double>(), 0.5);
+}
+
 TEST(Server, ScenarioPathsRestartTheRunAndGreetEveryoneAgain) {
   LiveServer live;
   auto a = connect(live);

@@ -59,7 +59,10 @@ export function plainError(text, prefix = '') {
     t = t.split(pointer).join(paramLabel(path)).split(path).join(paramLabel(path));
   }
   t = t.replace(/\bcontact_threshold_N\b/g, 'threshold').replace(/\bcontact_hysteresis_N\b/g, 'hysteresis');
-  if (prefix && !t.startsWith(`${prefix}:`)) t = `${prefix}: ${t}`;
+  // "file.json: field: why" reads better as "field: why (file.json)".
+  const file = /^([\w.-]+\.(?:json|csv|urdf|obj)): (.+)$/s.exec(t);
+  if (file) t = `${file[2]} (${file[1]})`;
+  if (prefix && !t.startsWith(`${prefix}:`) && !t.startsWith(`${prefix} `)) t = `${prefix}: ${t}`;
   return t;
 }
 

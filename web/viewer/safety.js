@@ -413,7 +413,11 @@ export class SafetyPanel {
     } else if (track && track.firstOver != null) {
       verdict = ph && ph.over_limit ? 'OVER LIMIT' : 'FAIL';
       cls = 'fail';
-      why = `over the ${num(limit, 0, ' N')} limit at t = ${num(track.firstOver, 2, ' s')}`;
+      why = `over the ${num(limit, 0, ' N')} ${kind === 'quasi_static' ? 'quasi-static ' : ''}limit at t = ${num(track.firstOver, 2, ' s')}`;
+      if (kind === 'quasi_static') {
+        r.verdict.dataset.note = 'The live check holds every control period to the limit of the phantom\'s kind; ' +
+          'the run\'s verdict (seabed run, metrics.json) lets the first 0.5 s of a clamping reach the transient limit.';
+      }
     } else if (ph) {
       verdict = f && f.run_over ? 'PASS (force)' : 'PASS so far';
       cls = 'pass';
@@ -424,7 +428,8 @@ export class SafetyPanel {
     }
     setText(r.verdict, verdict);
     setClass(r.verdict, `verdict ${cls}`);
-    if (r.verdict.title !== why) r.verdict.title = why;
+    const title = r.verdict.dataset.note && cls === 'fail' && !rec ? `${why}. ${r.verdict.dataset.note}` : why;
+    if (r.verdict.title !== title) r.verdict.title = title;
     const parts = [];
     if (ph) parts.push(`now ${num(force, 1, ' N')}`);
     parts.push(`peak ${num(peak, 1, ' N')}${Number.isFinite(peakT) && peakT >= 0 ? ` at ${peakT.toFixed(2)} s` : ''}`);
