@@ -242,9 +242,10 @@ const replay = new ReplayBar(
   { slider: el('replay-slider'), play: el('replay-play'), time: el('replay-time'), exit: el('replay-exit') },
   (frames, k) => {
     plots.showWindow(frames, k);
+    const f = withRecordedLimits(frames[k]);
     safety.reset();
-    safety.track(frames[k]);
-    showFrame(frames[k], true);
+    safety.track(f);
+    showFrame(f, true);
   },
   () => {
     push.enabled = true;
@@ -253,6 +254,24 @@ const replay = new ReplayBar(
     safety.reset();
     el('help').textContent = kHelpLive;
   });
+
+// A replayed frame's phantoms with what the run's metrics.json says about
+// them (region, kind, limits); without a force column, metrics.json's list.
+function withRecordedLimits(frame) {
+  const recorded = safety.metrics && Array.isArray(safety.metrics.safety) ? safety.metrics.safety : [];
+  if (!recorded.length) return frame;
+  const base = frame.phantoms || recorded.map((r) => ({ name: r.name }));
+  const phantoms = base.map((ph) => {
+    const r = recorded.find((x) => x.name === ph.name) || {};
+    const out = {
+      ...ph, region: r.body_region, kind: r.kind, limit_N: r.limit_N,
+      quasi_static_limit_N: r.quasi_static_limit_N, transient_limit_N: r.transient_limit_N,
+    };
+    if (Number.isFinite(ph.force_N) && Number.isFinite(r.limit_N)) out.over_limit = ph.force_N > r.limit_N;
+    return out;
+  });
+  return { ...frame, phantoms };
+}
 
 // --- the threshold row above the force plot ---
 
@@ -437,6 +456,7 @@ async function fetchReplayMetrics(url) {
   try {
     const m = await fetchJson(url);
     safety.setMetrics(m);
+    if (replay.active) replay.show(replay.k);
   } catch (e) {
     safety.setMetrics(null);
     showMessage(`the run's metrics.json: ${e.message}`);

@@ -39,6 +39,16 @@ export function parseTimeseries(text, name = 'timeseries.csv', levels = null) {
   const toolD = axisColumns(index, 'tool_d_', 'm');
   const cMode = index.get('contact_mode');
   const inContact = index.get('in_contact');
+  // Each phantom's force and each object's pose, where the file has them
+  // (phantom_NAME_force_N, object_NAME_x_m ... _qw).
+  const phantomCols = header.map((h) => /^phantom_(.+)_force_N$/.exec(h.trim())).filter(Boolean)
+    .map((m) => ({ name: m[1], col: index.get(m[0]) }));
+  const objectCols = header.map((h) => /^object_(.+)_x_m$/.exec(h.trim())).filter(Boolean).map((m) => {
+    const at = (k) => index.get(`object_${m[1]}_${k}`);
+    const p = ['x_m', 'y_m', 'z_m'].map(at);
+    const q = ['qx', 'qy', 'qz', 'qw'].map(at);
+    return { name: m[1], p, q: q.every((c) => c !== undefined) ? q : null };
+  }).filter((o) => o.p.every((c) => c !== undefined));
   const thresholdCol = index.get('threshold_N');
   const releaseCol = index.get('release_N');
   const level = (col, key) => (col !== undefined ? (v) => v[col] : () => (levels ? levels[key] : null));
@@ -72,6 +82,8 @@ export function parseTimeseries(text, name = 'timeseries.csv', levels = null) {
       in_contact: inContact !== undefined ? v[inContact] === 1 : false,
       threshold_N: thresholdOf(v),
       release_N: releaseOf(v),
+      phantoms: phantomCols.length ? phantomCols.map((ph) => ({ name: ph.name, force_N: v[ph.col] })) : undefined,
+      objects: objectCols.length ? objectCols.map((o) => ({ name: o.name, p: o.p.map((c) => v[c]), q: o.q ? o.q.map((c) => v[c]) : null })) : undefined,
       replayed: true,
     });
   }

@@ -374,8 +374,10 @@ export class SafetyPanel {
     const trLimit = (ph && ph.transient_limit_N) ?? (rec && rec.transient_limit_N) ??
       (kind === 'transient' ? limit : null);
     const force = ph ? ph.force_N : null;
-    const peak = track && ph ? track.peak : rec ? rec.peak_force_N : null;
-    const peakT = track && ph ? track.peakT : rec ? rec.peak_time_s : null;
+    // A replay with its metrics.json: the run's own figures and verdict.
+    const recorded = rec && (!ph || (f && f.replayed));
+    const peak = recorded ? rec.peak_force_N : track && ph ? track.peak : null;
+    const peakT = recorded ? rec.peak_time_s : track && ph ? track.peakT : null;
     const scale = 1.15 * Math.max(limit || 0, qsLimit || 0, trLimit || 0, peak || 0, 1);
     const pct = (v) => `${Math.max(0, Math.min(100, (100 * v) / scale)).toFixed(2)}%`;
     const over = !!(ph && (ph.alarm ?? ph.over_limit));
@@ -406,7 +408,7 @@ export class SafetyPanel {
     let verdict;
     let cls;
     let why = '';
-    if (rec && !ph) {
+    if (recorded) {
       verdict = rec.pass ? 'PASS' : 'FAIL';
       cls = rec.pass ? 'pass' : 'fail';
       why = rec.verdict || '';
@@ -431,7 +433,7 @@ export class SafetyPanel {
     const title = r.verdict.dataset.note && cls === 'fail' && !rec ? `${why}. ${r.verdict.dataset.note}` : why;
     if (r.verdict.title !== title) r.verdict.title = title;
     const parts = [];
-    if (ph) parts.push(`now ${num(force, 1, ' N')}`);
+    if (ph && Number.isFinite(force)) parts.push(`now ${num(force, 1, ' N')}`);
     parts.push(`peak ${num(peak, 1, ' N')}${Number.isFinite(peakT) && peakT >= 0 ? ` at ${peakT.toFixed(2)} s` : ''}`);
     if (rec && Number.isFinite(rec.quasi_static_force_N) && rec.kind === 'quasi_static') {
       parts.push(`held ${num(rec.quasi_static_force_N, 1, ' N')}`);
