@@ -225,8 +225,10 @@ TEST(Server, TheFirstClientToConnectRestartsTheRun) {
   const Json early =
       next_of_type(*first, "state", 10000, [](const Json& st) { return st["t"].get<double>() < 0.3; });
   EXPECT_FALSE(early.is_null()) << "no state from near the start after the reset";
-  // A second client joins the run as it is.
-  for (int i = 0; i < 200 && get_json(http, "/healthz")["sim_time_s"].get<double>() < 0.5; ++i)
+  // A second client joins the run as it is. The state frame it gets first is
+  // the latest published one, up to a stream period older than /healthz's
+  // time: hence the margin between 1 s and 0.5 s.
+  for (int i = 0; i < 400 && get_json(http, "/healthz")["sim_time_s"].get<double>() < 1.0; ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   auto second = connect(live);
   ASSERT_TRUE(second);
@@ -241,7 +243,9 @@ TEST(Server, KeepsTheRunGoingForTheFirstClientWhenAskedTo) {
   o.restart_on_connect = false;
   LiveServer live(o);
   auto http = live.http();
-  for (int i = 0; i < 200 && get_json(http, "/healthz")["sim_time_s"].get<double>() < 0.5; ++i)
+  // 1 s, then at least 0.5 s in the first frame: that frame may be up to a
+  // stream period older than /healthz's time; a restart would give t < 0.3.
+  for (int i = 0; i < 400 && get_json(http, "/healthz")["sim_time_s"].get<double>() < 1.0; ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   auto client = connect(live);
   ASSERT_TRUE(client);
