@@ -192,11 +192,15 @@ export class Controls {
     // Keep the picker first in its folder.
     replacement.domElement.parentElement.prepend(replacement.domElement);
     this.controllers.scenario = replacement;
+    this.scenariosListed = true;
     this.setCurrentScenario(current);
   }
 
+  // Until the list is there the picker has no names: it would show the file
+  // itself, so it shows nothing.
   setCurrentScenario(file) {
     this.currentScenario = file;
+    if (!this.scenariosListed) return;
     this.buttons.scenario = file;
     this.controllers.scenario.updateDisplay();
   }
