@@ -149,6 +149,11 @@ struct Server::Impl {
   StaticFiles files;
   bool replay = false;
   Json replay_metrics;
+  // Replay: the scene of the scenario metrics.json names, when it is one of
+  // the server's scenarios (its file as it is now; the run's --set overrides
+  // are not recorded), for the objects, the path and the contact levels.
+  std::shared_ptr<const SceneInfo> replay_scene;
+  std::string replay_scene_file;
   Json scenarios = Json::array();
   std::set<std::string> scenario_files;
 
@@ -253,15 +258,24 @@ struct Server::Impl {
                        {"file", fs::path(options.replay_dir).lexically_normal().filename().string()},
                        {"duration_s", replay_metrics.value("sim_time_s", 0.0)},
                        {"controller", replay_metrics.value("controller", "")}};
-      h["objects"] = Json::array();
-      h["path"] = {{"points", Json::array()}, {"stop_points", Json::array()}};
+      h["objects"] = replay_scene ? objects_for_clients(*replay_scene) : Json::array();
+      h["path"] = replay_scene ? replay_scene->path : Json{{"points", Json::array()}, {"stop_points", Json::array()}};
       h["params"] = Json::object();
       h["paused"] = true;
       h["time_scale"] = 1.0;
       h["stream_hz"] = stream_hz.load();
       h["compare"] = nullptr;
       h["replay"] = {{"timeseries_url", "/api/replay/timeseries.csv"},
-                     {"metrics_url", "/api/replay/metrics.json"}};
+                     {"metrics_url", "/api/replay/metrics.json"},
+                     {"scene_file", replay_scene ? Json(replay_scene_file) : Json(nullptr)}};
+      if (replay_scene) {
+        const SupervisorParams& c = replay_scene->scenario.supervisor;
+        h["replay"]["threshold_N"] = c.contact_threshold_N;
+        h["replay"]["release_N"] = c.contact_threshold_N - c.hysteresis_N;
+      } else {
+        h["replay"]["scene_missing"] = "metrics.json names the scenario \"" + replay_metrics.value("scenario", "") +
+                                       "\", which is not among the server's scenarios: no objects, path or contact levels";
+      }
       return h;
     }
     const std::shared_ptr<const SceneInfo> scene = runner->scene();
@@ -272,14 +286,7 @@ struct Server::Impl {
       std::lock_guard lock(config_mutex);
       h["scenario"] = scenario_summary(scene->scenario, file);
     }
-    h["objects"] = scene->objects;
-    for (Json& o : h["objects"]) {
-      if (!o.contains("mesh_file")) continue;
-      // Only meshes under assets/robots can be fetched (/robots/...).
-      const std::string url = robot_url(o["mesh_file"].get<std::string>());
-      o["mesh_url"] = url.empty() ? Json(nullptr) : Json(url);
-      o.erase("mesh_file");
-    }
+    h["objects"] = objects_for_clients(*scene);
     h["path"] = scene->path;
     h["params"] = params_now();
     h["paused"] = runner->paused();
@@ -290,6 +297,35 @@ struct Server::Impl {
     else
       h["compare"] = nullptr;
     return h;
+  }
+
+  Json objects_for_clients(const SceneInfo& scene) const {
+    Json objects = scene.objects;
+    for (Json& o : objects) {
+      if (!o.contains("mesh_file")) continue;
+      // Only meshes under assets/robots can be fetched (/robots/...).
+      const std::string url = robot_url(o["mesh_file"].get<std::string>());
+      o["mesh_url"] = url.empty() ? Json(nullptr) : Json(url);
+      o.erase("mesh_file");
+    }
+    return objects;
+  }
+
+  // The replay's scene: the one scenario of the server's list with the name
+  // metrics.json records (none when no file or several files have it).
+  void load_replay_scene() {
+    const std::string name = replay_metrics.value("scenario", "");
+    std::string found;
+    for (const Json& s : scenarios) {
+      if (s["name"] != name) continue;
+      if (!found.empty()) return;  // ambiguous: draw no scene rather than a wrong one
+      found = s["file"].get<std::string>();
+    }
+    if (found.empty()) return;
+    const Scenario s = load_scenario(root / found);
+    const std::unique_ptr<Session> session = make_live_session(s);
+    replay_scene = describe_scene(*session, {}, 0);
+    replay_scene_file = fs::path(found).filename().string();
   }
 
   Json info(const std::string& host) const {
@@ -1035,6 +1071,7 @@ Server::Server(ServeOptions options) : impl_(std::make_unique<Impl>(std::move(op
     } catch (const Json::exception& e) {
       throw InputError((m.options.replay_dir / "metrics.json").string(), "", std::string("not JSON: ") + e.what());
     }
+    m.load_replay_scene();
     return;
   }
   m.file = m.options.scenario.empty() ? m.root / "assets/scenarios/table_contact.json" : m.options.scenario;

@@ -14,6 +14,7 @@
 #include <thread>
 #include <utility>
 
+#include "app/scenario_loader.h"
 #include "tests/web/web_test_support.h"
 
 namespace seabed::testing {
@@ -707,6 +708,49 @@ TEST(Server, ReplayModeServesTheRecordedRunAndRefusesCommands) {
   EXPECT_EQ(http.Get("/api/replay/metrics.json")->status, 200);
   EXPECT_EQ(get_json(http, "/api/info")["mode"], "replay");
   EXPECT_EQ(http.Post("/api/commands/pause", "{}", "application/json")->status, 400);
+}
+
+// A replay draws the scene of the scenario its metrics.json names: the
+// objects, the path and the contact levels of that file, read here by the
+// loader itself; an unknown name gives none of them, and says so.
+TEST(Server, ReplayDrawsTheSceneOfTheScenarioMetricsJsonNames) {
+  const std::filesystem::path dir = std::filesystem::path(SEABED_BINARY_ROOT) / "tests/web/replay_scene_fixture";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "timeseries.csv") << "t_s,q1_rad\n0,0\n";
+  const Scenario want = load_scenario(std::filesystem::path(SEABED_SOURCE_ROOT) / "assets/scenarios/hand_clamp.json");
+  ASSERT_FALSE(want.obstacles.empty());
+  {
+    std::ofstream(dir / "metrics.json") << R"({"scenario": "hand_clamp", "controller": "extended", "sim_time_s": 2})";
+    web::ServeOptions o = loopback_options();
+    o.replay_dir = dir;
+    LiveServer live(o);
+    Json hello;
+    auto client = connect(live, &hello);
+    ASSERT_TRUE(client);
+    std::vector<std::string> names, want_names;
+    for (const Json& obj : hello["objects"]) names.push_back(obj["name"].get<std::string>());
+    for (const ObstacleSpec& obs : want.obstacles) want_names.push_back(obs.name);
+    EXPECT_EQ(names, want_names);
+    EXPECT_GT(hello["path"]["points"].size(), 1u);
+    EXPECT_EQ(hello["replay"]["scene_file"], "hand_clamp.json");
+    EXPECT_DOUBLE_EQ(hello["replay"]["threshold_N"].get<double>(), want.supervisor.contact_threshold_N);
+    EXPECT_DOUBLE_EQ(hello["replay"]["release_N"].get<double>(),
+                     want.supervisor.contact_threshold_N - want.supervisor.hysteresis_N);
+    EXPECT_TRUE(hello["params"].empty());  // nothing to set in a replay
+  }
+  {
+    std::ofstream(dir / "metrics.json") << R"({"scenario": "no_such_scenario", "sim_time_s": 2})";
+    web::ServeOptions o = loopback_options();
+    o.replay_dir = dir;
+    LiveServer live(o);
+    Json hello;
+    auto client = connect(live, &hello);
+    ASSERT_TRUE(client);
+    EXPECT_TRUE(hello["objects"].empty());
+    EXPECT_TRUE(hello["replay"]["scene_file"].is_null());
+    EXPECT_FALSE(hello["replay"].contains("threshold_N"));
+    EXPECT_NE(hello["replay"]["scene_missing"].get<std::string>().find("no_such_scenario"), std::string::npos);
+  }
 }
 
 }  // namespace

@@ -477,8 +477,13 @@ async function startServerReplay() {
 }
 
 // The contact levels for a replay whose file has none: the server's replay
-// scene when it has them.
+// scene when it has them (hello.replay: from the scenario file metrics.json
+// names), else the live parameters of this page.
 function replayLevels() {
+  const r = (hello && hello.replay) || {};
+  if (Number.isFinite(r.threshold_N)) {
+    return { threshold_N: r.threshold_N, release_N: Number.isFinite(r.release_N) ? r.release_N : null };
+  }
   const p = (hello && hello.params) || {};
   const t = p[kThreshold];
   const h = p[kHysteresis];
@@ -506,8 +511,11 @@ function onHello(msg) {
   const replaying = msg.mode === 'replay';
   controls.setSimulationEnabled(!replaying);
   push.enabled = !replaying;
+  const sceneNote = !replaying || !msg.replay ? ''
+    : msg.replay.scene_file ? ` · scene and contact levels from ${msg.replay.scene_file} as it is now`
+      : ` · ${msg.replay.scene_missing || 'no scene objects'}`;
   el('help').textContent = replaying
-    ? 'replaying a recorded run: move the time slider below · drag to orbit · wheel to zoom'
+    ? `replaying a recorded run: move the time slider below · drag to orbit · wheel to zoom${sceneNote}`
     : kHelpLive;
   if (replaying) startServerReplay();
 }
