@@ -223,12 +223,23 @@ async function openViewer(browser, url, name, viewport = { width: 1400, height: 
   await page.addInitScript(() => {
     window.seabedServerErrors = [];
     window.seabedEarliestT = Infinity; // the earliest simulated time of any state frame
+    window.seabedWsLog = []; // the first messages and closes, for failure messages
+    const t0 = performance.now();
+    const note = (what) => {
+      if (window.seabedWsLog.length < 12) window.seabedWsLog.push(`${((performance.now() - t0) / 1000).toFixed(2)} s ${what}`);
+    };
     const Native = window.WebSocket;
     window.WebSocket = class extends Native {
       constructor(...args) {
         super(...args);
+        note('open');
+        this.addEventListener('close', (e) => note(`close ${e.code}`));
         this.addEventListener('message', (e) => {
           if (typeof e.data !== 'string') return;
+          const type = /"type":"(\w+)"/.exec(e.data);
+          const t = /"t":([0-9.eE+-]+)/.exec(e.data);
+          const name = /"name":"(\w+)"/.exec(e.data);
+          note(`${type ? type[1] : '?'}${type && type[1] === 'event' && name ? ' ' + name[1] : ''}${t ? ' t = ' + t[1] : ''}`);
           if (e.data.includes('"error"')) window.seabedServerErrors.push(e.data);
           const m = /"type":"state"/.test(e.data) && /"t":([0-9.eE+-]+)/.exec(e.data);
           if (m) window.seabedEarliestT = Math.min(window.seabedEarliestT, Number(m[1]));
@@ -908,8 +919,15 @@ async function main() {
         sp = await openViewer(browser, `${short.base}/`, 'late page', { width: 1280, height: 720 });
         // The first frames it gets are from the start again (however long the
         // page took to load).
-        const first = await until(10000, 'the page opened after the end does not show the run from its start',
-          () => sp.evaluate(() => (window.seabedEarliestT < 1.0 ? window.seabedEarliestT : null)));
+        let first;
+        try {
+          first = await until(10000, 'the page opened after the end does not show the run from its start',
+            () => sp.evaluate(() => (window.seabedEarliestT < 1.0 ? window.seabedEarliestT : null)));
+        } catch (e) {
+          const seen = await sp.evaluate(() => window.seabedWsLog.join('; '));
+          const now = (await (await fetch(`${short.base}/healthz`)).json()).sim_time_s;
+          throw new Error(`${e.message}; the server is at t = ${now} s; the page's WebSocket: ${seen}`);
+        }
         const over = await until(20000, 'no lasting "RUN OVER" state at the end of the run', () => sp.evaluate(() => {
           const b = document.getElementById('run-state');
           const box = document.getElementById('run-over');
@@ -936,7 +954,8 @@ async function main() {
       }
     });
 
-    await check('at 800x600 and 1280x720 the 3D view keeps half the width and every control is reachable', 60000, async () => {
+    // Two page loads (each allowed 40 s by openViewer) and the reach checks.
+    await check('at 800x600 and 1280x720 the 3D view keeps half the width and every control is reachable', 120000, async () => {
       const out = [];
       for (const [w, hgt] of [[1280, 720], [800, 600]]) {
         const lp = await openViewer(browser, `${base}/`, `page ${w}x${hgt}`, { width: w, height: hgt });

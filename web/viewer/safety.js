@@ -248,8 +248,10 @@ export class SafetyPanel {
       text = sup.state === 'contact' ? 'CONTACT MODE' : sup.state === 'disarmed'
         ? `DISARMED${sup.reason ? ': ' + reasonText(sup.reason) : ''}` : 'armed · free motion';
     } else {
+      // A stream without the supervisor's state: whether it is armed is not
+      // known, and the badge must not suggest it is.
       state = on ? 'on' : 'off';
-      text = on ? 'CONTACT MODE' : 'free motion';
+      text = on ? 'CONTACT MODE' : 'free motion · armed: unknown';
     }
     // `on`/`off` keep their meaning (contact mode or not) for scripts.
     const cls = `badge ${state}${state !== 'on' && state !== 'off' ? (on ? ' on' : ' off') : ''}`;
@@ -293,6 +295,7 @@ export class SafetyPanel {
       if (sup.state === 'disarmed') line.append(el('span', 'warn', `because ${reasonText(sup.reason) || 'of no reason given'}`));
     } else {
       line.append(el('span', `state ${f.contact_mode ? 'contact' : 'unknown'}`, f.contact_mode ? 'CONTACT MODE' : 'free motion'));
+      line.append(el('span', 'warn', 'state unknown (the stream has no supervisor state: armed or disarmed is not known)'));
     }
     line.append(el('span', 'numbers', `detector ${sup && sup.detector ? sup.detector : 'n/a'}`));
     if (sup && sup.joint_space && Array.isArray(sup.joint_threshold_Nm)) {
@@ -303,6 +306,7 @@ export class SafetyPanel {
     }
     if (sup && sup.reaction) line.append(el('span', 'numbers', `reaction ${sup.reaction}`));
     if (f.f_ext_hat_valid === false) line.append(el('span', 'warn', 'F̂ext invalid (near a singular pose)'));
+    else if (typeof f.f_ext_hat_valid !== 'boolean') line.append(el('span', 'numbers', 'F̂ext validity unknown'));
     const alarms = f.alarms || {};
     if (Number.isFinite(alarms.contact_while_disarmed)) {
       line.append(el('span', 'warn', `a contact while disarmed at ${alarms.contact_while_disarmed.toFixed(2)} s`));
