@@ -922,7 +922,8 @@ async function main() {
         let first;
         try {
           first = await until(10000, 'the page opened after the end does not show the run from its start',
-            () => sp.evaluate(() => (window.seabedEarliestT < 1.0 ? window.seabedEarliestT : null)));
+            // An object: the earliest time is often exactly 0, which until() would take for "not yet".
+            () => sp.evaluate(() => (window.seabedEarliestT < 1.0 ? { t: window.seabedEarliestT } : null)));
         } catch (e) {
           const seen = await sp.evaluate(() => window.seabedWsLog.join('; '));
           const now = (await (await fetch(`${short.base}/healthz`)).json()).sim_time_s;
@@ -945,9 +946,9 @@ async function main() {
         await sp.locator('#run-over-again').click();
         const again = await until(10000, '"run it again" did not start the run from t = 0', () => sp.evaluate(() => {
           const st = window.seabedViewer.state;
-          return st.t < 0.5 && !st.run_over && document.getElementById('run-state').dataset.state === 'running' ? st.t : null;
+          return st.t < 0.5 && !st.run_over && document.getElementById('run-state').dataset.state === 'running' ? { t: st.t } : null;
         }));
-        return `opened at t > 1.7 s: shown from t = ${first.toFixed(2)} s; "${over}" lasted; run again from t = ${again.toFixed(2)} s`;
+        return `opened at t > 1.7 s: shown from t = ${first.t.toFixed(2)} s; "${over}" lasted; run again from t = ${again.t.toFixed(2)} s`;
       } finally {
         if (sp && !sp.isClosed()) await sp.close();
         short.kill('SIGKILL');

@@ -295,7 +295,7 @@ export class SafetyPanel {
       if (sup.state === 'disarmed') line.append(el('span', 'warn', `because ${reasonText(sup.reason) || 'of no reason given'}`));
     } else {
       line.append(el('span', `state ${f.contact_mode ? 'contact' : 'unknown'}`, f.contact_mode ? 'CONTACT MODE' : 'free motion'));
-      line.append(el('span', 'warn', 'state unknown (the stream has no supervisor state: armed or disarmed is not known)'));
+      line.append(el('span', 'warn', 'armed or disarmed: unknown (not in the data)'));
     }
     line.append(el('span', 'numbers', `detector ${sup && sup.detector ? sup.detector : 'n/a'}`));
     if (sup && sup.joint_space && Array.isArray(sup.joint_threshold_Nm)) {
