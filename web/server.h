@@ -44,6 +44,7 @@ struct ServeOptions {
   // The same for a push's 0.5 s without repetition (docs/protocol.md).
   std::function<std::chrono::steady_clock::time_point()> push_clock;
   bool start_paused = false;
+  bool restart_on_connect = true;        // the first browser to connect restarts the run
 };
 
 // Checks the options that do not need the scenario (ranges, --bind without

@@ -14,6 +14,7 @@
 #include <thread>
 #include <utility>
 
+#include "app/scenario_loader.h"
 #include "tests/web/web_test_support.h"
 
 namespace seabed::testing {
@@ -190,6 +191,73 @@ TEST(Server, RefusesOutOfRangeWrongTypeAndUnknownPathsNamingTheFieldAndChangingN
   const Json refused = post_json(http, "/api/params", {{"path", "control.contact_threshold_N"}, {"value", -1}}, &status);
   EXPECT_EQ(status, 400);
   EXPECT_NE(refused["error"].get<std::string>().find("contact_threshold_N"), std::string::npos);
+}
+
+// Error texts go to any browser: the loader names the scenario file by its
+// path, which a client must not learn. The file's name stays.
+TEST(Server, SendsClientsErrorTextsWithoutFileSystemPaths) {
+  LiveServer live;
+  auto client = connect(live);
+  ASSERT_TRUE(client);
+  const std::string root = std::filesystem::weakly_canonical(SEABED_SOURCE_ROOT).string();
+  const Json refused = set(*client, "control.contact_hysteresis_N", 9);  // above the 4 N threshold
+  ASSERT_EQ(refused["type"], "error");
+  const std::string ws_text = refused["message"].get<std::string>();
+  EXPECT_EQ(ws_text.find(root), std::string::npos) << ws_text;
+  EXPECT_EQ(ws_text.find("assets/scenarios"), std::string::npos) << ws_text;
+  EXPECT_NE(ws_text.find("table_contact.json: /control/contact_hysteresis_N: "), std::string::npos) << ws_text;
+  auto http = live.http();
+  int status = 0;
+  const Json answer = post_json(http, "/api/params", {{"path", "control.contact_threshold_N"}, {"value", -1}}, &status);
+  EXPECT_EQ(status, 400);
+  const std::string http_text = answer["error"].get<std::string>();
+  EXPECT_EQ(http_text.find(root), std::string::npos) << http_text;
+  EXPECT_NE(http_text.find("table_contact.json: /control/contact_threshold_N: "), std::string::npos) << http_text;
+}
+
+// A visitor's browser sees the run from its start: the first client to
+// connect restarts it; a second client does not.
+TEST(Server, TheFirstClientToConnectRestartsTheRun) {
+  LiveServer live;
+  auto http = live.http();
+  // The run goes on with nobody watching.
+  for (int i = 0; i < 200 && get_json(http, "/healthz")["sim_time_s"].get<double>() < 0.5; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_GE(get_json(http, "/healthz")["sim_time_s"].get<double>(), 0.5);
+  auto first = connect(live);
+  ASSERT_TRUE(first);
+  const Json reset = next_of_type(*first, "event", 10000, [](const Json& e) { return e["name"] == "reset"; });
+  ASSERT_FALSE(reset.is_null()) << "no reset for the first client";
+  const Json early =
+      next_of_type(*first, "state", 10000, [](const Json& st) { return st["t"].get<double>() < 0.3; });
+  EXPECT_FALSE(early.is_null()) << "no state from near the start after the reset";
+  // A second client joins the run as it is. The state frame it gets first is
+  // the latest published one, up to a stream period older than /healthz's
+  // time: hence the margin between 1 s and 0.5 s.
+  for (int i = 0; i < 400 && get_json(http, "/healthz")["sim_time_s"].get<double>() < 1.0; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  auto second = connect(live);
+  ASSERT_TRUE(second);
+  const Json joined = next_of_type(*second, "state", 10000);
+  ASSERT_FALSE(joined.is_null());
+  EXPECT_GE(joined["t"].get<double>(), 0.5);
+  EXPECT_TRUE(next_of_type(*second, "event", 500, [](const Json& e) { return e["name"] == "reset"; }).is_null());
+}
+
+TEST(Server, KeepsTheRunGoingForTheFirstClientWhenAskedTo) {
+  web::ServeOptions o = loopback_options();
+  o.restart_on_connect = false;
+  LiveServer live(o);
+  auto http = live.http();
+  // 1 s, then at least 0.5 s in the first frame: that frame may be up to a
+  // stream period older than /healthz's time; a restart would give t < 0.3.
+  for (int i = 0; i < 400 && get_json(http, "/healthz")["sim_time_s"].get<double>() < 1.0; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  auto client = connect(live);
+  ASSERT_TRUE(client);
+  const Json state = next_of_type(*client, "state", 10000);
+  ASSERT_FALSE(state.is_null());
+  EXPECT_GE(state["t"].get<double>(), 0.5);
 }
 
 TEST(Server, ScenarioPathsRestartTheRunAndGreetEveryoneAgain) {
@@ -677,6 +745,49 @@ TEST(Server, ReplayModeServesTheRecordedRunAndRefusesCommands) {
   EXPECT_EQ(http.Get("/api/replay/metrics.json")->status, 200);
   EXPECT_EQ(get_json(http, "/api/info")["mode"], "replay");
   EXPECT_EQ(http.Post("/api/commands/pause", "{}", "application/json")->status, 400);
+}
+
+// A replay draws the scene of the scenario its metrics.json names: the
+// objects, the path and the contact levels of that file, read here by the
+// loader itself; an unknown name gives none of them, and says so.
+TEST(Server, ReplayDrawsTheSceneOfTheScenarioMetricsJsonNames) {
+  const std::filesystem::path dir = std::filesystem::path(SEABED_BINARY_ROOT) / "tests/web/replay_scene_fixture";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "timeseries.csv") << "t_s,q1_rad\n0,0\n";
+  const Scenario want = load_scenario(std::filesystem::path(SEABED_SOURCE_ROOT) / "assets/scenarios/hand_clamp.json");
+  ASSERT_FALSE(want.obstacles.empty());
+  {
+    std::ofstream(dir / "metrics.json") << R"({"scenario": "hand_clamp", "controller": "extended", "sim_time_s": 2})";
+    web::ServeOptions o = loopback_options();
+    o.replay_dir = dir;
+    LiveServer live(o);
+    Json hello;
+    auto client = connect(live, &hello);
+    ASSERT_TRUE(client);
+    std::vector<std::string> names, want_names;
+    for (const Json& obj : hello["objects"]) names.push_back(obj["name"].get<std::string>());
+    for (const ObstacleSpec& obs : want.obstacles) want_names.push_back(obs.name);
+    EXPECT_EQ(names, want_names);
+    EXPECT_GT(hello["path"]["points"].size(), 1u);
+    EXPECT_EQ(hello["replay"]["scene_file"], "hand_clamp.json");
+    EXPECT_DOUBLE_EQ(hello["replay"]["threshold_N"].get<double>(), want.supervisor.contact_threshold_N);
+    EXPECT_DOUBLE_EQ(hello["replay"]["release_N"].get<double>(),
+                     want.supervisor.contact_threshold_N - want.supervisor.hysteresis_N);
+    EXPECT_TRUE(hello["params"].empty());  // nothing to set in a replay
+  }
+  {
+    std::ofstream(dir / "metrics.json") << R"({"scenario": "no_such_scenario", "sim_time_s": 2})";
+    web::ServeOptions o = loopback_options();
+    o.replay_dir = dir;
+    LiveServer live(o);
+    Json hello;
+    auto client = connect(live, &hello);
+    ASSERT_TRUE(client);
+    EXPECT_TRUE(hello["objects"].empty());
+    EXPECT_TRUE(hello["replay"]["scene_file"].is_null());
+    EXPECT_FALSE(hello["replay"].contains("threshold_N"));
+    EXPECT_NE(hello["replay"]["scene_missing"].get<std::string>().find("no_such_scenario"), std::string::npos);
+  }
 }
 
 }  // namespace
