@@ -121,7 +121,6 @@ bool arm_touches(const World& world, const GroundTruth& truth) {
 void SafetyRecorder::record(const Plant& plant) {
   const World& world = plant.world();
   const GroundTruth& truth = plant.truth();
-  const std::vector<BodyInfo>& bodies = world.bodies();
   touching_.push_back(arm_touches(world, truth) ? 1 : 0);
 
   const std::size_t gap = static_cast<std::size_t>(std::max(1.0, std::round(kRecontactGap_s / period_s_)));
