@@ -85,6 +85,24 @@ class RollingPlot {
     this.plot = new uPlot(opts, this.columns, host);
     this.plot.owner = this;
     this.resize();
+    // A legend that wraps onto another line (compare mode, a window made
+    // narrower) shrinks the plotting area at once instead of overflowing
+    // its box until the next measurement.
+    if (typeof ResizeObserver === 'function') {
+      const legend = this.plot.root.querySelector('.u-legend');
+      // Resized in the next animation frame, outside the observer's delivery
+      // (a size changed inside it would be reported as a loop).
+      this.legendObserver = new ResizeObserver(() => {
+        if (this.resizeQueued) return;
+        this.resizeQueued = true;
+        requestAnimationFrame(() => {
+          this.resizeQueued = false;
+          if (this.plot) this.resize();
+        });
+      });
+      if (legend) this.legendObserver.observe(legend);
+      this.legendObserver.observe(host);
+    }
   }
 
   // The plotting area: what the host leaves after the legend.
@@ -142,6 +160,7 @@ class RollingPlot {
   }
 
   destroy() {
+    if (this.legendObserver) this.legendObserver.disconnect();
     this.plot.destroy();
   }
 }
