@@ -87,9 +87,14 @@ TEST(Server, StreamsStateFramesWithEveryFieldAtMostAtTheStreamRate) {
   EXPECT_EQ(first["objects"][0]["name"], "table");
   EXPECT_EQ(first["objects"][0]["q"].size(), 4u);
   EXPECT_TRUE(first["push"].is_null());
-  // The server never sends more than stream_hz: count frames over a measured
-  // wall interval; one frame of slack for the edges of the interval.
+  // The server never sends more than stream_hz: the frames it serialised
+  // between two readings taken inside a measured wall interval. Counted on
+  // the server's side: frames that queued up at this client while the test
+  // thread waited for the CPU (the sanitizer build on a loaded machine) would
+  // otherwise arrive in a burst and count as a faster stream. Ticks are at
+  // least a period apart and a late one is not made up: at most 30 W + 2.
   const auto start = std::chrono::steady_clock::now();
+  const std::uint64_t serialised_before = live.server->stream_stats().frames_serialised;
   int frames = 0;
   double last_t = first["t"].get<double>();
   long last_seq = first["seq"].get<long>();
@@ -102,8 +107,9 @@ TEST(Server, StreamsStateFramesWithEveryFieldAtMostAtTheStreamRate) {
     last_t = s["t"].get<double>();
     ++frames;
   }
+  const std::uint64_t serialised = live.server->stream_stats().frames_serialised - serialised_before;
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  EXPECT_LE(frames, 30.0 * wall_s + 2.0);
+  EXPECT_LE(static_cast<double>(serialised), 30.0 * wall_s + 2.0);
   EXPECT_GE(frames, 3);
 }
 
