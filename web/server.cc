@@ -21,6 +21,7 @@
 
 #include "app/scenario_loader.h"
 #include "description/input_error.h"
+#include "web/browser_text.h"
 #include "web/messages.h"
 #include "web/params.h"
 #include "web/sim_runner.h"
@@ -148,6 +149,11 @@ struct Server::Impl {
   StaticFiles files;
   bool replay = false;
   Json replay_metrics;
+  // Replay: the scene of the scenario metrics.json names, when it is one of
+  // the server's scenarios (its file as it is now; the run's --set overrides
+  // are not recorded), for the objects, the path and the contact levels.
+  std::shared_ptr<const SceneInfo> replay_scene;
+  std::string replay_scene_file;
   Json scenarios = Json::array();
   std::set<std::string> scenario_files;
 
@@ -222,7 +228,7 @@ struct Server::Impl {
     std::error_code ec;
     const fs::path rel = fs::weakly_canonical(f, ec).lexically_relative(fs::weakly_canonical(root, ec));
     if (!rel.empty() && *rel.begin() != "..") return rel.generic_string();
-    return f.string();
+    return f.filename().string();  // outside the project: no folders to a client
   }
 
   Json scenario_summary(const Scenario& s, const fs::path& f) const {
@@ -249,18 +255,27 @@ struct Server::Impl {
       h["joints"] = joints;
       h["links"] = links;
       h["scenario"] = {{"name", replay_metrics.value("scenario", "")},
-                       {"file", options.replay_dir.string()},
+                       {"file", fs::path(options.replay_dir).lexically_normal().filename().string()},
                        {"duration_s", replay_metrics.value("sim_time_s", 0.0)},
                        {"controller", replay_metrics.value("controller", "")}};
-      h["objects"] = Json::array();
-      h["path"] = {{"points", Json::array()}, {"stop_points", Json::array()}};
+      h["objects"] = replay_scene ? objects_for_clients(*replay_scene) : Json::array();
+      h["path"] = replay_scene ? replay_scene->path : Json{{"points", Json::array()}, {"stop_points", Json::array()}};
       h["params"] = Json::object();
       h["paused"] = true;
       h["time_scale"] = 1.0;
       h["stream_hz"] = stream_hz.load();
       h["compare"] = nullptr;
       h["replay"] = {{"timeseries_url", "/api/replay/timeseries.csv"},
-                     {"metrics_url", "/api/replay/metrics.json"}};
+                     {"metrics_url", "/api/replay/metrics.json"},
+                     {"scene_file", replay_scene ? Json(replay_scene_file) : Json(nullptr)}};
+      if (replay_scene) {
+        const SupervisorParams& c = replay_scene->scenario.supervisor;
+        h["replay"]["threshold_N"] = c.contact_threshold_N;
+        h["replay"]["release_N"] = c.contact_threshold_N - c.hysteresis_N;
+      } else {
+        h["replay"]["scene_missing"] = "metrics.json names the scenario \"" + replay_metrics.value("scenario", "") +
+                                       "\", which is not among the server's scenarios: no objects, path or contact levels";
+      }
       return h;
     }
     const std::shared_ptr<const SceneInfo> scene = runner->scene();
@@ -271,14 +286,7 @@ struct Server::Impl {
       std::lock_guard lock(config_mutex);
       h["scenario"] = scenario_summary(scene->scenario, file);
     }
-    h["objects"] = scene->objects;
-    for (Json& o : h["objects"]) {
-      if (!o.contains("mesh_file")) continue;
-      // Only meshes under assets/robots can be fetched (/robots/...).
-      const std::string url = robot_url(o["mesh_file"].get<std::string>());
-      o["mesh_url"] = url.empty() ? Json(nullptr) : Json(url);
-      o.erase("mesh_file");
-    }
+    h["objects"] = objects_for_clients(*scene);
     h["path"] = scene->path;
     h["params"] = params_now();
     h["paused"] = runner->paused();
@@ -289,6 +297,35 @@ struct Server::Impl {
     else
       h["compare"] = nullptr;
     return h;
+  }
+
+  Json objects_for_clients(const SceneInfo& scene) const {
+    Json objects = scene.objects;
+    for (Json& o : objects) {
+      if (!o.contains("mesh_file")) continue;
+      // Only meshes under assets/robots can be fetched (/robots/...).
+      const std::string url = robot_url(o["mesh_file"].get<std::string>());
+      o["mesh_url"] = url.empty() ? Json(nullptr) : Json(url);
+      o.erase("mesh_file");
+    }
+    return objects;
+  }
+
+  // The replay's scene: the one scenario of the server's list with the name
+  // metrics.json records (none when no file or several files have it).
+  void load_replay_scene() {
+    const std::string name = replay_metrics.value("scenario", "");
+    std::string found;
+    for (const Json& s : scenarios) {
+      if (s["name"] != name) continue;
+      if (!found.empty()) return;  // ambiguous: draw no scene rather than a wrong one
+      found = s["file"].get<std::string>();
+    }
+    if (found.empty()) return;
+    const Scenario s = load_scenario(root / found);
+    const std::unique_ptr<Session> session = make_live_session(s);
+    replay_scene = describe_scene(*session, {}, 0);
+    replay_scene_file = fs::path(found).filename().string();
   }
 
   Json info(const std::string& host) const {
@@ -459,7 +496,7 @@ struct Server::Impl {
   }
 
   std::string replay_refusal() const {
-    return "the server is replaying " + options.replay_dir.string() +
+    return "the server is replaying the recorded run " + fs::path(options.replay_dir).lexically_normal().filename().string() +
            ": sets and commands are refused (start seabed serve without --replay for a live run)";
   }
 
@@ -577,11 +614,17 @@ struct Server::Impl {
   // ---- WebSocket ----
 
   void on_open(ClientId id) {
+    bool first = false;
     {
       std::lock_guard lock(clients_mutex);
       clients[id].bucket.fill(options.rate_limit_per_s, rate_now());
+      first = clients.size() == 1;
     }
     post({id, "", true});
+    // The first browser sees the run from its start (--no-restart-on-connect
+    // keeps it going): a reset, as the command, off the simulation thread.
+    if (first && options.restart_on_connect && !replay && runner->time_s() > 0.0)
+      run_on_worker([this] { command("reset", Json::object(), [](const Json&) {}); });
   }
 
   void on_close(ClientId id) {
@@ -805,7 +848,7 @@ struct Server::Impl {
     res.set_content(body.dump(), "application/json");
   }
   static void error_response(httplib::Response& res, int status, const std::string& message) {
-    json_response(res, status, {{"error", message}});
+    json_response(res, status, {{"error", for_clients(message)}});
   }
 
   // Waits for the worker and the simulation to answer.
@@ -1005,6 +1048,18 @@ struct Server::Impl {
 Server::Server(ServeOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {
   Impl& m = *impl_;
   check_serve_options(m.options);
+  {
+    // What a client's error texts must not show (browser_text.h).
+    std::error_code ec;
+    std::vector<std::string> folders = {fs::weakly_canonical(m.root, ec).string(), m.root.string(),
+                                        fs::current_path(ec).string()};
+    if (!m.options.replay_dir.empty()) {
+      folders.push_back(fs::absolute(m.options.replay_dir, ec).lexically_normal().string());
+      folders.push_back(fs::weakly_canonical(m.options.replay_dir, ec).string());
+    }
+    if (const char* home = std::getenv("HOME")) folders.push_back(home);
+    set_server_folders(std::move(folders));
+  }
   m.stream_hz = m.options.stream_hz;
   m.server_params.stream_hz = m.options.stream_hz;
   m.server_params.time_scale = m.options.time_scale;
@@ -1016,6 +1071,7 @@ Server::Server(ServeOptions options) : impl_(std::make_unique<Impl>(std::move(op
     } catch (const Json::exception& e) {
       throw InputError((m.options.replay_dir / "metrics.json").string(), "", std::string("not JSON: ") + e.what());
     }
+    m.load_replay_scene();
     return;
   }
   m.file = m.options.scenario.empty() ? m.root / "assets/scenarios/table_contact.json" : m.options.scenario;

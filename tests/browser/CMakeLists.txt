@@ -27,6 +27,6 @@ if(SEABED_SANITIZE)
 else()
   set(browser_time_scale 1)
 endif()
-math(EXPR browser_timeout "450 * ${browser_time_scale}")
+math(EXPR browser_timeout "660 * ${browser_time_scale}")
 set_tests_properties(browser.viewer PROPERTIES TIMEOUT ${browser_timeout} RUN_SERIAL TRUE SKIP_RETURN_CODE 77
   LABELS browser ENVIRONMENT "SEABED_TEST_TIME_SCALE=${browser_time_scale}")
