@@ -224,7 +224,9 @@ TEST(Server, SendsClientsErrorTextsWithoutFileSystemPaths) {
 // A visitor's browser sees the run from its start: the first client to
 // connect restarts it; a second client does not.
 TEST(Server, TheFirstClientToConnectRestartsTheRun) {
-  LiveServer live;
+  web::ServeOptions o = loopback_options();
+  o.restart_on_connect = true;  // seabed serve's default
+  LiveServer live(o);
   auto http = live.http();
   // The run goes on with nobody watching.
   for (int i = 0; i < 200 && get_json(http, "/healthz")["sim_time_s"].get<double>() < 0.5; ++i)

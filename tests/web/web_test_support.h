@@ -38,6 +38,9 @@ inline web::ServeOptions loopback_options() {
   web::ServeOptions o;
   o.port = 0;
   o.ws_port = 0;
+  // The first client's restart (a reset queued as it connects) would race
+  // the checks of every other test: its own tests turn it on.
+  o.restart_on_connect = false;
   return o;
 }
 
