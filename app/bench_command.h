@@ -1,5 +1,5 @@
 #pragma once
-// `seabed bench`: the performance figures of DESIGN.md section 7 for one
+// `seabed bench`: the performance figures of docs/performance.md for one
 // scenario (default assets/scenarios/table_contact.json, the arm pressing on a
 // table), measured in one process:
 //   loop_us_per_period  the full loop per control period: plant (drives,

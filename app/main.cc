@@ -1,4 +1,4 @@
-// seabed: the command line (DESIGN.md section 6). `hold` steps the plant
+// seabed: the command line (docs/scenarios.md). `hold` steps the plant
 // headless with the motors holding a fixed torque (or braked) and prints a
 // summary; `validate` checks a scenario file without running it; `run` runs a
 // scenario headless and writes its metrics, time series, JUnit file and report

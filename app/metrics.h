@@ -1,5 +1,5 @@
 #pragma once
-// The metrics of a run (DESIGN.md section 6, metrics.json), computed from the
+// The metrics of a run (docs/scenarios.md, metrics.json), computed from the
 // recorded samples and the ground truth, and the expectations checked on them.
 
 #include <string>

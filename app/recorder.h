@@ -1,5 +1,5 @@
 #pragma once
-// The files of a headless run (DESIGN.md section 6), written after the run
+// The files of a headless run (docs/scenarios.md), written after the run
 // from the session's preallocated samples, so the control loop never touches
 // a file: metrics.json, timeseries.csv, junit.xml and report.html.
 // docs/scenarios.md ("seabed run") describes each file.

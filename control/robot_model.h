@@ -3,8 +3,8 @@
 // the joint-space dynamics
 //   M(q) q_dd + C(q, q_dot) q_dot + G(q) = tau          (paper eq. 1 uses M, C, g)
 // plus the forward kinematics and the tool Jacobian. It is built from a robot
-// description, which the controller may have perturbed (model errors,
-// DESIGN.md section 2); it never sees the plant.
+// description, which the controller may have perturbed (model errors); it
+// never sees the plant.
 //
 // Sign convention: tau is the torque the actuators apply to the links, so G(q)
 // is the torque the actuators must supply to hold the arm still at q (KDL's
@@ -81,7 +81,7 @@ class RobotModel {
   // coriolis() and gravity(); equal to their sum up to rounding).
   void bias_torque(const JointVector& q, const JointVector& q_dot, JointVector* n) const;
 
-  // C(q, q_dot)^T q_dot [Nm], for the momentum observer (DESIGN.md section 4),
+  // C(q, q_dot)^T q_dot [Nm], for the momentum observer (docs/controllers.md),
   // with C from the Christoffel symbols of M, for which Mdot = C + C^T:
   //   C^T q_dot = Mdot(q, q_dot) q_dot - C(q, q_dot) q_dot.
   // Mdot is the derivative of M along q_dot, by a central difference over a

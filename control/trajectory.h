@@ -1,5 +1,5 @@
 #pragma once
-// Reference trajectories through timed waypoints (DESIGN.md section 5):
+// Reference trajectories through timed waypoints (docs/paper-reproduction.md):
 // quintic joint-space segments (rest to rest) and straight Cartesian segments
 // (position plus wrist pitch, quintic in path parameter, through the model's
 // IK). A waypoint may be a stop point: the reference waits there until the end

@@ -1,6 +1,6 @@
 #pragma once
 // Errors caused by bad user input (scenario, robot description, CLI argument,
-// API request). Tier 1 of the error policy in STYLE.md: the message names the
+// API request). Tier 1 of the project's error policy: the message names the
 // file, the field and what was expected; the CLI prints it and exits 2.
 
 #include <stdexcept>

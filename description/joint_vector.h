@@ -1,7 +1,7 @@
 #pragma once
 // Joint-space vectors and matrices with a small compile-time bound on their
 // size: dynamic like Eigen::VectorXd, but stored inline, so the control-rate
-// path (STYLE.md: never allocates) can use them freely.
+// path (which never allocates) can use them freely.
 
 #include <Eigen/Core>
 

@@ -90,7 +90,7 @@ struct RobotDescription {
   std::vector<LinkDescription> links;   // links[i] is moved by joints[i]
   std::vector<JointDescription> joints; // revolute, root to tip
   std::vector<DriveDescription> drives; // drives[i] actuates joints[i]
-  // Tendon coupling (DESIGN.md section 3): spring deflections are
+  // Tendon coupling: spring deflections are
   // delta = J_t q - phi, phi the motor positions reflected through n_g n_t.
   // Unit lower triangular: distal tendons run over proximal pulleys.
   JointMatrix tendon_coupling;

@@ -1,5 +1,5 @@
 #pragma once
-// The series-elastic transmission of DESIGN.md section 3 and paper section III.
+// The series-elastic transmission of paper section III.
 //
 // Motor shaft angles theta_m are reflected through gear and tendon ratio,
 //   phi = theta_m / (n_g n_t),

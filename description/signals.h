@@ -1,5 +1,5 @@
 #pragma once
-// Plain data at the plant/controller boundary (DESIGN.md section 1): what the
+// Plain data at the plant/controller boundary: what the
 // real robot's sensors give the controller once per control period, and what
 // the controller sends back. No ground truth crosses this boundary.
 

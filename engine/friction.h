@@ -1,5 +1,5 @@
 #pragma once
-// Drive friction reflected to the joint side (DESIGN.md section 3): Coulomb
+// Drive friction reflected to the joint side: Coulomb
 // with a Stribeck breakaway peak, viscous, and a load-dependent part
 // proportional to the transmitted elastic torque,
 //   tau_f = sign(v) [F_c + (F_s - F_c) exp(-(v / v_s)^2) + mu |tau_el|] + F_v v.

@@ -1,5 +1,5 @@
 #pragma once
-// The series-elastic drives of the plant (DESIGN.md section 3), all quantities
+// The series-elastic drives of the plant, all quantities
 // reflected to the joint side through n_g n_t.
 //
 // Per drive i: rotor position phi_i, rotor dynamics

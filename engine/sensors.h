@@ -1,5 +1,5 @@
 #pragma once
-// The arm's position sensors (DESIGN.md section 3), with seeded imperfections:
+// The arm's position sensors, with seeded imperfections:
 // relative motor encoders on the motor shafts (a start-up offset, counts per
 // revolution) and absolute joint encoders (resolution, optional white noise).
 

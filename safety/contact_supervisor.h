@@ -1,5 +1,5 @@
 #pragma once
-// The contact-mode supervisor (paper section IV.F, DESIGN.md section 4): the
+// The contact-mode supervisor (paper section IV.F, docs/safety.md): the
 // last stage before the drives. When the estimated external force at the tool
 // exceeds the threshold, it holds the state-feedback and gravity part of the
 // controller's torque (tau_c) at the value it commands on entry (while the

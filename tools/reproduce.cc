@@ -1,5 +1,5 @@
 // Regenerates docs/paper-reproduction.md: runs the paper's experiments
-// (section V, DESIGN.md section 5) on the shipped scenarios, writes a table of
+// (section V, docs/paper-reproduction.md) on the shipped scenarios, writes a table of
 // every claim with the figure measured and pass/fail, and plots like the
 // paper's Figs. 5 and 6 (SVG beside the document).
 //

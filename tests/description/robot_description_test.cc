@@ -91,7 +91,7 @@ TEST(RobotDescription, ShippedBioRobLoadsWithTheLinkTableOfTheDesign) {
 }
 
 TEST(RobotDescription, JointStiffnessFromPulleySpringsEqualsTheIdentifiedValues) {
-  // k_e = R_s^2 (k1 + k2) (paper eq. 3) must give DESIGN.md's 45, 40, 25, 15 Nm/rad.
+  // k_e = R_s^2 (k1 + k2) (paper eq. 3) must give the drive data's 45, 40, 25, 15 Nm/rad.
   const RobotDescription robot = load_robot_description(kUrdf);
   const double expected[] = {45.0, 40.0, 25.0, 15.0};
   const double damping[] = {0.22, 0.18, 0.12, 0.14};
