@@ -229,8 +229,7 @@ TEST(Server, TheFirstClientToConnectRestartsTheRun) {
   LiveServer live(o);
   auto http = live.http();
   // The run goes on with nobody watching.
-  for (int i = 0; i < 200 && get_json(http, "/healthz")["sim_time_s"].get<double>() < 0.5; ++i)
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  eventually([&] { return get_json(http, "/healthz")["sim_time_s"].get<double>() >= 0.5; }, 4000);
   ASSERT_GE(get_json(http, "/healthz")["sim_time_s"].get<double>(), 0.5);
   auto first = connect(live);
   ASSERT_TRUE(first);
@@ -242,8 +241,7 @@ TEST(Server, TheFirstClientToConnectRestartsTheRun) {
   // A second client joins the run as it is. The state frame it gets first is
   // the latest published one, up to a stream period older than /healthz's
   // time: hence the margin between 1 s and 0.5 s.
-  for (int i = 0; i < 400 && get_json(http, "/healthz")["sim_time_s"].get<double>() < 1.0; ++i)
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  eventually([&] { return get_json(http, "/healthz")["sim_time_s"].get<double>() >= 1.0; }, 8000);
   auto second = connect(live);
   ASSERT_TRUE(second);
   const Json joined = next_of_type(*second, "state", 10000);
@@ -259,8 +257,7 @@ TEST(Server, KeepsTheRunGoingForTheFirstClientWhenAskedTo) {
   auto http = live.http();
   // 1 s, then at least 0.5 s in the first frame: that frame may be up to a
   // stream period older than /healthz's time; a restart would give t < 0.3.
-  for (int i = 0; i < 400 && get_json(http, "/healthz")["sim_time_s"].get<double>() < 1.0; ++i)
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  eventually([&] { return get_json(http, "/healthz")["sim_time_s"].get<double>() >= 1.0; }, 8000);
   auto client = connect(live);
   ASSERT_TRUE(client);
   const Json state = next_of_type(*client, "state", 10000);
