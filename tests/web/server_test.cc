@@ -121,23 +121,38 @@ TEST(Server, StreamsEachPhantomsForceAgainstItsIsoLimit) {
   LiveServer live(o);
   auto client = connect(live);
   ASSERT_TRUE(client);
-  // The gripper reaches the hand about 1.5 s into the run.
-  const Json pressing = next_of_type(*client, "state", 60000, [](const Json& m) {
-    return m["phantoms"].size() == 1 && m["phantoms"][0]["force_N"].get<double>() > 1.0;
+  // The force on the hand phantom through the contact list, which holds the
+  // period's last substep only.
+  const auto last_step_N = [](const Json& m) {
+    double sum = 0.0;
+    const Json& name = m["phantoms"][0]["name"];
+    for (const Json& c : m["contacts"])
+      if (c["other"] == name || c["body"] == name) sum += c["f"].get<double>();
+    return sum;
+  };
+  // The phantom's force is the largest over the period's substeps, so it is
+  // never below its last substep's: checked on every frame up to the first
+  // that shows the hand pressed in its last substep too (the gripper reaches
+  // the hand about 1.5 s into the run; a first touch may bounce off within a
+  // period, leaving the last substep without contact).
+  int frames = 0;
+  int below_last_step = 0;
+  const Json pressing = next_of_type(*client, "state", 60000, [&](const Json& m) {
+    if (m["phantoms"].size() != 1) return false;
+    ++frames;
+    const double force_N = m["phantoms"][0]["force_N"].get<double>();
+    const double last_N = last_step_N(m);
+    if (force_N < last_N - 1e-9) ++below_last_step;
+    return force_N > 1.0 && last_N > 0.0;
   });
   ASSERT_FALSE(pressing.is_null()) << "no frame with the hand phantom pressed";
+  EXPECT_EQ(below_last_step, 0) << "of " << frames << " frames";
   const Json& hand = pressing["phantoms"][0];
   EXPECT_EQ(hand["region"], "hand");
   EXPECT_EQ(hand["kind"], "quasi_static");
   EXPECT_DOUBLE_EQ(hand["limit_N"].get<double>(), 140.0);
   EXPECT_EQ(hand["over_limit"].get<bool>(), hand["force_N"].get<double>() > 140.0);
-  // The same force seen through the contact list: the phantom's largest
-  // force over the period's substeps is at least that of its last substep.
-  double last_step_N = 0.0;
-  for (const Json& c : pressing["contacts"])
-    if (c["other"] == hand["name"] || c["body"] == hand["name"]) last_step_N += c["f"].get<double>();
-  EXPECT_GT(last_step_N, 0.0);
-  EXPECT_GE(hand["force_N"].get<double>(), last_step_N - 1e-9);
+  EXPECT_GE(hand["force_N"].get<double>(), last_step_N(pressing) - 1e-9);
 }
 
 TEST(Server, SetAcksTheAppliedValueShowsItInParamsAndTellsTheOtherClients) {
