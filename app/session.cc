@@ -166,6 +166,9 @@ void Session::record(const ControlOutput& control, const SupervisorState& superv
   s.tau_ext_hat_Nm = control.tau_ext_hat_Nm;
   s.f_ext_hat_N = control.f_ext_hat_N;
   s.contact_mode = supervision.contact_mode;
+  s.supervisor_mode = supervision.mode;
+  s.disarm_reason = supervision.disarm_reason;
+  s.f_ext_valid = control.f_ext_valid;
   s.tool_m = truth.tool_pose.translation();
   s.tool_d_m = reference.x_d_m;
   s.time_rate = reference.time_rate;

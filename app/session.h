@@ -40,6 +40,9 @@ struct Sample {
   Eigen::Vector3d tool_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d tool_d_m = Eigen::Vector3d::Zero();
   bool contact_mode = false;
+  SupervisorMode supervisor_mode = SupervisorMode::kArmed;
+  DisarmReason disarm_reason = DisarmReason::kNone;
+  bool f_ext_valid = true;            // the Cartesian estimate is valid (ControlOutput)
   bool in_contact = false;                                       // true contact of arm and obstacle
   // The speed limit (safety.speed_limit): the trajectory's time rate and the
   // normal speed it allowed toward the zone that bound (-1: none near).

@@ -90,6 +90,11 @@ struct ControlOutput {
   JointVector tau_el_hat_Nm;     // filtered elastic torque estimate, per spring
   JointVector tau_ext_hat_Nm;    // momentum observer residual (joint space)
   Eigen::Vector3d f_ext_hat_N = Eigen::Vector3d::Zero();  // at the tool point, base frame
+  // False near a singular pose, where f_ext_hat_N is not to be trusted
+  // (tau_ext_hat_Nm still is); the smallest singular value of the tool's
+  // translational Jacobian [m/rad] says how near.
+  bool f_ext_valid = true;
+  double jacobian_sigma_min_m = 0.0;
   Eigen::Vector3d tool_position_m = Eigen::Vector3d::Zero();  // from the joint encoders
   bool integral_active = false;
 };

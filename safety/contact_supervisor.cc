@@ -7,6 +7,27 @@
 
 namespace seabed {
 
+const char* to_string(SupervisorMode mode) {
+  switch (mode) {
+    case SupervisorMode::kArmed: return "armed";
+    case SupervisorMode::kContact: return "contact";
+    case SupervisorMode::kDisarmed: return "disarmed";
+  }
+  return "?";
+}
+
+const char* to_string(DisarmReason reason) {
+  switch (reason) {
+    case DisarmReason::kNone: return "";
+    case DisarmReason::kSwitchedOff: return "switched_off";
+    case DisarmReason::kLeavingContact: return "leaving_contact";
+    case DisarmReason::kStartedInContact: return "started_in_contact";
+    case DisarmReason::kBiasedEstimate: return "biased_estimate";
+    case DisarmReason::kIllConditioned: return "ill_conditioned";
+  }
+  return "?";
+}
+
 std::string SupervisorParams::validate() const {
   std::ostringstream why;
   if (!std::isfinite(contact_threshold_N) || contact_threshold_N <= 0.0 ||
@@ -89,6 +110,19 @@ const SupervisorState& ContactSupervisor::apply(double time_s, const ControlOutp
       state_.left_s = time_s;
       state_.armed = force_gone;
     }
+  }
+  if (!params_.enabled) {
+    state_.mode = SupervisorMode::kDisarmed;
+    state_.disarm_reason = DisarmReason::kSwitchedOff;
+  } else if (state_.contact_mode) {
+    state_.mode = SupervisorMode::kContact;
+    state_.disarm_reason = DisarmReason::kNone;
+  } else if (!state_.armed) {
+    state_.mode = SupervisorMode::kDisarmed;
+    state_.disarm_reason = DisarmReason::kLeavingContact;
+  } else {
+    state_.mode = SupervisorMode::kArmed;
+    state_.disarm_reason = DisarmReason::kNone;
   }
   const double share = held_share(time_s);
   const double friction_share = params_.hold_friction ? share : 0.0;

@@ -49,8 +49,27 @@ struct SupervisorParams {
   std::string validate() const;
 };
 
+// What the supervisor is doing this period. Armed: it watches the estimate
+// and enters contact mode on a detection. Contact: it reacts. Disarmed: it
+// would not react to a contact now, and says why (docs/safety.md).
+enum class SupervisorMode { kArmed, kContact, kDisarmed };
+enum class DisarmReason {
+  kNone,              // armed or in contact mode
+  kSwitchedOff,       // control.contact_mode is false
+  kLeavingContact,    // left a contact the reference moved away from; waits for the release level
+  kStartedInContact,  // the estimate was over the threshold from the run's start
+  kBiasedEstimate,    // the estimate stays over the release level with no contact to explain it
+  kIllConditioned,    // the Cartesian estimate is invalid (near a singular pose) and no fallback runs
+};
+// "armed", "contact", "disarmed"; "", "switched_off", "leaving_contact",
+// "started_in_contact", "biased_estimate", "ill_conditioned".
+const char* to_string(SupervisorMode mode);
+const char* to_string(DisarmReason reason);
+
 struct SupervisorState {
-  bool contact_mode = false;
+  SupervisorMode mode = SupervisorMode::kArmed;
+  DisarmReason disarm_reason = DisarmReason::kNone;
+  bool contact_mode = false;        // mode == kContact
   double entered_s = -1.0;           // last entry time; -1: never
   int entries = 0;
   JointVector held_tau_c_Nm;         // valid in contact mode, and while blending out
