@@ -64,6 +64,12 @@ constexpr const char* kFormat = R"({
     "contact_hysteresis_N": "number", "contact_min_dwell_s": "number",
     "contact_release_distance_m": "number", "contact_release_blend_s": "number",
     "contact_hold_friction": "bool",
+    "detector": {"kind": "string", "joint_contact_threshold_Nm": "per_joint",
+                 "joint_collision_threshold_Nm": "per_joint", "joint_fallback": "bool",
+                 "highpass_time_constant_s": "number", "adaptive_speed_gain_Ns_per_m": "number",
+                 "startup_window_s": "number", "rearm_timeout_s": "number",
+                 "tare_settle_s": "number"},
+    "reaction": {"kind": "string", "retreat_distance_m": "number", "retreat_time_s": "number"},
     "gains": {
       "k_theta_Nm_per_rad": "per_joint", "d_theta_Nms_per_rad": "per_joint",
       "k_q_Nm_per_rad": "per_joint", "d_q_Nms_per_rad": "per_joint",
@@ -1081,12 +1087,52 @@ void read_control(const Node& node, int dof, Scenario* s) {
       node["contact_release_distance_m"].any_number_or(p.release_distance_m, "a distance in m");
   p.release_blend_s = node["contact_release_blend_s"].any_number_or(p.release_blend_s, "a time in s");
   p.hold_friction = node["contact_hold_friction"].boolean_or(p.hold_friction);
-  // validate() names the scenario key first: "contact_hysteresis_N: expected ...".
-  const std::string why = p.validate();
+  const Node detector = node["detector"];
+  detector.expect_object("an object with the detector's kind and settings");
+  {
+    const Node k = detector["kind"];
+    const std::string kind_name = k.string_or(to_string(p.detector), "a detector kind");
+    if (!detector_from_string(kind_name, &p.detector))
+      k.fail_expected("\"cartesian\", \"joint\", \"highpass\" or \"adaptive\"");
+    const Range torque = closed(0.0, 1000.0, "a torque", "Nm");
+    if (p.joint_contact_threshold_Nm.size() != dof)
+      p.joint_contact_threshold_Nm = SupervisorParams::default_joint_contact_Nm(dof);
+    p.joint_contact_threshold_Nm =
+        detector["joint_contact_threshold_Nm"].per_joint(p.joint_contact_threshold_Nm, torque, dof);
+    if (p.joint_collision_threshold_Nm.size() != dof || !detector["joint_collision_threshold_Nm"].present())
+      p.joint_collision_threshold_Nm = 3.0 * p.joint_contact_threshold_Nm;
+    p.joint_collision_threshold_Nm = detector["joint_collision_threshold_Nm"].per_joint(
+        p.joint_collision_threshold_Nm, torque, dof);
+    p.joint_fallback = detector["joint_fallback"].boolean_or(p.joint_fallback);
+    p.highpass_time_constant_s =
+        detector["highpass_time_constant_s"].any_number_or(p.highpass_time_constant_s, "a time in s");
+    p.adaptive_speed_gain_Ns_per_m = detector["adaptive_speed_gain_Ns_per_m"].any_number_or(
+        p.adaptive_speed_gain_Ns_per_m, "a gain in N s/m");
+    p.startup_window_s = detector["startup_window_s"].any_number_or(p.startup_window_s, "a time in s");
+    p.rearm_timeout_s = detector["rearm_timeout_s"].any_number_or(p.rearm_timeout_s, "a time in s");
+    p.tare_settle_s = detector["tare_settle_s"].any_number_or(p.tare_settle_s, "a time in s");
+  }
+  const Node reaction = node["reaction"];
+  reaction.expect_object("an object with the reaction's kind and settings");
+  {
+    const Node k = reaction["kind"];
+    const std::string kind_name = k.string_or(to_string(p.reaction), "a reaction kind");
+    if (!reaction_from_string(kind_name, &p.reaction))
+      k.fail_expected("\"hold\", \"stop\" or \"retreat\"");
+    p.retreat_distance_m =
+        reaction["retreat_distance_m"].any_number_or(p.retreat_distance_m, "a distance in m");
+    p.retreat_time_s = reaction["retreat_time_s"].any_number_or(p.retreat_time_s, "a time in s");
+  }
+  // validate() names the scenario key first: "contact_hysteresis_N: expected
+  // ...", "detector.tare_settle_s: expected ...".
+  const std::string why = p.validate(dof);
   if (!why.empty()) {
     const auto colon = why.find(": ");
     if (colon == std::string::npos) node.fail(why);
-    node[why.substr(0, colon)].fail(why.substr(colon + 2));
+    const std::string key = why.substr(0, colon);
+    const auto dot = key.find('.');
+    if (dot == std::string::npos) node[key].fail(why.substr(colon + 2));
+    node[key.substr(0, dot)][key.substr(dot + 1)].fail(why.substr(colon + 2));
   }
 
   const Node gains = node["gains"];

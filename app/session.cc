@@ -38,7 +38,7 @@ Session::Session(const Scenario& scenario)
   controller_ = std::make_unique<Controller>(robot_, controller_config);
   controller_->reset(plant_->readings());
   SupervisorParams supervision = scenario_.supervisor;
-  const std::string why = supervision.validate();
+  const std::string why = supervision.validate(n);
   if (!why.empty()) throw InputError(scenario_.file.string(), "/control", why);
   supervisor_ = std::make_unique<ContactSupervisor>(supervision, robot_.torque_limits());
   trajectory_ = std::make_unique<Trajectory>(scenario_.trajectory, controller_->model(), robot_);
@@ -140,7 +140,10 @@ bool Session::step() {
         speed_limiter_->update(estimates, trajectory_->reference(), scenario_.control_period_s);
     trajectory_->set_time_rate(limit.rate, limit.rate_dot_per_s);
   }
-  const Reference& reference = trajectory_->update(t, estimates.tool_position_m);
+  // A stop or retreat reaction replaces the trajectory's reference while it runs.
+  override_reference_ = trajectory_->update(t, estimates.tool_position_m);
+  supervisor_->override_reference(t, &override_reference_);
+  const Reference& reference = override_reference_;
   const ControlOutput& control = controller_->update(readings, reference);
   const SupervisorState& supervision = supervisor_->apply(t, control, reference);
   controller_->to_motor_command(supervision.tau_m_Nm, &command_);
@@ -160,7 +163,9 @@ void Session::record(const ControlOutput& control, const SupervisorState& superv
   s.q_d_rad = reference.q_d_rad;
   s.theta_j_rad = truth.theta_j_rad;
   s.tau_m_Nm = supervision.tau_m_Nm;
-  s.tau_c_Nm = supervision.contact_mode ? supervision.held_tau_c_Nm : control.tau_c_Nm;
+  s.tau_c_Nm = supervision.contact_mode && supervision.reaction == ReactionKind::kHold
+                   ? supervision.held_tau_c_Nm
+                   : control.tau_c_Nm;
   s.tau_el_true_Nm = truth.tau_el_Nm;
   s.tau_el_hat_Nm = control.tau_el_hat_Nm;
   s.tau_ext_hat_Nm = control.tau_ext_hat_Nm;

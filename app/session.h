@@ -111,6 +111,7 @@ class Session {
   std::vector<BodyId> event_bodies_, disturbance_bodies_;
   std::size_t next_event_ = 0;
   MotorCommand command_;
+  Reference override_reference_;   // the trajectory's, or the supervisor's reaction's
   std::vector<Sample> samples_;
   std::unique_ptr<SafetyRecorder> safety_;
   Metrics metrics_;

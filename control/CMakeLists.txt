@@ -6,6 +6,7 @@ add_library(seabed_control
   model_errors.cc
   controller_gains.cc
   controller.cc
+  force_estimate.cc
   observers.cc
   trajectory.cc
   speed_limit.cc

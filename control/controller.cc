@@ -3,6 +3,7 @@
 #include <cassert>
 #include <cmath>
 
+#include "control/force_estimate.h"
 #include "description/sea_transmission.h"
 
 namespace seabed {
@@ -63,6 +64,7 @@ Controller::Controller(const RobotDescription& description, const ControllerConf
                          &out_.tau_el_hat_Nm, &out_.tau_ext_hat_Nm}) {
     v->setZero(n_);
   }
+  out_.tool_jacobian.setZero(3, n_);
 }
 
 void Controller::to_motor_command(const JointVector& tau_reflected_Nm,
@@ -142,10 +144,12 @@ void Controller::run_momentum_observer() {
   const JointVector& residual = momentum_observer_.update(dt, scratch2_, tau_joint_hat_, scratch_);
   out_.tau_ext_hat_Nm = residual;
   // F_ext from tau_ext = J_v^T F by damped least squares (jacobian_ at q:
-  // from run_estimators).
-  const Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxDof> jv = jacobian_.topRows<3>();
-  const Eigen::Matrix3d jjt = jv * jv.transpose() + 1e-6 * Eigen::Matrix3d::Identity();
-  out_.f_ext_hat_N = jjt.ldlt().solve(jv * residual);
+  // from run_estimators), flagged invalid near a singular pose.
+  out_.tool_jacobian = jacobian_.topRows<3>();
+  const ForceEstimate f = estimate_tool_force(out_.tool_jacobian, residual);
+  out_.f_ext_hat_N = f.force_N;
+  out_.f_ext_valid = f.valid;
+  out_.jacobian_sigma_min_m = f.sigma_min_m;
 }
 
 const ControlOutput& Controller::estimate(const SensorReadings& readings) {

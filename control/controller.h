@@ -24,7 +24,8 @@
 //   gravity part = tau_el_hat instead of J_t^-T g_hat(q)
 //   tau_m   = tau_c + tau_f_hat                       (friction observer, eqs. 4-7)
 // and runs the generalised-momentum external-torque observer (De Luca 2006)
-// driven by J_t^T tau_el_hat, giving tau_ext_hat and F_ext_hat = pinv(J_v^T) tau_ext_hat.
+// driven by J_t^T tau_el_hat, giving tau_ext_hat and F_ext_hat = pinv(J_v^T) tau_ext_hat
+// (damped near singular poses and flagged invalid there: control/force_estimate.h).
 //
 // The output keeps the parts apart so that the contact-mode supervisor (in
 // safety/) can hold the state-feedback and gravity part. estimate() and
@@ -95,6 +96,9 @@ struct ControlOutput {
   // translational Jacobian [m/rad] says how near.
   bool f_ext_valid = true;
   double jacobian_sigma_min_m = 0.0;
+  // The tool point's translational Jacobian at q_hat (base frame), for the
+  // supervisor's own force estimates (control/force_estimate.h).
+  PointJacobian tool_jacobian;
   Eigen::Vector3d tool_position_m = Eigen::Vector3d::Zero();  // from the joint encoders
   bool integral_active = false;
 };
