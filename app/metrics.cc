@@ -208,6 +208,7 @@ nlohmann::json Metrics::to_json() const {
         {"contact_mode_entered_s", d.contact_mode_entered_s},
         {"detection_delay_s", d.detection_delay_s},
         {"peak_force_before_detection_N", d.peak_force_before_detection_N},
+        {"peak_force_after_detection_N", d.peak_force_after_detection_N},
         {"contact_mode_entries", d.contact_mode_entries},
         {"false_triggers", d.false_triggers},
         {"first_false_trigger_s", d.first_false_trigger_s},

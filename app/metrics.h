@@ -43,6 +43,9 @@ struct DetectionMetrics {
   double contact_mode_entered_s = -1.0;   // first entry at or after it; -1: never
   double detection_delay_s = -1.0;        // entered - first contact; -1: not detected
   double peak_force_before_detection_N = 0.0;  // true force, from first contact to entry
+  // The largest true force after that entry, to the end of the run: what
+  // the reaction let happen (a held clamp, a slide, a strike again).
+  double peak_force_after_detection_N = 0.0;
   int contact_mode_entries = 0;
   // Entries with no true contact in the kFalseTriggerLookback_s before them.
   int false_triggers = 0;

@@ -239,6 +239,8 @@ DetectionMetrics detect_contact(const std::vector<Sample>& samples, const std::v
     }
     if (k >= first && d.contact_mode_entered_s < 0.0)
       d.peak_force_before_detection_N = std::max(d.peak_force_before_detection_N, true_force(k));
+    else if (k >= first)
+      d.peak_force_after_detection_N = std::max(d.peak_force_after_detection_N, true_force(k));
     if (samples[k].in_contact) {
       const double e = samples[k].f_ext_hat_N.norm() - samples[k].f_contact_true_N.norm();
       error_sq += e * e;

@@ -11,6 +11,11 @@ constexpr std::array kLivePaths = {
     "control.contact_min_dwell_s",        "control.contact_release_distance_m",
     "control.contact_release_blend_s",    "control.contact_mode",
     "control.contact_hold_friction",
+    "control.detector.kind",              "control.detector.joint_contact_threshold_Nm",
+    "control.detector.joint_collision_threshold_Nm", "control.detector.joint_fallback",
+    "control.detector.highpass_time_constant_s", "control.detector.adaptive_speed_gain_Ns_per_m",
+    "control.reaction.kind",              "control.reaction.retreat_distance_m",
+    "control.reaction.retreat_time_s",
     "control.gains.k_theta_Nm_per_rad",   "control.gains.d_theta_Nms_per_rad",
     "control.gains.k_q_Nm_per_rad",       "control.gains.d_q_Nms_per_rad",
     "control.gains.k_i_Nm_per_rad_s",     "control.gains.integral_zone_m",
@@ -53,6 +58,15 @@ nlohmann::json params_document(const Scenario& s, const ServerParams& server) {
   d["control.contact_release_blend_s"] = p.release_blend_s;
   d["control.contact_mode"] = p.enabled;
   d["control.contact_hold_friction"] = p.hold_friction;
+  d["control.detector.kind"] = to_string(p.detector);
+  d["control.detector.joint_contact_threshold_Nm"] = per_joint(p.joint_contact_threshold_Nm);
+  d["control.detector.joint_collision_threshold_Nm"] = per_joint(p.joint_collision_threshold_Nm);
+  d["control.detector.joint_fallback"] = p.joint_fallback;
+  d["control.detector.highpass_time_constant_s"] = p.highpass_time_constant_s;
+  d["control.detector.adaptive_speed_gain_Ns_per_m"] = p.adaptive_speed_gain_Ns_per_m;
+  d["control.reaction.kind"] = to_string(p.reaction);
+  d["control.reaction.retreat_distance_m"] = p.retreat_distance_m;
+  d["control.reaction.retreat_time_s"] = p.retreat_time_s;
   d["control.gains.k_theta_Nm_per_rad"] = per_joint(g.k_theta_Nm_per_rad);
   d["control.gains.d_theta_Nms_per_rad"] = per_joint(g.d_theta_Nms_per_rad);
   d["control.gains.k_q_Nm_per_rad"] = per_joint(g.k_q_Nm_per_rad);
