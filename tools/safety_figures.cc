@@ -2,7 +2,10 @@
 // with both controllers, the threshold-window sweeps and the elasticity sweep,
 // prints their tables (Markdown) and writes docs/figures/threshold_window.svg.
 //
-//   build/tools/seabed_safety_figures [--docs DIR]
+//   build/tools/seabed_safety_figures [--docs DIR] [--only chain|iso]
+//
+// chain: the safety chain's tables (detector x model error, reactions);
+// iso: the others.
 
 #include <algorithm>
 #include <cmath>
@@ -234,6 +237,146 @@ std::string event_cells(const ContactEvent& e) {
 // Power and force limiting (ISO/TS 15066 Annex A): each contact against the
 // energy model, the arm's effective mass against what the peaks imply, the
 // permissible speeds, and the speed limit.
+
+// The safety chain under model errors (docs/safety.md, "The window under
+// model errors" and "Reactions"): metrics only, two runs at a time.
+std::vector<Metrics> run_metrics(const std::vector<std::pair<fs::path, std::vector<std::string>>>& runs) {
+  std::vector<Metrics> results(runs.size());
+  for (std::size_t k = 0; k < runs.size(); k += 2) {
+    std::vector<std::future<Metrics>> jobs;
+    for (std::size_t j = k; j < std::min(k + 2, runs.size()); ++j)
+      jobs.push_back(std::async(std::launch::async, [&runs, j] {
+        Session session(load_scenario(runs[j].first, runs[j].second));
+        return session.run();
+      }));
+    for (std::size_t j = 0; j < jobs.size(); ++j) results[k + j] = jobs[j].get();
+  }
+  return results;
+}
+
+struct ChainDetector {
+  const char* label;
+  std::vector<std::string> overrides;
+};
+
+const std::vector<ChainDetector>& chain_detectors() {
+  static const std::vector<ChainDetector> detectors = {
+      {"cartesian 10 N (the paper's)", {"control.detector.kind=\"cartesian\""}},
+      {"joint 4/4/2/1 Nm", {"control.detector.kind=\"joint\""}},
+      {"highpass 10 N, 0.5 s", {"control.detector.kind=\"highpass\""}},
+      {"adaptive 10 N + 20 N s/m", {"control.detector.kind=\"adaptive\""}},
+  };
+  return detectors;
+}
+
+const std::vector<std::string>& chain_errors() {
+  static const std::vector<std::string> errors = {
+      "",
+      "model_errors.motor_offset_deg=5",     "model_errors.motor_offset_deg=-5",
+      "model_errors.gravity_scale=1.3",      "model_errors.gravity_scale=0.7",
+      "model_errors.stiffness_scale=1.4",    "model_errors.stiffness_scale=0.6",
+      "model_errors.transmission_scale=1.15", "model_errors.transmission_scale=0.85",
+  };
+  return errors;
+}
+
+std::string error_label(const std::string& e) {
+  if (e.empty()) return "none";
+  std::string s = e.substr(e.find('.') + 1);
+  const auto eq = s.find('=');
+  return s.substr(0, eq) + " " + s.substr(eq + 1);
+}
+
+// The common settings of every chain run: the extended controller with its
+// supervisor on, the clamps' threshold and hysteresis.
+std::vector<std::string> chain_overrides(const std::vector<std::string>& extra, const std::string& error) {
+  std::vector<std::string> o = {"control.controller=extended", "control.contact_mode=true",
+                                "control.contact_threshold_N=10", "control.contact_hysteresis_N=1.5"};
+  o.insert(o.end(), extra.begin(), extra.end());
+  if (!error.empty()) o.push_back(error);
+  return o;
+}
+
+std::string clamp_cells(const Metrics& m, bool* ok) {
+  const DetectionMetrics& d = m.detection;
+  const PhantomContact& c = m.safety.at(0);
+  const double share = c.quasi_static_force_N / c.quasi_static_limit_N;
+  const bool good = d.detection_delay_s >= 0.0 && d.detection_delay_s <= 0.02 && share < 0.3 && m.pass;
+  *ok = *ok && good;
+  return printf_string("%s | %.1f N | %.1f N (%.0f %%)", ms_or_never(d.detection_delay_s).c_str(),
+                       d.peak_force_before_detection_N, c.quasi_static_force_N, 100.0 * share);
+}
+
+void chain_window() {
+  const char* free_motion[] = {"pick", "payload_lift", "inch_foot_inch"};
+  const char* clamps[] = {"hand_clamp", "forearm_clamp"};
+  std::vector<std::pair<fs::path, std::vector<std::string>>> runs;
+  for (const std::string& error : chain_errors())
+    for (const ChainDetector& detector : chain_detectors()) {
+      for (const char* name : free_motion) runs.push_back({scenario_file(name), chain_overrides(detector.overrides, error)});
+      for (const char* name : clamps) runs.push_back({scenario_file(name), chain_overrides(detector.overrides, error)});
+    }
+  const std::vector<Metrics> results = run_metrics(runs);
+  std::printf("| model error | detector | false triggers: pick / payload_lift / inch_foot_inch | "
+              "hand: detected after | hand: peak before | hand: held (of 140 N) | forearm: detected "
+              "after | forearm: peak before | forearm: held (of 160 N) | meets the goal |\n"
+              "|---|---|---|---|---|---|---|---|---|---|\n");
+  std::size_t k = 0;
+  for (const std::string& error : chain_errors()) {
+    bool any = false;
+    for (const ChainDetector& detector : chain_detectors()) {
+      bool ok = true;
+      int false_triggers[3];
+      for (int f = 0; f < 3; ++f) {
+        false_triggers[f] = results[k + f].detection.false_triggers;
+        ok = ok && false_triggers[f] == 0;
+      }
+      const std::string hand = clamp_cells(results[k + 3], &ok);
+      const std::string forearm = clamp_cells(results[k + 4], &ok);
+      any = any || ok;
+      std::printf("| %s | %s | %d / %d / %d | %s | %s | %s |\n", error_label(error).c_str(), detector.label,
+                  false_triggers[0], false_triggers[1], false_triggers[2], hand.c_str(), forearm.c_str(),
+                  ok ? "**yes**" : "no");
+      k += 5;
+    }
+    if (!any) std::printf("| %s | **no detector meets the goal** | | | | | | | | |\n", error_label(error).c_str());
+  }
+}
+
+void chain_reactions() {
+  const std::vector<std::pair<std::string, fs::path>> scenarios = {
+      {"hand_clamp", scenario_file("hand_clamp")},
+      {"forearm_clamp", scenario_file("forearm_clamp")},
+      {"upper_arm_slide", kRoot / "tests/data/scenarios/upper_arm_slide.json"}};
+  const std::vector<std::string> errors = {"", "model_errors.transmission_scale=1.15",
+                                           "model_errors.stiffness_scale=0.6"};
+  const char* reactions[] = {"hold", "stop", "retreat"};
+  std::vector<std::pair<fs::path, std::vector<std::string>>> runs;
+  for (const auto& scenario : scenarios)
+    for (const std::string& error : errors)
+      for (const char* reaction : reactions)
+        runs.push_back({scenario.second,
+                        chain_overrides({"control.detector.kind=\"highpass\"",
+                                         std::string("control.reaction.kind=\"") + reaction + "\""},
+                                        error)});
+  const std::vector<Metrics> results = run_metrics(runs);
+  std::printf("\n| scenario | model error | reaction | detected after | peak before detection | "
+              "largest force after detection | held (quasi-static) | re-contacts | contact-mode "
+              "entries | verdict |\n|---|---|---|---|---|---|---|---|---|---|\n");
+  std::size_t k = 0;
+  for (const auto& scenario : scenarios)
+    for (const std::string& error : errors)
+      for (const char* reaction : reactions) {
+        const Metrics& m = results[k++];
+        const PhantomContact& c = m.safety.at(0);
+        std::printf("| %s | %s | %s | %s | %.1f N | %.1f N | %.1f N | %zu | %d | %s |\n", scenario.first.c_str(),
+                    error_label(error).c_str(), reaction, ms_or_never(m.detection.detection_delay_s).c_str(),
+                    m.detection.peak_force_before_detection_N, m.detection.peak_force_after_detection_N,
+                    c.quasi_static_force_N, c.recontacts.size(), m.detection.contact_mode_entries,
+                    m.pass ? "pass" : "fail");
+      }
+}
+
 void power_force_limiting() {
   // 1. The shipped phantom scenarios, first impact and worst re-contact.
   const char* phantom_scenarios[] = {"hand_clamp", "forearm_strike", "head_impact", "chest_strike"};
@@ -348,13 +491,35 @@ void power_force_limiting() {
 
 int main(int argc, char** argv) {
   std::filesystem::path docs = seabed::kRoot / "docs";
-  for (int i = 1; i + 1 < argc; ++i)
-    if (std::string(argv[i]) == "--docs") docs = argv[i + 1];
+  // --only chain: the safety chain's tables alone; --only iso: all the others.
+  std::string only;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--docs" && i + 1 < argc) {
+      docs = argv[++i];
+    } else if (arg == "--only" && i + 1 < argc) {
+      only = argv[++i];
+    } else {
+      std::fprintf(stderr, "seabed_safety_figures: unknown argument '%s'; expected --docs DIR or --only chain|iso\n",
+                   arg.c_str());
+      return 2;
+    }
+  }
+  if (!only.empty() && only != "chain" && only != "iso") {
+    std::fprintf(stderr, "seabed_safety_figures: --only takes chain or iso, got '%s'\n", only.c_str());
+    return 2;
+  }
   try {
-    seabed::scenarios_table();
-    seabed::threshold_window(docs);
-    seabed::elasticity();
-    seabed::power_force_limiting();
+    if (only != "chain") {
+      seabed::scenarios_table();
+      seabed::threshold_window(docs);
+      seabed::elasticity();
+      seabed::power_force_limiting();
+    }
+    if (only != "iso") {
+      seabed::chain_window();
+      seabed::chain_reactions();
+    }
   } catch (const seabed::InputError& error) {
     std::fprintf(stderr, "%s\n", error.what());
     return 2;
