@@ -3,6 +3,7 @@
 #include <cassert>
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <sstream>
 
 #include "description/sea_transmission.h"
@@ -18,6 +19,9 @@ Plant::Plant(const RobotDescription& description, const PlantConfig& config, Dri
       drives_(std::move(drives)),
       sensors_(description, config.sensors) {
   assert(config_.substeps >= 1 && config_.control_period_s > 0.0);
+  divergence_limits_.resize(description.dof());
+  for (int i = 0; i < description.dof(); ++i)
+    divergence_limits_(i) = description.joints[i].velocity_limit_rad_per_s * config_.divergence_velocity_margin;
   for (const ObstacleSpec& obstacle : config_.obstacles) world_.add_obstacle(obstacle);
   initialise();
 }
@@ -73,17 +77,21 @@ bool Plant::step(const MotorCommand& command) {
 void Plant::check_state() {
   world_.arm_state(&q_, &q_dot_);
   const DriveState& d = drives_.state();
-  const double limit = config_.divergence_velocity_rad_per_s;
   for (int i = 0; i < dof(); ++i) {
+    const double limit = divergence_limits_(i);
     const char* what = nullptr;
+    double speed = -1.0;  // the runaway velocity, when that is what it is
     if (!std::isfinite(q_(i)) || !std::isfinite(q_dot_(i)))
       what = "non-finite joint state";
     else if (!std::isfinite(d.phi_rad(i)) || !std::isfinite(d.phi_dot_rad_per_s(i)))
       what = "non-finite rotor state";
-    else if (std::abs(q_dot_(i)) > limit)
+    else if (std::abs(q_dot_(i)) > limit) {
       what = "joint velocity beyond the divergence limit";
-    else if (std::abs(d.phi_dot_rad_per_s(i)) > limit)
+      speed = std::abs(q_dot_(i));
+    } else if (std::abs(d.phi_dot_rad_per_s(i)) > limit) {
       what = "rotor velocity beyond the divergence limit";
+      speed = std::abs(d.phi_dot_rad_per_s(i));
+    }
     if (what != nullptr) {
       status_.diverged = true;
       status_.time_s = time_s_;
@@ -92,6 +100,8 @@ void Plant::check_state() {
       reason.precision(4);
       reason << std::fixed << "diverged at t = " << time_s_ << " s in joint " << i + 1 << ": "
              << what;
+      if (speed >= 0.0)
+        reason << std::setprecision(1) << " (" << speed << " rad/s, limit " << limit << " rad/s)";
       status_.reason = reason.str();
       return;
     }

@@ -5,8 +5,9 @@
 // sea_drive.h), and hands out SensorReadings for the controller and, apart,
 // the GroundTruth for metrics, recorder, viewer and tests.
 //
-// Faults: a non-finite or runaway state (a joint or rotor faster than
-// `divergence_velocity_rad_per_s`) stops the plant; status() says when and in
+// Faults: a non-finite or runaway state (a joint, or a rotor reflected to the
+// joint side, faster than its URDF velocity limit times
+// `divergence_velocity_margin`) stops the plant; status() says when and in
 // which joint, and step() refuses to go on. Nothing throws on the control path.
 
 #include <array>
@@ -21,6 +22,9 @@
 #include "engine/world.h"
 
 namespace seabed {
+
+// The default divergence margin over the URDF velocity limits (PlantConfig).
+inline constexpr double kDivergenceVelocityMargin = 30.0;
 
 struct PlantConfig {
   double control_period_s = 1.0e-3;
@@ -37,7 +41,14 @@ struct PlantConfig {
   // (else with the rotors at zero deflection).
   bool start_in_equilibrium = true;
   DriveMode drive_mode = DriveMode::kTorque;
-  double divergence_velocity_rad_per_s = 500.0;
+  // Divergence: a joint or rotor (reflected) faster than the joint's URDF
+  // velocity limit times this margin is a numerical blow-up, and the run
+  // stops. 20: 60 rad/s for the BioRob's 3 rad/s, far above what any motion,
+  // impact or a viewer's mouse push (35 N for 0.5 s on a link, seabed serve)
+  // reaches (docs/safety.md, "Verdict"), well below a blow-up, which grows
+  // without bound within a few periods. A velocity over the limit but under
+  // this is not a divergence: the run's verdict fails it (app/metrics.h).
+  double divergence_velocity_margin = kDivergenceVelocityMargin;
 };
 
 struct GroundTruth {
@@ -83,6 +94,9 @@ class Plant {
   const PlantStatus& status() const { return status_; }
   double time_s() const { return time_s_; }
   const PlantConfig& config() const { return config_; }
+  // Per joint: the velocity beyond which the plant diverges [rad/s], the URDF
+  // limit times config().divergence_velocity_margin.
+  const JointVector& divergence_velocity_limits() const { return divergence_limits_; }
   int dof() const { return world_.dof(); }
 
   World& world() { return world_; }
@@ -109,6 +123,7 @@ class Plant {
   void track_peak_forces();
 
   PlantConfig config_;
+  JointVector divergence_limits_;
   World world_;
   SeaDrives drives_;
   Sensors sensors_;

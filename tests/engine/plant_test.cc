@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -268,7 +269,7 @@ TEST_F(PlantTest, NonFiniteCommandStopsThePlantNamingTheTimeAndJoint) {
 
 TEST_F(PlantTest, RunawayStateIsReportedAsDivergence) {
   PlantConfig config;
-  config.divergence_velocity_rad_per_s = 50.0;
+  config.divergence_velocity_margin = 50.0 / 3.0;  // 50 rad/s for the 3 rad/s of the URDF
   Plant plant(robot_, config);
   // Sideways at the tool: spins the base yaw joint far past 50 rad/s within its range.
   plant.set_push(plant.world().link_body(3), Eigen::Vector3d(0, 5000.0, 0), Eigen::Vector3d(0, 0, 0.17));
@@ -276,6 +277,32 @@ TEST_F(PlantTest, RunawayStateIsReportedAsDivergence) {
   for (int k = 0; k < 1000 && running; ++k) running = plant.step(kNoTorque);
   EXPECT_FALSE(running);
   EXPECT_NE(plant.status().reason.find("beyond the divergence limit"), std::string::npos);
+  EXPECT_NE(plant.status().reason.find("limit 50.0 rad/s"), std::string::npos) << plant.status().reason;
+}
+
+// The divergence limits are the URDF's velocity limits times the stated
+// margin, per joint (not one number for every robot).
+TEST_F(PlantTest, DivergenceLimitsAreTheUrdfVelocityLimitsTimesTheMargin) {
+  EXPECT_EQ(kDivergenceVelocityMargin, 30.0);
+  for (const std::filesystem::path& urdf :
+       {testing::biorob_urdf(), testing::source_path("tests/data/two_link/two_link.urdf")}) {
+    const RobotDescription robot = load_robot_description(urdf);
+    Plant plant(robot, PlantConfig{});
+    ASSERT_EQ(plant.divergence_velocity_limits().size(), robot.dof());
+    for (int i = 0; i < robot.dof(); ++i)
+      EXPECT_DOUBLE_EQ(plant.divergence_velocity_limits()(i),
+                       kDivergenceVelocityMargin * robot.joints[i].velocity_limit_rad_per_s)
+          << urdf << " joint " << i + 1;
+  }
+  // The BioRob's 3 rad/s: the run stops once a joint passes 90 rad/s, far
+  // below the 500 rad/s it once took. The push spins joint 1 up by about
+  // 40 rad/s per control period here, so it stops within one period of 90.
+  Plant plant(robot_, PlantConfig{});
+  plant.set_push(plant.world().link_body(3), Eigen::Vector3d(0, 5000.0, 0), Eigen::Vector3d(0, 0, 0.17));
+  double fastest = 0.0;
+  while (plant.step(kNoTorque)) fastest = std::max(fastest, plant.truth().q_dot_rad_per_s.cwiseAbs().maxCoeff());
+  EXPECT_LE(fastest, 90.0);
+  EXPECT_NE(plant.status().reason.find("limit 90.0 rad/s"), std::string::npos) << plant.status().reason;
 }
 
 TEST_F(PlantTest, SameConfigurationGivesTheSameTrajectoryBitForBit) {
