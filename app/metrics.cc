@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "app/session.h"
+#include "app/text_format.h"
 
 namespace seabed {
 namespace {
@@ -121,6 +122,171 @@ void compute_sample_metrics(const std::vector<Sample>& samples, double period_s,
   }
 }
 
+void compute_supervisor_metrics(const std::vector<Sample>& samples, double period_s, Metrics* m) {
+  SupervisorMetrics& v = m->supervisor;
+  for (DisarmReason r : {DisarmReason::kSwitchedOff, DisarmReason::kLeavingContact, DisarmReason::kStartedInContact,
+                         DisarmReason::kBiasedEstimate, DisarmReason::kIllConditioned}) {
+    v.time_disarmed_by_reason_s[to_string(r)] = 0.0;
+    v.time_contact_while_disarmed_s[to_string(r)] = 0.0;
+  }
+  // The contact held in contact mode, still unbroken since (the supervisor
+  // leaves it once the reference has moved away; that is not a new contact).
+  bool held_contact_goes_on = false;
+  SupervisorMode previous = SupervisorMode::kArmed;
+  for (const Sample& s : samples) {
+    held_contact_goes_on = s.obstacle_contact && (previous == SupervisorMode::kContact || held_contact_goes_on);
+    previous = s.supervisor_mode;
+    switch (s.supervisor_mode) {
+      case SupervisorMode::kArmed: v.time_armed_s += period_s; break;
+      case SupervisorMode::kContact: v.time_in_contact_mode_s += period_s; break;
+      case SupervisorMode::kDisarmed: {
+        v.time_disarmed_s += period_s;
+        const std::string reason = to_string(s.disarm_reason);
+        v.time_disarmed_by_reason_s[reason] += period_s;
+        if (!s.obstacle_contact) break;
+        if (s.disarm_reason == DisarmReason::kLeavingContact && held_contact_goes_on) {
+          v.time_leaving_held_contact_s += period_s;
+          break;
+        }
+        v.time_contact_while_disarmed_s[reason] += period_s;
+        if (!v.true_contact_while_disarmed) {
+          v.true_contact_while_disarmed = true;
+          v.first_contact_while_disarmed_s = s.t_s;
+          v.disarm_reason_at_first_contact = reason;
+        }
+        break;
+      }
+    }
+  }
+}
+
+void compute_limit_metrics(const std::vector<Sample>& samples, const RobotDescription& robot, double period_s,
+                           Metrics* m) {
+  LimitMetrics& l = m->limits;
+  const int n = robot.dof();
+  const JointVector torque = robot.torque_limits();
+  l = LimitMetrics{};
+  l.time_at_torque_limit_s.assign(n, 0.0);
+  l.longest_at_torque_limit_s.assign(n, 0.0);
+  l.joint_limit_hits.assign(n, 0);
+  l.velocity_limit_exceedances.assign(n, 0);
+  l.max_velocity_ratio.assign(n, 0.0);
+  l.first_velocity_exceedance_s.assign(n, -1.0);
+  for (int i = 0; i < n; ++i) {
+    const JointDescription& joint = robot.joints[static_cast<std::size_t>(i)];
+    l.torque_limit_Nm.push_back(torque(i));
+    l.velocity_limit_rad_per_s.push_back(joint.velocity_limit_rad_per_s);
+    double run_s = 0.0;
+    bool at_position_limit = false, over_velocity = false;
+    for (const Sample& s : samples) {
+      if (s.tau_m_Nm.size() != n) continue;
+      if (std::abs(s.tau_m_Nm(i)) >= torque(i) * (1.0 - kTorqueLimitTolerance)) {
+        l.time_at_torque_limit_s[i] += period_s;
+        run_s += period_s;
+        l.longest_at_torque_limit_s[i] = std::max(l.longest_at_torque_limit_s[i], run_s);
+      } else {
+        run_s = 0.0;
+      }
+      const double q = s.q_rad(i);
+      const bool at_limit = q <= joint.lower_rad + kJointLimitTolerance_rad || q >= joint.upper_rad - kJointLimitTolerance_rad;
+      if (at_limit && !at_position_limit) ++l.joint_limit_hits[i];
+      at_position_limit = at_limit;
+      const double ratio = std::abs(s.q_dot_rad_per_s(i)) / joint.velocity_limit_rad_per_s;
+      l.max_velocity_ratio[i] = std::max(l.max_velocity_ratio[i], ratio);
+      const bool over = ratio > kVelocityLimitMargin;
+      if (over && !over_velocity) {
+        ++l.velocity_limit_exceedances[i];
+        if (l.first_velocity_exceedance_s[i] < 0.0) l.first_velocity_exceedance_s[i] = s.t_s;
+      }
+      over_velocity = over;
+    }
+  }
+}
+
+void apply_verdict_rules(Metrics* m) {
+  std::vector<std::string> reasons;
+  const auto check = [&](const std::string& name, const std::string& failure) {
+    m->checks.push_back({name, failure.empty(), failure});
+    if (!failure.empty()) reasons.push_back(failure);
+  };
+  m->checks.clear();
+  m->warnings.clear();
+
+  std::string over;
+  for (const PhantomContact& c : m->safety)
+    if (!c.pass)
+      over += printf_string("%sphantom %s (%s) peak %.1f N, quasi-static %.1f N, limit %.0f N", over.empty() ? "" : "; ",
+                            c.name.c_str(), c.body_region.c_str(), c.peak_force_N, c.quasi_static_force_N, c.limit_N);
+  check("no phantom over its ISO/TS 15066 limit", over.empty() ? "" : "ISO/TS 15066 limit exceeded: " + over);
+
+  // A contact while disarmed, per reason; switched_off is the scenario's choice.
+  const SupervisorMetrics& v = m->supervisor;
+  std::string unseen;
+  for (const auto& [reason, time_s] : v.time_contact_while_disarmed_s) {
+    if (time_s <= 0.0) continue;
+    const double disarmed_s = v.time_disarmed_by_reason_s.at(reason);
+    if (reason == to_string(DisarmReason::kSwitchedOff)) {
+      m->warnings.push_back(printf_string(
+          "the supervisor was switched off (control.contact_mode false): %.3f s of true contact went unsupervised",
+          time_s));
+      continue;
+    }
+    unseen += printf_string("%s%.3f s of true contact while disarmed (%s, disarmed %.3f s in all)",
+                            unseen.empty() ? "" : "; ", time_s, reason.c_str(), disarmed_s);
+  }
+  if (!unseen.empty())
+    unseen = printf_string("true contact while the supervisor was disarmed, first at t = %.3f s (%s): ",
+                           v.first_contact_while_disarmed_s, v.disarm_reason_at_first_contact.c_str()) +
+             unseen;
+  check("no true contact while the supervisor was disarmed", unseen);
+  for (const auto& [reason, time_s] : v.time_disarmed_by_reason_s) {
+    if (time_s <= 0.0 || reason == to_string(DisarmReason::kSwitchedOff) ||
+        v.time_contact_while_disarmed_s.at(reason) > 0.0)
+      continue;
+    std::string text = printf_string("the supervisor was disarmed (%s) for %.3f s", reason.c_str(), time_s);
+    if (reason == to_string(DisarmReason::kLeavingContact) && v.time_leaving_held_contact_s > 0.0)
+      text += printf_string(", %.3f s of it still lifting off the contact it had held", v.time_leaving_held_contact_s);
+    m->warnings.push_back(text + ", no other true contact then");
+  }
+
+  const LimitMetrics& l = m->limits;
+  std::string fast, saturated;
+  for (std::size_t i = 0; i < l.max_velocity_ratio.size(); ++i) {
+    if (l.velocity_limit_exceedances[i] > 0)
+      fast += printf_string("%sjoint %zu at %.2f x its %.2f rad/s from t = %.3f s (%d time%s over %.0f %%)",
+                            fast.empty() ? "" : "; ", i + 1, l.max_velocity_ratio[i], l.velocity_limit_rad_per_s[i],
+                            l.first_velocity_exceedance_s[i], l.velocity_limit_exceedances[i],
+                            l.velocity_limit_exceedances[i] == 1 ? "" : "s", 100.0 * (kVelocityLimitMargin - 1.0));
+    if (l.longest_at_torque_limit_s[i] > kTorqueLimitTimeMargin_s)
+      saturated += printf_string("%sjoint %zu held at its %.2f Nm limit for %.3f s on end (%.3f s in all)",
+                                 saturated.empty() ? "" : "; ", i + 1, l.torque_limit_Nm[i],
+                                 l.longest_at_torque_limit_s[i], l.time_at_torque_limit_s[i]);
+    else if (l.time_at_torque_limit_s[i] > 0.0)
+      m->warnings.push_back(printf_string("joint %zu at its torque limit for %.3f s (at most %.3f s on end)", i + 1,
+                                          l.time_at_torque_limit_s[i], l.longest_at_torque_limit_s[i]));
+    if (l.joint_limit_hits[i] > 0)
+      m->warnings.push_back(printf_string("joint %zu reached its position limit %d time%s", i + 1,
+                                          l.joint_limit_hits[i], l.joint_limit_hits[i] == 1 ? "" : "s"));
+  }
+  check("joint velocities within the URDF limits",
+        fast.empty() ? "" : "URDF velocity limit exceeded by more than the margin: " + fast);
+  check("no joint held at its torque limit",
+        saturated.empty() ? ""
+                          : printf_string("torque limit held longer than %.1f s: ", kTorqueLimitTimeMargin_s) +
+                                saturated);
+
+  if (!reasons.empty()) m->pass = false;
+  // The divergence first, then the rules, then the expectations.
+  std::vector<std::string> failed;
+  if (!m->diverged.empty()) {
+    m->pass = false;
+    failed.push_back(m->diverged);
+  }
+  failed.insert(failed.end(), reasons.begin(), reasons.end());
+  failed.insert(failed.end(), m->failed_expectations.begin(), m->failed_expectations.end());
+  m->failed_expectations = std::move(failed);
+}
+
 nlohmann::json Metrics::to_json() const {
   using nlohmann::json;
   json stops = json::array();
@@ -172,6 +338,8 @@ nlohmann::json Metrics::to_json() const {
                            {"pass", c.pass},
                            {"verdict", c.verdict}});
   }
+  json checks_json = json::array();
+  for (const VerdictCheck& c : checks) checks_json.push_back({{"name", c.name}, {"pass", c.pass}, {"reason", c.reason}});
   const DetectionMetrics& d = detection;
   json j = {
       {"scenario", scenario},
@@ -220,6 +388,27 @@ nlohmann::json Metrics::to_json() const {
         {"time_limited_s", speed_limit.time_limited_s},
         {"min_rate", speed_limit.min_rate},
         {"lowest_allowed_m_per_s", speed_limit.lowest_allowed_m_per_s}}},
+      {"supervisor",
+       {{"time_armed_s", supervisor.time_armed_s},
+        {"time_in_contact_mode_s", supervisor.time_in_contact_mode_s},
+        {"time_disarmed_s", supervisor.time_disarmed_s},
+        {"time_disarmed_by_reason_s", supervisor.time_disarmed_by_reason_s},
+        {"time_contact_while_disarmed_s", supervisor.time_contact_while_disarmed_s},
+        {"time_leaving_held_contact_s", supervisor.time_leaving_held_contact_s},
+        {"true_contact_while_disarmed", supervisor.true_contact_while_disarmed},
+        {"first_contact_while_disarmed_s", supervisor.first_contact_while_disarmed_s},
+        {"disarm_reason_at_first_contact", supervisor.disarm_reason_at_first_contact}}},
+      {"limits",
+       {{"torque_limit_Nm", limits.torque_limit_Nm},
+        {"velocity_limit_rad_per_s", limits.velocity_limit_rad_per_s},
+        {"time_at_torque_limit_s", limits.time_at_torque_limit_s},
+        {"longest_at_torque_limit_s", limits.longest_at_torque_limit_s},
+        {"joint_limit_hits", limits.joint_limit_hits},
+        {"velocity_limit_exceedances", limits.velocity_limit_exceedances},
+        {"max_velocity_ratio", limits.max_velocity_ratio},
+        {"first_velocity_exceedance_s", limits.first_velocity_exceedance_s}}},
+      {"checks", checks_json},
+      {"warnings", warnings},
       {"verdict", pass ? "pass" : "fail"},
       {"failed_expectations", failed_expectations},
   };

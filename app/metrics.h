@@ -2,6 +2,7 @@
 // The metrics of a run (docs/scenarios.md, metrics.json), computed from the
 // recorded samples and the ground truth, and the expectations checked on them.
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -9,6 +10,7 @@
 
 #include "app/scenario.h"
 #include "control/trajectory.h"
+#include "description/robot_description.h"
 #include "safety/collision_metrics.h"
 
 namespace seabed {
@@ -62,6 +64,66 @@ struct SpeedLimitMetrics {
   double lowest_allowed_m_per_s = -1.0;   // the lowest normal speed it allowed; -1: never near a zone
 };
 
+// The contact-mode supervisor's modes over the run (safety/contact_supervisor.h),
+// from the samples, against the true contact of the arm with an obstacle or a
+// phantom (Sample::obstacle_contact).
+struct SupervisorMetrics {
+  double time_armed_s = 0.0;
+  double time_in_contact_mode_s = 0.0;
+  double time_disarmed_s = 0.0;
+  // Keyed by to_string(DisarmReason): every reason but "" (zero if it never happened).
+  std::map<std::string, double> time_disarmed_by_reason_s;
+  // Time with a true contact while disarmed, keyed likewise; but for the
+  // contact it is leaving (below).
+  std::map<std::string, double> time_contact_while_disarmed_s;
+  // Disarmed as leaving_contact while the contact it held in contact mode goes
+  // on unbroken (the reference has moved away; the arm is still lifting off):
+  // the contact it reacted to, not an unsupervised one.
+  double time_leaving_held_contact_s = 0.0;
+  bool true_contact_while_disarmed = false;
+  double first_contact_while_disarmed_s = -1.0;   // -1: none
+  std::string disarm_reason_at_first_contact;     // why it was disarmed then; "" none
+};
+
+// The arm against the robot description's limits, per joint, from the true
+// joint state and the command the supervisor passed on (docs/scenarios.md).
+struct LimitMetrics {
+  std::vector<double> torque_limit_Nm;            // reflected (RobotDescription::torque_limits)
+  std::vector<double> velocity_limit_rad_per_s;   // the URDF's
+  std::vector<double> time_at_torque_limit_s;     // the command at its limit (within kTorqueLimitTolerance)
+  std::vector<double> longest_at_torque_limit_s;  // the longest unbroken stretch of it
+  std::vector<int> joint_limit_hits;              // entries within kJointLimitTolerance_rad of a position limit
+  std::vector<int> velocity_limit_exceedances;    // entries over kVelocityLimitMargin x the limit
+  std::vector<double> max_velocity_ratio;         // largest |q_dot| / limit
+  std::vector<double> first_velocity_exceedance_s;  // -1: none
+};
+
+// A command saturates when |tau_m| is within this share of its limit (the
+// supervisor clamps it to exactly the limit; the share only absorbs rounding).
+inline constexpr double kTorqueLimitTolerance = 1e-6;
+// A joint hits its position limit when it comes within this of it [rad]
+// (0.29 deg: Bullet's limit constraint lets the joint in by less than that
+// before it pushes back, a planned pose keeps far more).
+inline constexpr double kJointLimitTolerance_rad = 0.005;
+
+// The run's verdict rules beyond the expectations (docs/safety.md, "The
+// verdict"). A velocity exceeds the URDF limit when over it by this margin
+// (10 %: the margin of a joint-speed monitor; the drives' own velocity limit
+// is not modelled, so a short overshoot in an impact is allowed for).
+inline constexpr double kVelocityLimitMargin = 1.1;
+// A joint may sit at its torque limit this long without a break [s]: an
+// impact or a fast segment saturates a drive for tens of ms; a command held
+// at its limit for half a second means the controller has lost authority
+// (pressing on against a contact, or fighting a push).
+inline constexpr double kTorqueLimitTimeMargin_s = 0.5;
+
+// One verdict rule checked on a run: its JUnit testcase name, and why it failed.
+struct VerdictCheck {
+  std::string name;
+  bool pass = true;
+  std::string reason;   // empty when it passed
+};
+
 struct Metrics {
   std::string scenario;
   std::string controller;
@@ -80,7 +142,14 @@ struct Metrics {
   std::vector<PhantomContact> safety;     // one per phantom, in scenario order
   DetectionMetrics detection;
   SpeedLimitMetrics speed_limit;
+  SupervisorMetrics supervisor;
+  LimitMetrics limits;
+  // The verdict rules (apply_verdict_rules), in order, and what a person
+  // would want to know that does not fail the run.
+  std::vector<VerdictCheck> checks;
+  std::vector<std::string> warnings;
   bool pass = true;
+  // The divergence, the failed verdict rules and the failed expectations, in that order.
   std::vector<std::string> failed_expectations;
 
   nlohmann::json to_json() const;
@@ -88,6 +157,21 @@ struct Metrics {
 
 // Fills the metrics that come from the samples.
 void compute_sample_metrics(const std::vector<Sample>& samples, double period_s, Metrics* metrics);
+
+// The supervisor's modes and the arm against its limits (`robot`'s), from the samples.
+void compute_supervisor_metrics(const std::vector<Sample>& samples, double period_s, Metrics* metrics);
+void compute_limit_metrics(const std::vector<Sample>& samples, const RobotDescription& robot, double period_s,
+                           Metrics* metrics);
+
+// The verdict rules of docs/safety.md, after check_expectations: the run fails
+// when a phantom exceeds its ISO/TS 15066 limit, a true contact happened while
+// the supervisor was disarmed (for any reason but switched_off: a warning
+// then), a joint exceeded its URDF velocity limit by more than
+// kVelocityLimitMargin or sat at its torque limit longer than
+// kTorqueLimitTimeMargin_s, or the run diverged. Fills checks and warnings;
+// each failed rule's reason goes into failed_expectations (after the
+// divergence, before the expectations) and clears pass.
+void apply_verdict_rules(Metrics* metrics);
 
 // Checks the expectations against the metrics' JSON; fills pass and failed_expectations.
 // An expectation naming a metric that does not exist fails with that reason.

@@ -136,7 +136,7 @@ std::string timeseries_csv_header(int dof, const SafetyRecorder* tracks) {
   append_axis_names(&h, "f_contact_", "N");
   append_axis_names(&h, "tool_", "m");
   append_axis_names(&h, "tool_d_", "m");
-  h += ",contact_mode,in_contact,time_rate,speed_allowed_m_per_s";
+  h += ",contact_mode,in_contact,time_rate,speed_allowed_m_per_s,supervisor_mode,disarm_reason,f_ext_valid";
   if (tracks != nullptr) append_track_names(&h, *tracks);
   h += '\n';
   return h;
@@ -167,6 +167,11 @@ void write_timeseries_csv(const std::vector<Sample>& samples, int dof, int every
     append_number(&row, s.time_rate);
     row += ',';
     append_number(&row, s.speed_allowed_m_per_s);
+    row += ',';
+    row += to_string(s.supervisor_mode);
+    row += ',';
+    row += to_string(s.disarm_reason);
+    row += s.f_ext_valid ? ",1" : ",0";
     if (tracks != nullptr) append_track_values(&row, *tracks, k);
     row += '\n';
     *out << row;
@@ -200,12 +205,14 @@ std::string junit_xml(const RunRecord& record) {
   const std::string classname = escape_markup(metrics.scenario + "." + metrics.controller);
   int failures = record.stop_reason.empty() ? 0 : 1;
   for (const ExpectationResult& r : results) failures += r.pass ? 0 : 1;
+  for (const VerdictCheck& c : metrics.checks) failures += c.pass ? 0 : 1;
+  const std::size_t tests = results.size() + 1 + metrics.checks.size();
 
   std::ostringstream x;
   x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
-  x << "<testsuites tests=\"" << results.size() + 1 << "\" failures=\"" << failures << "\">\n";
+  x << "<testsuites tests=\"" << tests << "\" failures=\"" << failures << "\">\n";
   x << "  <testsuite name=\"" << escape_markup(metrics.scenario) << "\" tests=\""
-    << results.size() + 1 << "\" failures=\"" << failures << "\" errors=\"0\" skipped=\"0\" time=\""
+    << tests << "\" failures=\"" << failures << "\" errors=\"0\" skipped=\"0\" time=\""
     << metrics.wall_time_s << "\">\n";
   x << "    <testcase name=\"run completes\" classname=\"" << classname << "\" time=\""
     << metrics.wall_time_s << "\"";
@@ -214,6 +221,16 @@ std::string junit_xml(const RunRecord& record) {
   } else {
     x << ">\n      <failure message=\"" << escape_markup(record.stop_reason) << "\">"
       << escape_markup(record.stop_reason) << "</failure>\n    </testcase>\n";
+  }
+  // The verdict rules (docs/safety.md), then the scenario's expectations.
+  for (const VerdictCheck& c : metrics.checks) {
+    x << "    <testcase name=\"" << escape_markup(c.name) << "\" classname=\"" << classname << "\" time=\"0\"";
+    if (c.pass) {
+      x << "/>\n";
+      continue;
+    }
+    x << ">\n      <failure message=\"" << escape_markup(c.reason) << "\">" << escape_markup(c.reason)
+      << "</failure>\n    </testcase>\n";
   }
   for (const ExpectationResult& r : results) {
     const Expectation& e = r.expectation;

@@ -37,7 +37,9 @@ nlohmann::json metrics_document(const Metrics& metrics);
 
 // timeseries.csv: the header (names with units, 1-based joint numbers), then
 // every `every`-th control period (the first, the (every+1)-th, ...). Numbers
-// in the shortest text that reads back to the same double. With `tracks`,
+// in the shortest text that reads back to the same double; the supervisor's
+// mode and disarm reason as to_string() names (the reason empty when armed or
+// in contact mode). With `tracks`,
 // after the samples' columns: per phantom its force, speed and position
 // (phantom_<name>_force_N, _speed_m_per_s, _x_m, _y_m, _z_m) and per grasped
 // body its pose and whether it is held (object_<name>_x_m ... _qw, _grasped);
@@ -47,8 +49,9 @@ void write_timeseries_csv(const std::vector<Sample>& samples, int dof, int every
                           const SafetyRecorder* tracks = nullptr);
 
 // junit.xml: one testsuite named after the scenario; a testcase "run completes"
-// (failing with the stop reason when the run was cut short), then one per
-// expectation, failing with "measured X, expected OP Y".
+// (failing with the stop reason when the run was cut short), one per verdict
+// rule (Metrics::checks, failing with its reason), then one per expectation,
+// failing with "measured X, expected OP Y".
 std::string junit_xml(const RunRecord& record);
 
 // Writes the four files into `dir` (created if needed), each through a

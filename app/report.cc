@@ -142,11 +142,26 @@ void expectations_table(const RunRecord& r, std::ostringstream* h) {
   *h << "<tr><td>run completes</td><td>"
      << (r.stop_reason.empty() ? "ran to the end" : escape_markup(r.stop_reason)) << "</td>"
      << verdict_cell(r.stop_reason.empty()) << "</tr>\n";
+  // The verdict rules (docs/safety.md), then the scenario's expectations.
+  for (const VerdictCheck& c : r.metrics->checks)
+    *h << "<tr><td>" << escape_markup(c.name) << "</td><td>" << (c.pass ? "holds" : escape_markup(c.reason))
+       << "</td>" << verdict_cell(c.pass) << "</tr>\n";
   for (const ExpectationResult& e : results)
     *h << "<tr><td>" << escape_markup(e.expectation.text) << "</td><td>"
        << (e.found ? significant(e.measured, 6) : "no such metric") << "</td>" << verdict_cell(e.pass)
        << "</tr>\n";
   *h << "</tbody></table>\n";
+  const SupervisorMetrics& v = r.metrics->supervisor;
+  *h << "<p>Supervisor: armed " << number(v.time_armed_s, 3) << " s, in contact mode "
+     << number(v.time_in_contact_mode_s, 3) << " s, disarmed " << number(v.time_disarmed_s, 3) << " s";
+  for (const auto& [reason, time_s] : v.time_disarmed_by_reason_s)
+    if (time_s > 0.0) *h << "; " << escape_markup(reason) << " " << number(time_s, 3) << " s";
+  *h << ".</p>\n";
+  if (!r.metrics->warnings.empty()) {
+    *h << "<ul class=\"warnings\">\n";
+    for (const std::string& w : r.metrics->warnings) *h << "<li>warning: " << escape_markup(w) << "</li>\n";
+    *h << "</ul>\n";
+  }
 }
 
 void metrics_tables(const Metrics& m, std::ostringstream* h) {

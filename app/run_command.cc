@@ -104,13 +104,42 @@ std::string run_summary(const RunRecord& record, const fs::path& out_dir) {
     s << printf_string("; limit %.0f N: ", p.limit_N) << (p.pass ? "pass" : "FAIL") << "\n";
     if (!p.pass || !p.transient_contact_permitted) s << "    " << p.verdict << "\n";
   }
+  const SupervisorMetrics& v = m.supervisor;
+  s << "  supervisor          " << printf_string("armed %.3f s, contact mode %.3f s, disarmed %.3f s", v.time_armed_s,
+                                                 v.time_in_contact_mode_s, v.time_disarmed_s);
+  std::string why;
+  for (const auto& [reason, time_s] : v.time_disarmed_by_reason_s)
+    if (time_s > 0.0) why += printf_string("%s%s %.3f s", why.empty() ? "" : ", ", reason.c_str(), time_s);
+  if (!why.empty()) s << " (" << why << ")";
+  if (v.true_contact_while_disarmed)
+    s << printf_string("; true contact while disarmed from %.3f s (%s)", v.first_contact_while_disarmed_s,
+                       v.disarm_reason_at_first_contact.c_str());
+  s << "\n";
+  const LimitMetrics& l = m.limits;
+  if (!l.max_velocity_ratio.empty()) {
+    std::size_t fastest = 0, longest = 0;
+    for (std::size_t i = 0; i < l.max_velocity_ratio.size(); ++i) {
+      if (l.max_velocity_ratio[i] > l.max_velocity_ratio[fastest]) fastest = i;
+      if (l.time_at_torque_limit_s[i] > l.time_at_torque_limit_s[longest]) longest = i;
+    }
+    s << "  limits              " << printf_string("velocity up to %.2f x the URDF limit (q%zu)", l.max_velocity_ratio[fastest], fastest + 1);
+    if (l.time_at_torque_limit_s[longest] > 0.0)
+      s << printf_string(", at a torque limit %.3f s (q%zu, %.3f s on end)", l.time_at_torque_limit_s[longest],
+                         longest + 1, l.longest_at_torque_limit_s[longest]);
+    else
+      s << ", no torque limit reached";
+    int hits = 0;
+    for (int h : l.joint_limit_hits) hits += h;
+    s << printf_string(", %d position-limit hit%s", hits, hits == 1 ? "" : "s") << "\n";
+  }
   if (m.speed_limit.enabled)
     s << "  speed limit         on: slower than planned for " << printf_string("%.3f s", m.speed_limit.time_limited_s)
       << printf_string(", rate down to %.3f", m.speed_limit.min_rate) << "\n";
+  for (const std::string& w : m.warnings) s << "  warning: " << w << "\n";
   s << "  verdict             " << (m.pass ? "PASS" : "FAIL");
   if (record.scenario != nullptr)
     s << " (" << record.scenario->expect.size() << " expectation"
-      << (record.scenario->expect.size() == 1 ? "" : "s") << ")";
+      << (record.scenario->expect.size() == 1 ? "" : "s") << ", " << m.checks.size() << " verdict rules)";
   s << "\n";
   if (!record.stop_reason.empty() && m.diverged.empty()) s << "    " << record.stop_reason << "\n";
   for (const std::string& f : m.failed_expectations) s << "    failed: " << f << "\n";

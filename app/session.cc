@@ -64,6 +64,7 @@ Session::Session(const Scenario& scenario)
   samples_.reserve(periods_total_ + 1);
   safety_ = std::make_unique<SafetyRecorder>(scenario_, plant_->world(), periods_total_);
   last_sample_.q_rad.setZero(n);
+  last_sample_.q_dot_rad_per_s.setZero(n);
   last_sample_.q_d_rad = last_sample_.theta_j_rad = last_sample_.tau_m_Nm = last_sample_.tau_c_Nm =
       last_sample_.q_rad;
   last_sample_.tau_el_true_Nm = last_sample_.tau_el_hat_Nm = last_sample_.tau_ext_hat_Nm = last_sample_.q_rad;
@@ -157,6 +158,7 @@ void Session::record(const ControlOutput& control, const SupervisorState& superv
   Sample s;
   s.t_s = truth.time_s;
   s.q_rad = truth.q_rad;
+  s.q_dot_rad_per_s = truth.q_dot_rad_per_s;
   s.q_d_rad = reference.q_d_rad;
   s.theta_j_rad = truth.theta_j_rad;
   s.tau_m_Nm = supervision.tau_m_Nm;
@@ -175,8 +177,16 @@ void Session::record(const ControlOutput& control, const SupervisorState& superv
   s.trajectory_finished = reference.finished;
   if (speed_limiter_) s.speed_allowed_m_per_s = speed_limiter_->state().allowed_m_per_s;
   // True contact force on the arm from obstacles (not arm-payload contacts of a grasp).
-  const std::vector<BodyInfo>& bodies = plant_->world().bodies();
+  const World& world = plant_->world();
+  const std::vector<BodyInfo>& bodies = world.bodies();
+  // The arm's side: its links, what it holds and its own base.
+  const auto arm_side = [&](BodyId b) { return bodies[b].kind != BodyInfo::Kind::kObstacle || world.is_grasped(b); };
+  const auto payload = [&](BodyId b) {
+    return std::find(event_bodies_.begin(), event_bodies_.end(), b) != event_bodies_.end();
+  };
   for (const ContactPoint& c : truth.contacts) {
+    const bool a_side = arm_side(c.body_a), b_side = arm_side(c.body_b);
+    if (a_side != b_side && !payload(a_side ? c.body_b : c.body_a)) s.obstacle_contact = true;
     const bool a_arm = bodies[c.body_a].kind == BodyInfo::Kind::kLink;
     const bool b_arm = bodies[c.body_b].kind == BodyInfo::Kind::kLink;
     if (a_arm == b_arm) continue;
@@ -217,11 +227,11 @@ const Metrics& Session::finish() {
     m.speed_limit.segment_rates = speed_limiter_->segment_rates();
   }
   compute_safety_metrics(scenario_, *safety_, samples_, &m);
+  compute_supervisor_metrics(samples_, scenario_.control_period_s, &m);
+  compute_limit_metrics(samples_, robot_, scenario_.control_period_s, &m);
   check_expectations(scenario_.expect, &m);
-  if (!m.diverged.empty()) {
-    m.pass = false;
-    m.failed_expectations.insert(m.failed_expectations.begin(), m.diverged);
-  }
+  // The phantoms, the supervisor, the limits and the divergence (docs/safety.md).
+  apply_verdict_rules(&m);
   return m;
 }
 

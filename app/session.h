@@ -33,7 +33,7 @@ namespace seabed {
 // One control period as recorded (every period; preallocated for the run).
 struct Sample {
   double t_s = 0.0;
-  JointVector q_rad, q_d_rad, theta_j_rad, tau_m_Nm, tau_c_Nm, tau_el_true_Nm, tau_el_hat_Nm,
+  JointVector q_rad, q_dot_rad_per_s, q_d_rad, theta_j_rad, tau_m_Nm, tau_c_Nm, tau_el_true_Nm, tau_el_hat_Nm,
       tau_ext_hat_Nm;
   Eigen::Vector3d f_ext_hat_N = Eigen::Vector3d::Zero();
   Eigen::Vector3d f_contact_true_N = Eigen::Vector3d::Zero();  // on the arm, summed
@@ -44,6 +44,10 @@ struct Sample {
   DisarmReason disarm_reason = DisarmReason::kNone;
   bool f_ext_valid = true;            // the Cartesian estimate is valid (ControlOutput)
   bool in_contact = false;                                       // true contact of arm and obstacle
+  // A link or a grasped body touches an obstacle or a phantom (a payload the
+  // scenario grasps does not count, held or not): the true contact the
+  // verdict's "contact while disarmed" rule looks at (docs/safety.md).
+  bool obstacle_contact = false;
   // The speed limit (safety.speed_limit): the trajectory's time rate and the
   // normal speed it allowed toward the zone that bound (-1: none near).
   double time_rate = 1.0;

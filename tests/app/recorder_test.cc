@@ -106,7 +106,7 @@ TEST(TimeseriesCsv, HasTheHeaderForTheJointCountEvenWithNoSamples) {
             "tau_c1_Nm,tau_c2_Nm,tau_el_hat1_Nm,tau_el_hat2_Nm,tau_el_true1_Nm,tau_el_true2_Nm,"
             "tau_ext_hat1_Nm,tau_ext_hat2_Nm,f_ext_hat_x_N,f_ext_hat_y_N,f_ext_hat_z_N,f_contact_x_N,"
             "f_contact_y_N,f_contact_z_N,tool_x_m,tool_y_m,tool_z_m,tool_d_x_m,tool_d_y_m,tool_d_z_m,"
-            "contact_mode,in_contact,time_rate,speed_allowed_m_per_s\n");
+            "contact_mode,in_contact,time_rate,speed_allowed_m_per_s,supervisor_mode,disarm_reason,f_ext_valid\n");
 }
 
 TEST(TimeseriesCsv, WritesNumbersThatReadBackExactly) {
@@ -116,13 +116,15 @@ TEST(TimeseriesCsv, WritesNumbersThatReadBackExactly) {
                          &s.tau_el_hat_Nm, &s.tau_ext_hat_Nm})
     *v = JointVector::Constant(1, 1.0 / 3.0);
   s.contact_mode = true;
+  s.supervisor_mode = SupervisorMode::kContact;
   std::ostringstream csv;
   write_timeseries_csv({s}, 1, 1, &csv);
   const std::string row = csv.str().substr(csv.str().find('\n') + 1);
   EXPECT_EQ(std::stod(row.substr(0, row.find(','))), s.t_s);
   EXPECT_EQ(row.substr(0, row.find(',')), "0.30000000000000004");
   EXPECT_NE(row.find(",0.3333333333333333,"), std::string::npos) << row;
-  EXPECT_EQ(row.substr(row.size() - 10), ",1,0,1,-1\n");  // contact_mode, in_contact, time_rate, speed_allowed
+  // contact_mode, in_contact, time_rate, speed_allowed, supervisor_mode, disarm_reason (none), f_ext_valid
+  EXPECT_EQ(row.substr(row.size() - 21), ",1,0,1,-1,contact,,1\n");
 }
 
 // A phantom whose name holds a comma and a quote: its columns are quoted as

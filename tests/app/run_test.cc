@@ -30,8 +30,11 @@ constexpr double kPeriod_s = 1e-3;
 constexpr int kFixtureExpectations = 3;
 constexpr int kDof = 4;
 // t, 8 joint quantities, 4 vectors of 3, contact_mode, in_contact, time_rate,
-// speed_allowed_m_per_s (the fixture has no phantom and grasps nothing).
-constexpr int kCsvColumns = 1 + 8 * kDof + 4 * 3 + 2 + 2;
+// speed_allowed_m_per_s, supervisor_mode, disarm_reason, f_ext_valid (the
+// fixture has no phantom and grasps nothing).
+constexpr int kCsvColumns = 1 + 8 * kDof + 4 * 3 + 2 + 2 + 3;
+// The verdict rules' testcases in junit.xml (app/metrics.h, apply_verdict_rules).
+constexpr int kVerdictRules = 4;
 
 std::string read(const fs::path& path) { return testing::read_file(path); }
 
@@ -129,7 +132,8 @@ TEST_F(RunCommand, MetricsJsonHasEveryKeyOfTheDesignContract) {
 TEST_F(RunCommand, APhantomRunReportsItsSafetyVerdictInMetricsAndReport) {
   const fs::path scenario = kRoot / "assets/scenarios/head_impact.json";
   const CliResult r = run_seabed({"run", scenario.string(), "--out", (dir_ / "h").string()}, dir_);
-  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;  // no pass expectation: the head verdict fails
+  // No expectation on it, yet the head over its limit fails the run.
+  ASSERT_EQ(r.exit_code, 1) << r.out << r.err;
   const json m = json::parse(read(dir_ / "h/metrics.json"));
   ASSERT_EQ(m["safety"].size(), 1u);
   const json& s = m["safety"][0];
@@ -152,7 +156,7 @@ TEST_F(RunCommand, APhantomRunReportsItsSafetyVerdictInMetricsAndReport) {
 TEST_F(RunCommand, APhantomRunWritesThePhantomsTrackAndItsContactEvents) {
   const fs::path scenario = kRoot / "assets/scenarios/head_impact.json";
   const CliResult r = run_seabed({"run", scenario.string(), "--out", (dir_ / "p").string()}, dir_);
-  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  ASSERT_EQ(r.exit_code, 1) << r.out << r.err;  // the head over its limit
   const json m = json::parse(read(dir_ / "p/metrics.json"));
   const json& s = m["safety"][0];
   for (const char* key : {"arm_effective_mass_kg", "reduced_mass_kg", "predicted_force_N",
@@ -241,6 +245,9 @@ TEST_F(RunCommand, TimeseriesCsvHasAHeaderWithUnitsAndOneRowPerControlPeriod) {
   EXPECT_EQ(header[46], "in_contact");
   EXPECT_EQ(header[47], "time_rate");
   EXPECT_EQ(header[48], "speed_allowed_m_per_s");
+  EXPECT_EQ(header[49], "supervisor_mode");
+  EXPECT_EQ(header[50], "disarm_reason");
+  EXPECT_EQ(header[51], "f_ext_valid");
   const auto periods = static_cast<std::size_t>(std::llround(kFixtureDuration_s / kPeriod_s));
   ASSERT_EQ(rows.size() - 1, periods);
   for (std::size_t k = 1; k < rows.size(); ++k)
@@ -271,12 +278,13 @@ TEST_F(RunCommand, JunitXmlParsesWithOneTestcasePerExpectationAndOneForTheRun) {
     EXPECT_STREQ(c->Attribute("classname"), "pick_short.extended");
     if (c->FirstChildElement("failure") != nullptr) ++failures;
   }
-  EXPECT_EQ(cases, kFixtureExpectations + 1);
+  EXPECT_EQ(cases, kFixtureExpectations + 1 + kVerdictRules);
   EXPECT_EQ(failures, 0);
   EXPECT_EQ(names.front(), "run completes");
+  EXPECT_EQ(names[1], "no phantom over its ISO/TS 15066 limit");
   // The expectation's text, with its '<' escaped in the file and read back.
-  EXPECT_EQ(names[1], "contact.max_true_force_N < 40");
-  EXPECT_STREQ(suite->Attribute("tests"), std::to_string(kFixtureExpectations + 1).c_str());
+  EXPECT_EQ(names[1 + kVerdictRules], "contact.max_true_force_N < 40");
+  EXPECT_STREQ(suite->Attribute("tests"), std::to_string(kFixtureExpectations + 1 + kVerdictRules).c_str());
   EXPECT_STREQ(suite->Attribute("failures"), "0");
 }
 
@@ -430,6 +438,135 @@ TEST_F(RunCommand, SigintStopsTheRunAndLeavesAReadableIncompleteRecord) {
   TiXmlDocument doc;
   ASSERT_TRUE(doc.Parse(read(dir_ / "int/junit.xml").c_str())) << doc.ErrorDesc();
   EXPECT_NE(read(dir_ / "int/junit.xml").find("interrupted by SIGINT"), std::string::npos);
+}
+
+// --- the verdict rules (docs/safety.md, "The verdict") ------------------------
+
+const fs::path kHandClamp = kRoot / "assets/scenarios/hand_clamp.json";
+// The clamp without its expectations and before its lift: only the verdict rules judge it.
+const std::vector<std::string> kClampOnly = {"--set", "duration_s=4", "--set", "expect={}"};
+
+std::vector<std::string> hand_clamp_run(const fs::path& out, std::vector<std::string> more) {
+  std::vector<std::string> args = {"run", kHandClamp.string(), "--out", out.string()};
+  args.insert(args.end(), kClampOnly.begin(), kClampOnly.end());
+  args.insert(args.end(), more.begin(), more.end());
+  return args;
+}
+
+const json* check_named(const json& metrics, const std::string& name) {
+  for (const json& c : metrics["checks"])
+    if (c["name"] == name) return &c;
+  return nullptr;
+}
+
+bool any_starts_with(const json& texts, const std::string& prefix) {
+  for (const json& t : texts)
+    if (t.get<std::string>().rfind(prefix, 0) == 0) return true;
+  return false;
+}
+
+// Issue 11, case 5: a push on link3 (100 N down for 0.5 s, as a viewer's drag)
+// drives the gripper into the clamped hand far over its limit. No expectation
+// is on the phantom, yet the run fails, exit 1, with the phantom named in
+// metrics.json, junit.xml and the summary. Without the push the phantom passes.
+TEST_F(RunCommand, APushThroughTheClampedHandFailsTheRunWithThePhantomAsTheReason) {
+  const CliResult pushed = run_seabed(
+      hand_clamp_run(dir_ / "push", {"--set", R"(disturbances=[{"body": "link3", "force_N": [0, 0, -100],
+                                                              "start_s": 3.0, "end_s": 3.5}])"}),
+      dir_);
+  EXPECT_EQ(pushed.exit_code, 1) << pushed.out << pushed.err;
+  const json m = json::parse(read(dir_ / "push/metrics.json"));
+  EXPECT_EQ(m["verdict"], "fail");
+  ASSERT_EQ(m["safety"].size(), 1u);
+  EXPECT_EQ(m["safety"][0]["pass"], false);
+  EXPECT_GT(m["safety"][0]["peak_force_N"].get<double>(), m["safety"][0]["transient_limit_N"].get<double>());
+  EXPECT_TRUE(any_starts_with(m["failed_expectations"], "ISO/TS 15066 limit exceeded: phantom hand (hand)"))
+      << m["failed_expectations"].dump();
+  const json* iso = check_named(m, "no phantom over its ISO/TS 15066 limit");
+  ASSERT_NE(iso, nullptr) << m["checks"].dump();
+  EXPECT_EQ((*iso)["pass"], false);
+  EXPECT_NE(pushed.out.find("failed: ISO/TS 15066 limit exceeded: phantom hand"), std::string::npos) << pushed.out;
+  TiXmlDocument doc;
+  ASSERT_TRUE(doc.Parse(read(dir_ / "push/junit.xml").c_str())) << doc.ErrorDesc();
+  bool junit_names_it = false;
+  for (const TiXmlElement* c = doc.RootElement()->FirstChildElement("testsuite")->FirstChildElement("testcase");
+       c != nullptr; c = c->NextSiblingElement("testcase"))
+    if (std::string(c->Attribute("name")) == "no phantom over its ISO/TS 15066 limit" &&
+        c->FirstChildElement("failure") != nullptr)
+      junit_names_it = std::string(c->FirstChildElement("failure")->Attribute("message")).find("phantom hand") !=
+                       std::string::npos;
+  EXPECT_TRUE(junit_names_it) << read(dir_ / "push/junit.xml");
+
+  const CliResult calm = run_seabed(hand_clamp_run(dir_ / "calm", {}), dir_);
+  ASSERT_LE(calm.exit_code, 1) << calm.out << calm.err;
+  const json c = json::parse(read(dir_ / "calm/metrics.json"));
+  EXPECT_EQ(c["safety"][0]["pass"], true);
+  EXPECT_EQ((*check_named(c, "no phantom over its ISO/TS 15066 limit"))["pass"], true);
+}
+
+// Issue 11, case 1: with a 5 deg motor-offset error the biased estimate puts
+// the supervisor in contact mode at once; the trajectory moves the reference
+// away, it leaves contact mode and stays disarmed (leaving_contact: the
+// estimate never falls to the release level), so the clamp of the hand goes
+// unsupervised. The run fails on that, naming the reason; the time of the
+// first such contact is the first period of timeseries.csv that is disarmed
+// and in contact (no grasped payload here, so in_contact is the obstacle
+// contact the rule looks at). Needs a supervisor that stays disarmed under
+// this bias; should a re-arm policy lift that, use a case that still disarms.
+TEST_F(RunCommand, ATrueContactWhileTheSupervisorIsDisarmedFailsTheRun) {
+  const CliResult r =
+      run_seabed(hand_clamp_run(dir_ / "bias", {"--set", "model_errors.motor_offset_deg=5"}), dir_);
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  const json m = json::parse(read(dir_ / "bias/metrics.json"));
+  EXPECT_EQ(m["verdict"], "fail");
+  const json& v = m["supervisor"];
+  ASSERT_EQ(v["true_contact_while_disarmed"], true) << v.dump();
+  const std::string reason = v["disarm_reason_at_first_contact"];
+  EXPECT_NE(reason, "switched_off");
+  EXPECT_GT(v["time_contact_while_disarmed_s"][reason].get<double>(), 0.0);
+  const json* rule = check_named(m, "no true contact while the supervisor was disarmed");
+  ASSERT_NE(rule, nullptr);
+  EXPECT_EQ((*rule)["pass"], false);
+  EXPECT_NE((*rule)["reason"].get<std::string>().find("(" + reason + ")"), std::string::npos) << (*rule)["reason"];
+  EXPECT_TRUE(any_starts_with(m["failed_expectations"], "true contact while the supervisor was disarmed"));
+  EXPECT_NE(r.out.find("true contact while disarmed from"), std::string::npos) << r.out;
+
+  // Independently, from the CSV.
+  const std::vector<std::string> rows = lines(read(dir_ / "bias/timeseries.csv"));
+  const std::vector<std::string> header = split(rows.at(0), ',');
+  const auto column = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  const std::size_t mode = column("supervisor_mode"), why = column("disarm_reason"), touch = column("in_contact");
+  ASSERT_LT(touch, header.size());
+  double first = -1.0, disarmed_s = 0.0;
+  for (std::size_t k = 1; k < rows.size(); ++k) {
+    const std::vector<std::string> cells = split(rows[k], ',');
+    if (cells[mode] != "disarmed") continue;
+    EXPECT_EQ(cells[why].empty(), false) << "row " << k << ": disarmed without a reason";
+    disarmed_s += kPeriod_s;
+    if (first < 0.0 && cells[touch] == "1") {
+      first = std::stod(cells[0]);
+      EXPECT_EQ(cells[why], reason);
+    }
+  }
+  EXPECT_EQ(first, v["first_contact_while_disarmed_s"].get<double>());
+  EXPECT_NEAR(disarmed_s, v["time_disarmed_s"].get<double>(), 1e-9);
+}
+
+// A supervisor the scenario switched off is the user's choice: the contact it
+// did not watch is a warning, not a failure (the basic controller presses the
+// hand with its bounded integral, under every limit).
+TEST_F(RunCommand, AContactWithTheSupervisorSwitchedOffWarnsButDoesNotFail) {
+  const CliResult r = run_seabed(
+      hand_clamp_run(dir_ / "off", {"--set", "control.contact_mode=false", "--controller", "basic"}), dir_);
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  const json m = json::parse(read(dir_ / "off/metrics.json"));
+  EXPECT_EQ(m["supervisor"]["true_contact_while_disarmed"], true);
+  EXPECT_EQ(m["supervisor"]["disarm_reason_at_first_contact"], "switched_off");
+  EXPECT_EQ((*check_named(m, "no true contact while the supervisor was disarmed"))["pass"], true);
+  EXPECT_TRUE(any_starts_with(m["warnings"], "the supervisor was switched off")) << m["warnings"].dump();
+  EXPECT_NE(r.out.find("warning: the supervisor was switched off"), std::string::npos) << r.out;
 }
 
 }  // namespace

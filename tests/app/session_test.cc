@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "app/scenario_loader.h"
 #include "support/allocation_counter.h"
 
@@ -107,6 +110,117 @@ TEST(Session, AppliesLiveParametersAndRefusesInvalidOnes) {
   EXPECT_NE(live.apply_live_params(bad, g), "");
   EXPECT_DOUBLE_EQ(live.supervisor().params().hysteresis_N, p.hysteresis_N);
   EXPECT_DOUBLE_EQ(live.controller().gains().k_q_Nm_per_rad(0), 7.0);
+}
+
+// --- the arm against its limits (metrics.json `limits`, the verdict rules) ----
+
+struct LimitFigures {
+  std::vector<double> at_torque_limit_s, longest_at_torque_limit_s, max_velocity_ratio;
+  std::vector<int> velocity_entries, position_entries;
+};
+
+// The limit figures recomputed from the samples alone, written apart from
+// compute_limit_metrics: a period is at the torque limit when the command the
+// supervisor passed on is the clamp's value, |tau_m| = limit (to the stated
+// rounding share); a stretch is a run of such periods; an entry is a period
+// over the bound whose predecessor was not.
+LimitFigures recompute(const std::vector<Sample>& samples, const RobotDescription& robot, double period_s) {
+  LimitFigures f;
+  const JointVector torque = robot.torque_limits();
+  for (int i = 0; i < robot.dof(); ++i) {
+    const JointDescription& joint = robot.joints[static_cast<std::size_t>(i)];
+    std::vector<char> at, fast, edge;
+    double ratio = 0.0;
+    for (const Sample& s : samples) {
+      at.push_back(std::abs(std::abs(s.tau_m_Nm(i)) - torque(i)) <= kTorqueLimitTolerance * torque(i));
+      ratio = std::max(ratio, std::abs(s.q_dot_rad_per_s(i)) / joint.velocity_limit_rad_per_s);
+      fast.push_back(std::abs(s.q_dot_rad_per_s(i)) > kVelocityLimitMargin * joint.velocity_limit_rad_per_s);
+      edge.push_back(std::min(s.q_rad(i) - joint.lower_rad, joint.upper_rad - s.q_rad(i)) <= kJointLimitTolerance_rad);
+    }
+    const auto entries = [](const std::vector<char>& on) {
+      int n = 0;
+      for (std::size_t k = 0; k < on.size(); ++k) n += on[k] && (k == 0 || !on[k - 1]);
+      return n;
+    };
+    std::size_t longest = 0, count = 0, run = 0;
+    for (char a : at) {
+      run = a ? run + 1 : 0;
+      count += a ? 1 : 0;
+      longest = std::max(longest, run);
+    }
+    f.at_torque_limit_s.push_back(static_cast<double>(count) * period_s);
+    f.longest_at_torque_limit_s.push_back(static_cast<double>(longest) * period_s);
+    f.max_velocity_ratio.push_back(ratio);
+    f.velocity_entries.push_back(entries(fast));
+    f.position_entries.push_back(entries(edge));
+  }
+  return f;
+}
+
+const VerdictCheck* find_check(const Metrics& m, const std::string& name) {
+  for (const VerdictCheck& c : m.checks)
+    if (c.name == name) return &c;
+  return nullptr;
+}
+
+// A 35 N push sideways on the gripper (0.5 s, as a viewer's mouse push) throws
+// the wrist far over its 3 rad/s and joint 3 into its position limit: the run
+// goes on (no divergence: that is 30x the limit), the metrics agree with the
+// samples, and the velocity rule fails the run.
+TEST(Session, APushOverTheVelocityLimitFailsTheVerdictAndTheLimitMetricsAgreeWithTheSamples) {
+  Session session(pick({"duration_s=2.5", "expect={}",
+                        R"(disturbances=[{"body": "link4", "force_N": [-35, 0, 0], "point_m": [0, 0.1, 0],
+                                          "start_s": 1.0, "end_s": 1.5}])"}));
+  const Metrics& m = session.run();
+  EXPECT_EQ(m.diverged, "");
+  const RobotDescription robot = load_robot_description(session.scenario().robot);
+  const LimitFigures f = recompute(session.samples(), robot, session.scenario().control_period_s);
+  const LimitMetrics& l = m.limits;
+  for (int i = 0; i < robot.dof(); ++i) {
+    SCOPED_TRACE("joint " + std::to_string(i + 1));
+    EXPECT_NEAR(l.time_at_torque_limit_s[i], f.at_torque_limit_s[i], 1e-9);
+    EXPECT_NEAR(l.longest_at_torque_limit_s[i], f.longest_at_torque_limit_s[i], 1e-9);
+    EXPECT_EQ(l.max_velocity_ratio[i], f.max_velocity_ratio[i]);
+    EXPECT_EQ(l.velocity_limit_exceedances[i], f.velocity_entries[i]);
+    EXPECT_EQ(l.joint_limit_hits[i], f.position_entries[i]);
+  }
+  // What the push does, so that the figures above are not all zeros.
+  EXPECT_GT(f.max_velocity_ratio[3], 5.0);
+  EXPECT_GT(f.velocity_entries[3], 0);
+  EXPECT_GT(f.position_entries[2], 0);
+  const VerdictCheck* fast = find_check(m, "joint velocities within the URDF limits");
+  ASSERT_NE(fast, nullptr);
+  EXPECT_FALSE(fast->pass);
+  EXPECT_NE(fast->reason.find("joint 4 at "), std::string::npos) << fast->reason;
+  EXPECT_FALSE(m.pass);
+  // Without the push the arm stays within every limit and the run passes.
+  Session calm(pick({"duration_s=2.5", "expect={}"}));
+  const Metrics& c = calm.run();
+  EXPECT_TRUE(find_check(c, "joint velocities within the URDF limits")->pass);
+  EXPECT_LT(*std::max_element(c.limits.max_velocity_ratio.begin(), c.limits.max_velocity_ratio.end()), 1.0);
+  EXPECT_TRUE(c.pass) << (c.failed_expectations.empty() ? "" : c.failed_expectations.front());
+}
+
+// The extended controller without contact mode presses on against the
+// clamped hand until the wrist's 3 Nm limit stops it (docs/safety.md) and
+// holds it there for seconds: over the 0.5 s margin, the run fails; the
+// stretch is the samples' longest run at the limit.
+TEST(Session, ATorqueLimitHeldPastTheMarginFailsTheVerdict) {
+  Session session(load_scenario(std::string(SEABED_SOURCE_ROOT) + "/assets/scenarios/hand_clamp.json",
+                                {"duration_s=4", "expect={}", "control.contact_mode=false"}));
+  const Metrics& m = session.run();
+  const RobotDescription robot = load_robot_description(session.scenario().robot);
+  const LimitFigures f = recompute(session.samples(), robot, session.scenario().control_period_s);
+  for (int i = 0; i < robot.dof(); ++i) {
+    EXPECT_NEAR(m.limits.time_at_torque_limit_s[i], f.at_torque_limit_s[i], 1e-9) << "joint " << i + 1;
+    EXPECT_NEAR(m.limits.longest_at_torque_limit_s[i], f.longest_at_torque_limit_s[i], 1e-9) << "joint " << i + 1;
+  }
+  EXPECT_GT(f.longest_at_torque_limit_s[3], kTorqueLimitTimeMargin_s);
+  const VerdictCheck* held = find_check(m, "no joint held at its torque limit");
+  ASSERT_NE(held, nullptr);
+  EXPECT_FALSE(held->pass);
+  EXPECT_NE(held->reason.find("joint 4 held at its 3.00 Nm limit"), std::string::npos) << held->reason;
+  EXPECT_FALSE(m.pass);
 }
 
 }  // namespace
