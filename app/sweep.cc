@@ -206,7 +206,8 @@ const char* const kMetricColumns[] = {
     "detection.detection_delay_s", "detection.peak_force_before_detection_N",
     "detection.false_triggers", "safety.peak_force_N", "safety.quasi_static_force_N",
     "safety.pass",
-    "sim_time_s",               "verdict",                  "failed_expectations",
+    "sim_time_s",               "iso_verdict",              "verdict",
+    "failed_expectations",
     "wall_time_s"};
 
 std::vector<std::string> csv_header(const SweepSpec& spec) {
@@ -368,6 +369,7 @@ std::vector<std::string> row_of(const SweepSpec& spec, std::size_t run, const Me
   r.push_back(shortest(held));
   r.push_back(m->safety.empty() ? "" : (safe ? "1" : "0"));
   r.push_back(shortest(m->sim_time_s));
+  r.push_back(m->safety.empty() ? "none" : (safe ? "pass" : "fail"));
   r.push_back(m->pass ? "pass" : "fail");
   std::string failed;
   for (const std::string& f : m->failed_expectations) failed += (failed.empty() ? "" : "; ") + f;
@@ -400,11 +402,11 @@ std::string sweep_html(const CsvTable& table, const std::string& title) {
     << "<section><h2>Runs</h2><table><thead><tr>";
   for (const std::string& c : table.header) h << "<th>" << escape_markup(c) << "</th>";
   h << "</tr></thead><tbody>\n";
-  const std::size_t verdict_column = table.header.size() - 3;
+  const std::size_t verdict_column = table.header.size() - 3, iso_column = verdict_column - 1;
   for (const auto& [index, fields] : table.rows) {
     h << "<tr>";
     for (std::size_t i = 0; i < fields.size(); ++i) {
-      const bool verdict = i == verdict_column;
+      const bool verdict = i == verdict_column || (i == iso_column && (fields[i] == "pass" || fields[i] == "fail"));
       h << (verdict ? (fields[i] == "pass" ? "<td class=\"pass\">" : "<td class=\"fail\">") : "<td>")
         << escape_markup(fields[i]) << "</td>";
     }
@@ -676,11 +678,16 @@ int sweep_command(const SweepOptions& options) {
   fs::path html_path = csv_path;
   html_path.replace_extension(".html");
   write_text_file(html_path, sweep_html(table, scenario_name));
-  int failed = 0;
-  for (const auto& [index, fields] : table.rows) failed += fields[fields.size() - 3] == "pass" ? 0 : 1;
-  std::printf("seabed sweep: %zu runs in %s (%d not passing), summary in %s\n", table.rows.size(),
-              csv_path.string().c_str(), failed, html_path.string().c_str());
-  return errors > 0 ? 1 : 0;
+  int failed = 0, unsafe = 0;
+  for (const auto& [index, fields] : table.rows) {
+    failed += fields[fields.size() - 3] == "pass" ? 0 : 1;
+    unsafe += fields[fields.size() - 4] == "fail" ? 1 : 0;
+  }
+  std::printf("seabed sweep: %zu runs in %s (%d not passing, %d over an ISO/TS 15066 limit), summary in %s\n",
+              table.rows.size(), csv_path.string().c_str(), failed, unsafe, html_path.string().c_str());
+  // As `seabed run`: a run that does not pass (its verdict rules, its
+  // expectations, or it could not be run) fails the sweep.
+  return failed > 0 || errors > 0 ? 1 : 0;
 }
 
 int sweep_merge_command(const fs::path& out, const std::vector<fs::path>& inputs) {

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -299,6 +300,72 @@ TEST_F(SweepCommand, BadShardOptionsExitTwo) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--shard-count"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "o"));
+}
+
+// A CSV line's fields (quoted fields as RFC 4180 quotes them).
+std::vector<std::string> csv_fields(const std::string& line) {
+  std::vector<std::string> fields(1);
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted && c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+      fields.back() += '"';
+      ++i;
+    } else if (c == '"') {
+      quoted = !quoted;
+    } else if (c == ',' && !quoted) {
+      fields.emplace_back();
+    } else {
+      fields.back() += c;
+    }
+  }
+  return fields;
+}
+
+// Issue 11, case 6: a sweep over a push on link3 into the clamped hand, none
+// and 100 N. The pushed run's phantom fails its ISO/TS 15066 limit: its row
+// says so in iso_verdict and verdict (no expectation is on the phantom), the
+// totals count it and the sweep exits 1. The calm run passes both.
+TEST_F(SweepCommand, ARunWhosePhantomFailsItsIsoLimitFailsItsRowAndTheSweep) {
+  const fs::path sweep = dir_ / "push.json";
+  std::ofstream(sweep) << R"({
+    "scenario": ")" << (kRoot / "assets/scenarios/hand_clamp.json").string() << R"(",
+    "overrides": {"duration_s": 4, "expect": {}},
+    "grid": {"disturbances": [[], [{"body": "link3", "force_N": [0, 0, -100], "start_s": 3.0, "end_s": 3.5}]]}
+  })";
+  const testing::CliResult r = seabed({"sweep", sweep.string(), "--jobs", "2", "--out", (dir_ / "s").string()});
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  EXPECT_NE(r.out.find("(1 not passing, 1 over an ISO/TS 15066 limit)"), std::string::npos) << r.out;
+  const std::vector<std::string> rows = split_lines(testing::read_file(dir_ / "s/sweep.csv"));
+  ASSERT_EQ(rows.size(), 3u);
+  const std::vector<std::string> header = csv_fields(rows[0]);
+  const auto column = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  const std::size_t iso = column("iso_verdict"), verdict = column("verdict"), safe = column("safety.pass"),
+                    failed = column("failed_expectations");
+  ASSERT_LT(failed, header.size()) << rows[0];
+  const std::vector<std::string> calm = csv_fields(rows[1]), pushed = csv_fields(rows[2]);
+  ASSERT_EQ(calm.size(), header.size());
+  ASSERT_EQ(pushed.size(), header.size());
+  EXPECT_EQ(calm[iso], "pass");
+  EXPECT_EQ(calm[safe], "1");
+  EXPECT_EQ(calm[verdict], "pass") << calm[failed];
+  EXPECT_EQ(pushed[iso], "fail");
+  EXPECT_EQ(pushed[safe], "0");
+  EXPECT_EQ(pushed[verdict], "fail");
+  EXPECT_NE(pushed[failed].find("ISO/TS 15066 limit exceeded: phantom hand"), std::string::npos) << pushed[failed];
+}
+
+// Without phantoms the ISO verdict is "none" (the fixture's grid of four).
+TEST_F(SweepCommand, TheIsoVerdictIsNoneWithoutPhantoms) {
+  ASSERT_EQ(seabed({"sweep", kGrid.string(), "--jobs", "2", "--out", (dir_ / "g").string()}).exit_code, 0);
+  const std::vector<std::string> rows = split_lines(testing::read_file(dir_ / "g/sweep.csv"));
+  const std::vector<std::string> header = csv_fields(rows.at(0));
+  const std::size_t iso =
+      static_cast<std::size_t>(std::find(header.begin(), header.end(), "iso_verdict") - header.begin());
+  ASSERT_LT(iso, header.size());
+  for (std::size_t k = 1; k < rows.size(); ++k) EXPECT_EQ(csv_fields(rows[k])[iso], "none") << rows[k];
 }
 
 }  // namespace
