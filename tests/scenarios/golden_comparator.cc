@@ -23,8 +23,10 @@ constexpr Rule kRules[] = {
     {"*_m_per_s", 0.02, 1e-3, "a speed"},
     {"*_N_per_s", 0.05, 1e-4, "the drift of a force"},
     {"*_Nm_per_s", 0.05, 1e-5, "the drift of a torque"},
+    {"*_rad_per_s", 0.02, 1e-4, "a joint velocity"},
     {"*_per_s", 0.05, 1e-5, "a relative drift"},
     {"*delay_s", 0.0, 0.25e-3, "a delay, in whole control periods"},
+    {"*at_torque_limit_s", 0.02, 0.25e-3, "a time at a torque limit, in whole control periods"},
     {"time_*_s", 0.02, 0.5e-3, "an accumulated duration"},
     {"*duration_s", 0.02, 0.5e-3, "an accumulated duration"},
     {"*_s", 0.0, 1.5e-3, "the time of an event"},
@@ -40,6 +42,7 @@ constexpr Rule kRules[] = {
     {"*_error", 0.05, 1e-4, "a relative error (of a force against a model)"},
     {"*_deficit", 0.05, 1e-4, "a relative deficit"},
     {"*rate*", 0.02, 1e-3, "a time rate (trajectory time per control time)"},
+    {"*_ratio", 0.02, 1e-5, "a ratio (a joint's velocity to its URDF limit)"},
 };
 
 std::string number(double v) {
@@ -50,6 +53,17 @@ std::string number(double v) {
 
 std::string signed_number(double v) { return (v >= 0.0 ? "+" : "") + number(v); }
 
+// The key a member's rule comes from: its own, or, when that matches no rule
+// (a map keyed by names), its object's.
+std::string member_key(const std::string& key, const std::string& object_key) {
+  const auto matched = [](const std::string& k) {
+    for (const Rule& r : kRules)
+      if (::fnmatch(r.pattern, k.c_str(), 0) == 0) return true;
+    return false;
+  };
+  return matched(key) || object_key.empty() ? key : object_key;
+}
+
 void compare(const json& actual, const json& golden, const std::string& pointer, const std::string& key,
              std::vector<std::string>* problems) {
   if (golden.is_object() && actual.is_object()) {
@@ -58,7 +72,7 @@ void compare(const json& actual, const json& golden, const std::string& pointer,
       if (!actual.contains(k))
         problems->push_back(pointer + "/" + k + ": in the golden file, not in the run (golden " + v.dump() + ")");
       else
-        compare(actual.at(k), v, pointer + "/" + k, k, problems);
+        compare(actual.at(k), v, pointer + "/" + k, member_key(k, key), problems);
     }
     for (const auto& [k, v] : actual.items())
       if (!golden_ignores(k) && !golden.contains(k))

@@ -6,7 +6,9 @@
 //
 // A number passes when |actual - golden| <= max(relative * |golden|, absolute).
 // The rules, first match wins (the key is the leaf's own key; an array's
-// elements use the array's key):
+// elements use the array's key; a member of an object whose own key matches
+// no rule, a map keyed by names such as supervisor.time_disarmed_by_reason_s,
+// uses the object's key):
 //
 //   key                       relative  absolute   meaning
 //   hic*                      2 %       1e-6       HIC ~ a^2.5: 2 % is 0.8 % of the acceleration (the
@@ -14,9 +16,11 @@
 //   *_m_per_s                 2 %       1 mm/s     a speed
 //   *_N_per_s                 5 %       1e-4 N/s   a drift (slope) of a force
 //   *_Nm_per_s                5 %       1e-5 Nm/s  a drift of a torque
+//   *_rad_per_s               2 %       1e-4 rad/s a joint velocity (a URDF limit)
 //   other *_per_s             5 %       1e-5 /s    a relative drift (0.001 %/s; the paper's claim
 //                                                  is < 2 %/s)
 //   *delay_s                  -         0.25 ms    a delay between two events: exact to the 1 ms period
+//   *at_torque_limit_s        2 %       0.25 ms    a time at a torque limit, whole periods (as short as 5 ms)
 //   time_*_s, *duration_s     2 %       0.5 ms     an accumulated duration, whole periods
 //   other *_s                 -         1.5 ms     the time of an event: one period of slack
 //   *_N_per_cm2               3 %       0.01 N/cm2 a pressure (force / contact area)
@@ -31,6 +35,8 @@
 //   *_error, *_deficit        5 %       1e-4       a relative error or deficit (a peak against
 //                                                  the energy model, the physics step's share)
 //   *rate*                    2 %       1e-3       a time rate (the speed limit's)
+//   *_ratio                   2 %       1e-5       a ratio (a joint's velocity to its limit; 1e-3 on
+//                                                  pick's unmoving joint 1)
 //   anything else             -         1e-9       counts, flags, indices: exact
 //
 // Why these. The safety figures (peak forces and pressures, impact speeds,

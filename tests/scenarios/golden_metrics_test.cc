@@ -341,6 +341,16 @@ TEST(GoldenComparator, RulesFollowWhatTheMetricMeans) {
   EXPECT_EQ(golden_tolerance_for("m_R_kg").rule, "*_kg");
   EXPECT_EQ(golden_tolerance_for("time_disarmed_s").rule, "time_*_s");
   EXPECT_EQ(golden_tolerance_for("joint_limit_hits").allowed(3), 1e-9);
+  EXPECT_EQ(golden_tolerance_for("longest_at_torque_limit_s").rule, "*at_torque_limit_s");
+  EXPECT_EQ(golden_tolerance_for("max_velocity_ratio").rule, "*_ratio");
+  // A map keyed by names takes its rule from the map's key: a disarm reason's
+  // time is a duration (2 %), not a count.
+  const json golden = {{"supervisor", {{"time_disarmed_by_reason_s", {{"biased_estimate", 1.0}}}}}};
+  json actual = golden;
+  actual["supervisor"]["time_disarmed_by_reason_s"]["biased_estimate"] = 1.01;
+  EXPECT_TRUE(compare_with_golden(actual, golden).empty());
+  actual["supervisor"]["time_disarmed_by_reason_s"]["biased_estimate"] = 1.1;
+  EXPECT_EQ(compare_with_golden(actual, golden).size(), 1u);
 }
 
 TEST(GoldenComparator, SaysWhichKeyMovedByHowMuchAndWhatWasAllowed) {
