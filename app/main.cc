@@ -5,7 +5,8 @@
 // (app/run_command.h); `bench` measures the performance figures
 // (app/bench_command.h).
 //
-// Exit codes: 0 success, 1 a run failed (an expectation, or the run diverged),
+// Exit codes: 0 success, 1 a run failed (an expectation, a verdict rule of
+// docs/safety.md, or the run diverged; for a sweep, one of its runs),
 // 2 bad input (the message, naming the file, the field and what was wrong, on
 // stderr), 130 a run stopped by SIGINT or SIGTERM (what it recorded is written).
 
@@ -136,7 +137,8 @@ int main(int argc, char** argv) {
   std::string run_out;
   CLI::App* run_cmd = app.add_subcommand(
       "run", "Run a scenario headless: summary on stdout; metrics.json, timeseries.csv, junit.xml "
-             "and report.html in the output folder. Exit 0: every expectation holds, 1: one fails "
+             "and report.html in the output folder. Exit 0: every expectation and verdict rule holds, "
+             "1: one fails (a phantom over its limit, a contact while disarmed, a URDF limit) "
              "or the run diverged, 2: bad input, 130: stopped by SIGINT/SIGTERM");
   run_cmd->add_option("scenario", run.scenario, "Scenario file (docs/scenarios.md)")->required();
   run_cmd->add_option("--controller", run.controller,
@@ -154,8 +156,9 @@ int main(int argc, char** argv) {
   std::string sweep_file, sweep_out;
   CLI::App* sweep_cmd = app.add_subcommand(
       "sweep", "Run a grid or random samples of a scenario's parameters in parallel, one CSV row per "
-               "run (docs/sweeps.md). Exit 0: every run of the shard is in the CSV, 1: a run could "
-               "not be run, 2: bad input, 130: stopped by SIGINT/SIGTERM (run again to resume)");
+               "run (docs/sweeps.md). Exit 0: every run of the shard is in the CSV and passes, 1: a run "
+               "fails its verdict or could not be run, 2: bad input, 130: stopped by SIGINT/SIGTERM "
+               "(run again to resume)");
   sweep_cmd->add_option("sweep", sweep_file, "Sweep file (docs/sweeps.md)");
   sweep_cmd->add_option("--jobs,-j", sweep.jobs, "Worker threads")->check(CLI::Range(1, 1024));
   sweep_cmd->add_option("--shard", sweep.shard,

@@ -41,8 +41,8 @@ std::string folder_name(const std::string& text);
 // The table `seabed run` prints.
 std::string run_summary(const RunRecord& record, const std::filesystem::path& out_dir);
 
-// The whole command; returns the exit code (0 every expectation holds, 1 one
-// failed or the run diverged, 130 stopped by a signal). Throws InputError for
+// The whole command; returns the exit code (0 every expectation and verdict
+// rule holds, 1 one failed or the run diverged, 130 stopped by a signal). Throws InputError for
 // bad input before anything is written.
 int run_command(const RunOptions& options);
 

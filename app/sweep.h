@@ -71,7 +71,8 @@ struct SweepOptions {
 };
 
 // `seabed sweep`: returns the exit code (0 every run of the shard is in the
-// CSV, 1 a run could not be run, 130 stopped by a signal); throws InputError.
+// CSV and passes, 1 a run's verdict fails or it could not be run, 130 stopped
+// by a signal); throws InputError.
 int sweep_command(const SweepOptions& options);
 
 // `seabed sweep merge OUT.csv IN.csv...`: the union of the inputs' rows, by
