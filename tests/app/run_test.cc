@@ -97,7 +97,9 @@ TEST_F(RunCommand, WritesTheFourFilesAndASummaryAndExitsZeroWhenEveryExpectation
   EXPECT_EQ(r.err, "");
   for (const char* line : {"seabed run: pick_short (extended controller)", "joint error [mrad]",
                            "Cartesian error", "planned 0.950 s", "stop point approach",
-                           "contact mode", "max true", "verdict             PASS (3 expectations)"})
+                           "contact mode", "max true", "supervisor          armed 1.000 s",
+                           "limits              velocity up to",
+                           "verdict             PASS (3 expectations, 4 verdict rules)"})
     EXPECT_NE(r.out.find(line), std::string::npos) << "missing \"" << line << "\" in\n" << r.out;
 }
 
