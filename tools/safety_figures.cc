@@ -301,7 +301,7 @@ std::string clamp_cells(const Metrics& m, bool* ok) {
   const DetectionMetrics& d = m.detection;
   const PhantomContact& c = m.safety.at(0);
   const double share = c.quasi_static_force_N / c.quasi_static_limit_N;
-  const bool good = d.detection_delay_s >= 0.0 && d.detection_delay_s <= 0.02 && share < 0.3 && m.pass;
+  const bool good = d.detection_delay_s >= 0.0 && d.detection_delay_s <= 0.02 && share < 0.3 && c.pass;
   *ok = *ok && good;
   return printf_string("%s | %.1f N | %.1f N (%.0f %%)", ms_or_never(d.detection_delay_s).c_str(),
                        d.peak_force_before_detection_N, c.quasi_static_force_N, 100.0 * share);

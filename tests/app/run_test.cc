@@ -506,18 +506,19 @@ TEST_F(RunCommand, APushThroughTheClampedHandFailsTheRunWithThePhantomAsTheReaso
   EXPECT_EQ((*check_named(c, "no phantom over its ISO/TS 15066 limit"))["pass"], true);
 }
 
-// Issue 11, case 1: with a 5 deg motor-offset error the biased estimate puts
-// the supervisor in contact mode at once; the trajectory moves the reference
-// away, it leaves contact mode and stays disarmed (leaving_contact: the
-// estimate never falls to the release level), so the clamp of the hand goes
-// unsupervised. The run fails on that, naming the reason; the time of the
-// first such contact is the first period of timeseries.csv that is disarmed
-// and in contact (no grasped payload here, so in_contact is the obstacle
-// contact the rule looks at). Needs a supervisor that stays disarmed under
-// this bias; should a re-arm policy lift that, use a case that still disarms.
+// A true contact while the supervisor is disarmed fails the run. With a 5
+// deg motor-offset error the biased estimate is over the threshold at once:
+// the re-arm policy calls that a start-up fault (started_in_contact) and
+// tares it tare_settle_s later; here that is set to 60 s, past the run, so
+// the clamp of the hand goes unsupervised. The run fails on that, naming the
+// reason; the time of the first such contact is the first period of
+// timeseries.csv that is disarmed and in contact (no grasped payload here,
+// so in_contact is the obstacle contact the rule looks at).
 TEST_F(RunCommand, ATrueContactWhileTheSupervisorIsDisarmedFailsTheRun) {
   const CliResult r =
-      run_seabed(hand_clamp_run(dir_ / "bias", {"--set", "model_errors.motor_offset_deg=5"}), dir_);
+      run_seabed(hand_clamp_run(dir_ / "bias", {"--set", "model_errors.motor_offset_deg=5", "--set",
+                                                "control.detector.tare_settle_s=60"}),
+                 dir_);
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
   const json m = json::parse(read(dir_ / "bias/metrics.json"));
   EXPECT_EQ(m["verdict"], "fail");

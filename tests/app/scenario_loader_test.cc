@@ -201,6 +201,18 @@ TEST(ScenarioLoader, ConvertsEverySectionOfTheFullFixture) {
   EXPECT_EQ(s.supervisor.release_distance_m, 0.01);
   EXPECT_EQ(s.supervisor.release_blend_s, 0.3);
   EXPECT_FALSE(s.supervisor.hold_friction);
+  EXPECT_EQ(s.supervisor.detector, DetectorKind::kHighpass);
+  EXPECT_EQ(s.supervisor.joint_contact_threshold_Nm, (JointVector(4) << 5, 5, 2.5, 1.2).finished());
+  EXPECT_EQ(s.supervisor.joint_collision_threshold_Nm, JointVector::Constant(4, 15.0));
+  EXPECT_TRUE(s.supervisor.joint_fallback);
+  EXPECT_EQ(s.supervisor.highpass_time_constant_s, 0.8);
+  EXPECT_EQ(s.supervisor.adaptive_speed_gain_Ns_per_m, 10.0);
+  EXPECT_EQ(s.supervisor.startup_window_s, 0.2);
+  EXPECT_EQ(s.supervisor.rearm_timeout_s, 0.4);
+  EXPECT_EQ(s.supervisor.tare_settle_s, 0.1);
+  EXPECT_EQ(s.supervisor.reaction, ReactionKind::kRetreat);
+  EXPECT_EQ(s.supervisor.retreat_distance_m, 0.04);
+  EXPECT_EQ(s.supervisor.retreat_time_s, 0.25);
   const ControllerGains& g = s.controller.gains;
   EXPECT_EQ(g.k_theta_Nm_per_rad, JointVector(Eigen::Vector4d(110, 120, 50, 25)));
   EXPECT_EQ(g.d_theta_Nms_per_rad, JointVector(Eigen::Vector4d::Constant(2.5)));  // one for all
