@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "app/text_format.h"
 #include "description/input_error.h"
 
 namespace seabed {
@@ -237,6 +238,22 @@ const Metrics& Session::finish() {
   check_expectations(scenario_.expect, &m);
   // The phantoms, the supervisor, the limits and the divergence (docs/safety.md).
   apply_verdict_rules(&m);
+  // What else a person would want to know: an event of the world that fired
+  // before a stop point planned ahead of it was reached (the arm lagged the
+  // plan: a grasp where the gripper is not yet), and how long the tool-force
+  // estimate was invalid (detection watched joint space then).
+  for (const GraspEvent& e : scenario_.grasps)
+    for (const StopPointRecord& stop : m.stop_points)
+      if (stop.planned_s <= e.time_s + 1e-9 && (stop.reached_s < 0.0 || stop.reached_s > e.time_s + 1e-9))
+        m.warnings.push_back(printf_string(
+            "the %s of '%s' at t = %.3f s fired before stop point '%s' (planned %.3f s) was reached (%s)",
+            e.kind == GraspEvent::Kind::kGrasp ? "grasp" : "release", e.body.c_str(), e.time_s, stop.name.c_str(),
+            stop.planned_s, stop.reached_s < 0.0 ? "never" : printf_string("at %.3f s", stop.reached_s).c_str()));
+  const auto invalid = std::count_if(samples_.begin(), samples_.end(), [](const Sample& x) { return !x.f_ext_valid; });
+  if (invalid > 0)
+    m.warnings.push_back(printf_string(
+        "the tool-force estimate was invalid (near a singular pose) for %.3f s: detection watched joint space then",
+        static_cast<double>(invalid) * scenario_.control_period_s));
   return m;
 }
 
