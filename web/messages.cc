@@ -59,6 +59,7 @@ void world_fields(const WorldFrame& w, const SceneInfo& scene, nlohmann::json* j
       p["first_over_limit_s"] = since(w.run.phantom_first_over_s[k]);
       p["last_over_limit_s"] = since(w.run.phantom_last_over_s[k]);
     }
+    if (k < w.run.phantom_over_excursions.size()) p["over_limit_excursions"] = w.run.phantom_over_excursions[k];
     if (k < w.phantom_m_R_kg.size()) {
       p["m_R_kg"] = w.phantom_m_R_kg[k];
       p["v_normal_m_per_s"] = w.phantom_v_normal_m_per_s[k];
@@ -82,6 +83,19 @@ void world_fields(const WorldFrame& w, const SceneInfo& scene, nlohmann::json* j
                     {"last_entry_s", since(r.last_entry_s)},
                     {"last_entry_false", r.last_entry_false},
                     {"last_exit_s", since(r.last_exit_s)}};
+  m["supervisor"] = {{"mode", to_string(r.supervisor_mode)},
+                     {"reason", to_string(r.disarm_reason)},
+                     {"since_s", r.mode_since_s},
+                     {"disarmed_total_s", r.disarmed_total_s}};
+  m["f_ext_valid"] = w.f_ext_valid;
+  m["alarms"] = {{"limit_exceeded_s", since(r.limit_exceeded_s)},
+                 {"limit_exceeded_phantom", r.limit_exceeded_phantom >= 0 &&
+                                                    r.limit_exceeded_phantom < static_cast<int>(scene.phantoms.size())
+                                                ? nlohmann::json(scene.phantoms[r.limit_exceeded_phantom].name)
+                                                : nlohmann::json(nullptr)},
+                 {"limit_excursions", r.limit_excursions},
+                 {"contact_while_disarmed_s", since(r.contact_while_disarmed_s)},
+                 {"contacts_while_disarmed", r.contacts_while_disarmed}};
   nlohmann::json objects = nlohmann::json::array();
   for (std::size_t k = 0; k < w.object_p_m.size() && k < scene.scenario.obstacles.size(); ++k) {
     const Eigen::Quaterniond& q = w.object_q[k];

@@ -32,7 +32,7 @@ void prepare(WorldFrame* f, int dof, std::size_t objects, std::size_t phantoms) 
 
 }  // namespace
 
-void RunFigures::reset(std::size_t phantoms) {
+void RunFigures::reset(std::size_t phantoms, bool supervisor_on) {
   first_true_contact_s = contact_mode_entered_s = last_touching_s = last_entry_s = last_exit_s = -1.0;
   last_entry_false = false;
   entries = false_entries = 0;
@@ -41,6 +41,38 @@ void RunFigures::reset(std::size_t phantoms) {
   phantom_peak_s.assign(phantoms, -1.0);
   phantom_first_over_s.assign(phantoms, -1.0);
   phantom_last_over_s.assign(phantoms, -1.0);
+  phantom_over_excursions.assign(phantoms, 0);
+  phantom_over.assign(phantoms, 0);
+  limit_exceeded_s = -1.0;
+  limit_exceeded_phantom = -1;
+  limit_excursions = 0;
+  supervisor_mode = supervisor_on ? SupervisorMode::kArmed : SupervisorMode::kDisarmed;
+  disarm_reason = supervisor_on ? DisarmReason::kNone : DisarmReason::kSwitchedOff;
+  mode_since_s = 0.0;
+  disarmed_total_s = 0.0;
+  contact_while_disarmed_s = -1.0;
+  contacts_while_disarmed = 0;
+  supervised_touch_s = -1.0;
+  contact_held = contact_counted = false;
+}
+
+void RunFigures::supervise(double t_s, double period_s, bool touching, SupervisorMode m, DisarmReason why) {
+  if (m != supervisor_mode) mode_since_s = t_s;
+  supervisor_mode = m;
+  disarm_reason = why;
+  if (m == SupervisorMode::kDisarmed) disarmed_total_s += period_s;
+  if (!touching) return;
+  // A new contact after the lookback without touch (tolerance as in add()).
+  if (supervised_touch_s < 0.0 || t_s - supervised_touch_s > kFalseTriggerLookback_s + 1e-6)
+    contact_held = contact_counted = false;
+  supervised_touch_s = t_s;
+  if (m == SupervisorMode::kContact) contact_held = true;
+  if (m != SupervisorMode::kDisarmed || why == DisarmReason::kSwitchedOff || contact_held) return;
+  if (contact_while_disarmed_s < 0.0) contact_while_disarmed_s = t_s;
+  if (!contact_counted) {
+    contact_counted = true;
+    ++contacts_while_disarmed;
+  }
 }
 
 void RunFigures::add(double t_s, bool touching, bool mode, const std::vector<double>& force_by_body_N,
@@ -71,10 +103,20 @@ void RunFigures::add(double t_s, bool touching, bool mode, const std::vector<dou
       phantom_peak_s[k] = t_s;
     }
     // The stream's over_limit, latched (messages.cc).
-    if (f > phantoms[k].limit_N) {
+    const bool over = f > phantoms[k].limit_N;
+    if (over) {
       if (phantom_first_over_s[k] < 0.0) phantom_first_over_s[k] = t_s;
       phantom_last_over_s[k] = t_s;
+      if (limit_exceeded_s < 0.0) {
+        limit_exceeded_s = t_s;
+        limit_exceeded_phantom = static_cast<int>(k);
+      }
+      if (!phantom_over[k]) {
+        ++phantom_over_excursions[k];
+        ++limit_excursions;
+      }
     }
+    phantom_over[k] = over ? 1 : 0;
   }
 }
 
@@ -245,8 +287,9 @@ void SimRunner::replace(LiveWorlds worlds) {
   }
   compare_on_ = worlds_.compare != nullptr;
   time_s_ = worlds_.main->time_s();
-  run_main_.reset(scene.phantoms.size());
-  run_compare_.reset(scene.phantoms.size());
+  run_main_.reset(scene.phantoms.size(), worlds_.main->supervisor().params().enabled);
+  run_compare_.reset(scene.phantoms.size(),
+                     worlds_.compare ? worlds_.compare->supervisor().params().enabled : true);
   run_over_sent_ = false;
   diverged_ = false;
   push_active_ = false;
@@ -391,8 +434,10 @@ void SimRunner::step_worlds() {
 
 void SimRunner::track(Session& s, RunFigures* run) {
   const GroundTruth& truth = s.plant().truth();
-  run->add(s.time_s(), arm_touches(s.plant().world(), truth), s.last_sample().contact_mode,
-           truth.peak_normal_force_N, scene_->phantoms);
+  const Sample& x = s.last_sample();
+  const bool touching = arm_touches(s.plant().world(), truth);
+  run->add(s.time_s(), touching, x.contact_mode, truth.peak_normal_force_N, scene_->phantoms);
+  run->supervise(s.time_s(), s.scenario().control_period_s, touching, x.supervisor_mode, x.disarm_reason);
 }
 
 void SimRunner::fill(Session& s, const SceneInfo& scene, const RunFigures& run, WorldFrame* f) {
@@ -452,6 +497,7 @@ void SimRunner::fill(Session& s, const SceneInfo& scene, const RunFigures& run, 
   }
   f->time_rate = x.time_rate;
   f->speed_allowed_m_per_s = x.speed_allowed_m_per_s;
+  f->f_ext_valid = x.f_ext_valid;
   f->run.first_true_contact_s = run.first_true_contact_s;
   f->run.contact_mode_entered_s = run.contact_mode_entered_s;
   f->run.entries = run.entries;
@@ -464,6 +510,17 @@ void SimRunner::fill(Session& s, const SceneInfo& scene, const RunFigures& run, 
   f->run.phantom_peak_s = run.phantom_peak_s;
   f->run.phantom_first_over_s = run.phantom_first_over_s;
   f->run.phantom_last_over_s = run.phantom_last_over_s;
+  f->run.phantom_over_excursions = run.phantom_over_excursions;
+  f->run.phantom_over = run.phantom_over;
+  f->run.limit_exceeded_s = run.limit_exceeded_s;
+  f->run.limit_exceeded_phantom = run.limit_exceeded_phantom;
+  f->run.limit_excursions = run.limit_excursions;
+  f->run.supervisor_mode = run.supervisor_mode;
+  f->run.disarm_reason = run.disarm_reason;
+  f->run.mode_since_s = run.mode_since_s;
+  f->run.disarmed_total_s = run.disarmed_total_s;
+  f->run.contact_while_disarmed_s = run.contact_while_disarmed_s;
+  f->run.contacts_while_disarmed = run.contacts_while_disarmed;
   const std::size_t n = std::min(scene.obstacle_ids.size(), f->object_p_m.size());
   for (std::size_t k = 0; k < n; ++k) {
     const int id = scene.obstacle_ids[k];

@@ -80,12 +80,49 @@ struct RunFigures {
   // -1: never. A stream frame shows one period in many: the last period over
   // the limit lets a client hold its alarm for an excursion shorter than that.
   std::vector<double> phantom_peak_N, phantom_peak_s, phantom_first_over_s, phantom_last_over_s;
+  // Latched over every period, so that a spike of one period shows on every
+  // later frame: per phantom the excursions over its limit (a period over it
+  // after one within it), whether the latest period was over it; over all
+  // phantoms the first period over a limit (-1: none), which phantom
+  // (index; -1: none) and the excursions.
+  std::vector<int> phantom_over_excursions;
+  std::vector<char> phantom_over;
+  double limit_exceeded_s = -1.0;
+  int limit_exceeded_phantom = -1;
+  int limit_excursions = 0;
 
-  void reset(std::size_t phantoms);
+  // The supervisor (SupervisorState::mode): the latest period's mode and
+  // disarm reason; when the mode's current stretch began (the first period in
+  // it; 0: at the start, where the mode is the one reset() was given); the
+  // time disarmed for any reason, switched off included.
+  SupervisorMode supervisor_mode = SupervisorMode::kArmed;
+  DisarmReason disarm_reason = DisarmReason::kNone;
+  double mode_since_s = 0.0;
+  double disarmed_total_s = 0.0;
+  // A true contact while disarmed: a period in which the arm touches
+  // something (as `touching` above) while the supervisor is disarmed for any
+  // reason but switched_off, in a contact that contact mode has not held
+  // since the contact began. A contact begins with a touching period after
+  // kFalseTriggerLookback_s without one (the lookback of false entries): a
+  // contact that contact mode held and then left (leaving_contact) does not
+  // count, a new strike while disarmed does. The first such period (-1:
+  // none) and how many contacts had one.
+  double contact_while_disarmed_s = -1.0;
+  int contacts_while_disarmed = 0;
+  double supervised_touch_s = -1.0;      // the latest touching period supervise() saw
+  bool contact_held = false;             // the current contact: contact mode held it
+  bool contact_counted = false;          //   counted in contacts_while_disarmed
+
+  // `supervisor_on`: the mode at the start is armed, else disarmed
+  // (switched_off).
+  void reset(std::size_t phantoms, bool supervisor_on = true);
   // One control period: `force_by_body_N` is the ground truth's peak normal
   // force per BodyId. Does not allocate.
   void add(double t_s, bool touching, bool contact_mode, const std::vector<double>& force_by_body_N,
            const std::vector<PhantomInfo>& phantoms);
+  // The same period's supervisor state (Sample::supervisor_mode,
+  // disarm_reason); independent of add() and its order.
+  void supervise(double t_s, double period_s, bool touching, SupervisorMode mode, DisarmReason reason);
 };
 
 // One world's state after a control period (preallocated; copied into).
@@ -107,6 +144,7 @@ struct WorldFrame {
   std::vector<double> phantom_m_R_kg, phantom_v_normal_m_per_s, phantom_v_max_m_per_s;
   double time_rate = 1.0;                // the speed limit's trajectory time rate
   double speed_allowed_m_per_s = -1.0;   // the normal speed it allows now; -1: off or no zone near
+  bool f_ext_valid = true;               // the Cartesian estimate is valid (ControlOutput)
   bool diverged = false;
   RunFigures run;                        // since the run started
 };

@@ -93,6 +93,108 @@ TEST(RunFigures, KeepThePeakAndTheFirstAndLatestPeriodOverTheLimit) {
   EXPECT_DOUBLE_EQ(f.phantom_peak_s[0], r.samples[600].t_s);
   EXPECT_DOUBLE_EQ(f.phantom_first_over_s[0], r.samples[300].t_s);
   EXPECT_DOUBLE_EQ(f.phantom_last_over_s[0], r.samples[601].t_s);
+  // Two excursions (300; 600 to 601), latched for the run.
+  EXPECT_EQ(f.phantom_over_excursions[0], 2);
+  EXPECT_EQ(f.limit_excursions, 2);
+  EXPECT_DOUBLE_EQ(f.limit_exceeded_s, r.samples[300].t_s);
+  EXPECT_EQ(f.limit_exceeded_phantom, 0);
+  EXPECT_FALSE(f.phantom_over[0]);  // within the limit in the latest period
+}
+
+TEST(RunFigures, NameTheFirstPhantomOverItsLimitAndCountEveryPhantomsExcursions) {
+  // Two phantoms: a forearm (BodyId 0, free, 160 N) and a hand (BodyId 1,
+  // clamped, 140 N); the hand goes over first.
+  const std::vector<PhantomInfo> phantoms = {{"forearm", "forearm", "transient", 0, 160.0, 80.0, 160.0},
+                                             {"hand", "hand", "quasi_static", 1, 140.0, 140.0, 280.0}};
+  RunFigures f;
+  f.reset(phantoms.size());
+  std::vector<double> by_body(2, 0.0);
+  for (int k = 0; k < 100; ++k) {
+    by_body[0] = k >= 70 && k < 80 ? 170.0 : 10.0;                 // one excursion of 10 periods
+    by_body[1] = k == 40 || k == 42 || k == 43 ? 150.0 : 20.0;     // two: 40, 42 to 43
+    f.add(kPeriod * (k + 1), false, false, by_body, phantoms);
+  }
+  EXPECT_EQ(f.phantom_over_excursions[0], 1);
+  EXPECT_EQ(f.phantom_over_excursions[1], 2);
+  EXPECT_EQ(f.limit_excursions, 3);
+  EXPECT_EQ(f.limit_exceeded_phantom, 1);
+  EXPECT_DOUBLE_EQ(f.limit_exceeded_s, kPeriod * 41);
+}
+
+// A period of the supervisor: mode, reason and whether the arm touches.
+struct SupervisedPeriod {
+  SupervisorMode mode;
+  DisarmReason reason;
+  bool touching;
+};
+
+// Runs `n` periods of each stretch in turn.
+RunFigures supervised(const std::vector<std::pair<int, SupervisedPeriod>>& stretches, bool on = true) {
+  RunFigures f;
+  f.reset(0, on);
+  int k = 0;
+  for (const auto& [n, p] : stretches)
+    for (int i = 0; i < n; ++i, ++k) f.supervise(kPeriod * (k + 1), kPeriod, p.touching, p.mode, p.reason);
+  return f;
+}
+
+constexpr SupervisedPeriod kArmedFree{SupervisorMode::kArmed, DisarmReason::kNone, false};
+constexpr SupervisedPeriod kArmedTouching{SupervisorMode::kArmed, DisarmReason::kNone, true};
+constexpr SupervisedPeriod kHolding{SupervisorMode::kContact, DisarmReason::kNone, true};
+constexpr SupervisedPeriod kLeavingTouching{SupervisorMode::kDisarmed, DisarmReason::kLeavingContact, true};
+constexpr SupervisedPeriod kLeavingFree{SupervisorMode::kDisarmed, DisarmReason::kLeavingContact, false};
+constexpr SupervisedPeriod kBiasedFree{SupervisorMode::kDisarmed, DisarmReason::kBiasedEstimate, false};
+constexpr SupervisedPeriod kBiasedTouching{SupervisorMode::kDisarmed, DisarmReason::kBiasedEstimate, true};
+constexpr SupervisedPeriod kOffTouching{SupervisorMode::kDisarmed, DisarmReason::kSwitchedOff, true};
+
+TEST(RunFigures, KeepTheSupervisorsModeSinceItBeganAndTheTimeDisarmed) {
+  const RunFigures f = supervised({{100, kArmedFree}, {50, kHolding}, {30, kLeavingFree}, {20, kArmedFree},
+                                   {40, kBiasedFree}});
+  EXPECT_EQ(f.supervisor_mode, SupervisorMode::kDisarmed);
+  EXPECT_EQ(f.disarm_reason, DisarmReason::kBiasedEstimate);
+  // A reason's change within the disarmed mode is no new mode: since the
+  // first period of the last stretch, 201.
+  EXPECT_DOUBLE_EQ(f.mode_since_s, kPeriod * 201);
+  EXPECT_NEAR(f.disarmed_total_s, kPeriod * 70, 1e-12);
+  const RunFigures same = supervised({{100, kArmedFree}, {50, kHolding}, {30, kLeavingFree}, {40, kBiasedFree}});
+  EXPECT_DOUBLE_EQ(same.mode_since_s, kPeriod * 151);  // disarmed from 151 on, for two reasons
+  // Armed from the start: since 0.
+  EXPECT_DOUBLE_EQ(supervised({{100, kArmedFree}}).mode_since_s, 0.0);
+  // Switched off from the start: disarmed since 0, all the time.
+  const RunFigures off = supervised({{100, kOffTouching}}, false);
+  EXPECT_EQ(off.supervisor_mode, SupervisorMode::kDisarmed);
+  EXPECT_EQ(off.disarm_reason, DisarmReason::kSwitchedOff);
+  EXPECT_DOUBLE_EQ(off.mode_since_s, 0.0);
+  EXPECT_NEAR(off.disarmed_total_s, kPeriod * 100, 1e-12);
+}
+
+TEST(RunFigures, CountATrueContactWhileDisarmedUnlessContactModeHeldItOrTheSupervisorIsSwitchedOff) {
+  // Disarmed by a biased estimate, then a clamp (issue 11, case 1): the
+  // first touching period counts.
+  const RunFigures biased = supervised({{30, kArmedFree}, {500, kBiasedFree}, {200, kBiasedTouching}});
+  EXPECT_DOUBLE_EQ(biased.contact_while_disarmed_s, kPeriod * 531);
+  EXPECT_EQ(biased.contacts_while_disarmed, 1);
+  // Switched off on purpose (the paper's basic controller): not counted.
+  const RunFigures off = supervised({{300, kOffTouching}}, false);
+  EXPECT_EQ(off.contact_while_disarmed_s, -1.0);
+  EXPECT_EQ(off.contacts_while_disarmed, 0);
+  // Held by contact mode, then left while the arm still touches
+  // (leaving_contact): the contact being left is not a new one.
+  const RunFigures held = supervised({{100, kArmedFree}, {5, kArmedTouching}, {300, kHolding},
+                                      {40, kLeavingTouching}, {50, kLeavingFree}, {100, kArmedFree}});
+  EXPECT_EQ(held.contact_while_disarmed_s, -1.0);
+  EXPECT_EQ(held.contacts_while_disarmed, 0);
+  // ... but a new strike while still disarmed counts (issue 11, case 4):
+  // after 0.15 s without touch, two strikes while leaving the first contact.
+  const RunFigures strike = supervised({{100, kArmedFree}, {300, kHolding}, {20, kLeavingTouching},
+                                        {150, kLeavingFree}, {30, kLeavingTouching}, {150, kLeavingFree},
+                                        {30, kLeavingTouching}});
+  EXPECT_DOUBLE_EQ(strike.contact_while_disarmed_s, kPeriod * 571);
+  EXPECT_EQ(strike.contacts_while_disarmed, 2);
+  // A bounce shorter than the lookback is the same contact, still held.
+  const RunFigures bounce = supervised({{100, kArmedFree}, {300, kHolding}, {20, kLeavingTouching},
+                                        {50, kLeavingFree}, {30, kLeavingTouching}});
+  EXPECT_EQ(bounce.contacts_while_disarmed, 0);
 }
 
 TEST(RunFigures, StartOverOnReset) {
@@ -105,6 +207,12 @@ TEST(RunFigures, StartOverOnReset) {
   EXPECT_EQ(f.first_true_contact_s, -1.0);
   EXPECT_EQ(f.phantom_peak_N[0], 0.0);
   EXPECT_EQ(f.phantom_first_over_s[0], -1.0);
+  EXPECT_EQ(f.phantom_over_excursions[0], 0);
+  EXPECT_EQ(f.limit_exceeded_s, -1.0);
+  EXPECT_EQ(f.limit_exceeded_phantom, -1);
+  EXPECT_EQ(f.supervisor_mode, SupervisorMode::kArmed);
+  EXPECT_EQ(f.disarmed_total_s, 0.0);
+  EXPECT_EQ(f.contact_while_disarmed_s, -1.0);
 }
 
 }  // namespace

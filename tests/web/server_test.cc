@@ -15,6 +15,7 @@
 #include <utility>
 
 #include "app/scenario_loader.h"
+#include "app/session.h"
 #include "tests/web/web_test_support.h"
 
 namespace seabed::testing {
@@ -80,7 +81,8 @@ TEST(Server, StreamsStateFramesWithEveryFieldAtMostAtTheStreamRate) {
   for (const char* key : {"seq", "t", "q", "theta", "q_d", "tau_m", "tau_el_hat", "tau_ext_hat", "f_ext_hat",
                           "f_ext_hat_norm", "f_contact_true", "f_contact_true_norm", "contact_mode",
                           "in_contact", "threshold_N", "release_N", "contacts", "objects", "ee",
-                          "joint_error", "paused", "time_scale", "real_time_factor", "push"})
+                          "joint_error", "paused", "time_scale", "real_time_factor", "push", "supervisor",
+                          "f_ext_valid", "alarms"})
     EXPECT_TRUE(first.contains(key)) << key;
   EXPECT_EQ(first["q"].size(), 4u);
   EXPECT_EQ(first["f_ext_hat"].size(), 3u);
@@ -153,6 +155,186 @@ TEST(Server, StreamsEachPhantomsForceAgainstItsIsoLimit) {
   EXPECT_DOUBLE_EQ(hand["limit_N"].get<double>(), 140.0);
   EXPECT_EQ(hand["over_limit"].get<bool>(), hand["force_N"].get<double>() > 140.0);
   EXPECT_GE(hand["force_N"].get<double>(), last_step_N(pressing) - 1e-9);
+}
+
+// The state after `periods` more control periods of a paused run.
+Json state_after_steps(web::WsClient& client, httplib::Client& http, int periods) {
+  const Json step = request(client, {{"type", "command"}, {"name", "step"}, {"periods", periods}}, 60000);
+  EXPECT_EQ(step["type"], "ack") << step.dump();
+  if (step["type"] != "ack") return nullptr;
+  Json state;
+  EXPECT_TRUE(eventually([&] {
+    state = get_json(http, "/api/state");
+    return state["periods"] == step["periods"];
+  }));
+  return state;
+}
+
+web::ServeOptions paused_scenario(const std::string& name, std::vector<std::string> overrides = {}) {
+  web::ServeOptions o = loopback_options();
+  o.start_paused = true;
+  o.scenario = std::filesystem::path(SEABED_SOURCE_ROOT) / "assets/scenarios" / name;
+  o.overrides = std::move(overrides);
+  return o;
+}
+
+// The stream's supervisor against a headless session of the same scenario,
+// stepped alongside (the simulation is deterministic): the same mode and
+// reason, the Cartesian estimate's validity, the time the mode began and
+// the time disarmed, every 100 periods over table_contact's approach and
+// touch. Armed in free motion, in contact mode from the touch on.
+TEST(Server, StreamsTheSupervisorsModeAsTheSessionHasIt) {
+  LiveServer live(paused_scenario("table_contact.json"));
+  auto client = connect(live);
+  ASSERT_TRUE(client);
+  ASSERT_EQ(command(*client, "pause")["type"], "ack");
+  auto http = live.http();
+  Session session(load_scenario(std::filesystem::path(SEABED_SOURCE_ROOT) / "assets/scenarios/table_contact.json"));
+  session.set_open_ended(true);
+  SupervisorMode mode = SupervisorMode::kArmed;
+  double since_s = 0.0, disarmed_s = 0.0;
+  std::vector<std::string> modes;  // as the stream showed them, in turn
+  Json first_contact;              // the first state in contact mode
+  // The session's first change of mode: when, and to what.
+  double first_change_s = -1.0;
+  SupervisorMode first_change = SupervisorMode::kArmed;
+  for (int chunk = 0; chunk < 30; ++chunk) {
+    for (int k = 0; k < 100; ++k) {
+      ASSERT_TRUE(session.step());
+      const Sample& x = session.last_sample();
+      if (x.supervisor_mode != mode && first_change_s < 0.0) {
+        first_change_s = x.t_s;
+        first_change = x.supervisor_mode;
+      }
+      if (x.supervisor_mode != mode) since_s = x.t_s;
+      mode = x.supervisor_mode;
+      if (mode == SupervisorMode::kDisarmed) disarmed_s += 1e-3;
+    }
+    const Json state = state_after_steps(*client, http, 100);
+    ASSERT_FALSE(state.is_null());
+    const Sample& x = session.last_sample();
+    SCOPED_TRACE("t = " + std::to_string(x.t_s));
+    ASSERT_NEAR(state["t"].get<double>(), x.t_s, 1e-12);
+    const Json& sup = state["supervisor"];
+    EXPECT_EQ(sup["mode"], to_string(x.supervisor_mode));
+    EXPECT_EQ(sup["reason"], to_string(x.disarm_reason));
+    EXPECT_NEAR(sup["since_s"].get<double>(), since_s, 1e-9);
+    EXPECT_NEAR(sup["disarmed_total_s"].get<double>(), disarmed_s, 1e-9);
+    EXPECT_EQ(state["f_ext_valid"].get<bool>(), x.f_ext_valid);
+    EXPECT_EQ(state["contact_mode"].get<bool>(), sup["mode"] == "contact");  // the old field stays
+    if (modes.empty() || modes.back() != sup["mode"]) modes.push_back(sup["mode"].get<std::string>());
+    if (first_contact.is_null() && sup["mode"] == "contact") first_contact = state;
+  }
+  ASSERT_GE(modes.size(), 2u) << "modes seen: " << Json(modes).dump();
+  EXPECT_EQ(modes[0], "armed");
+  EXPECT_EQ(modes[1], "contact");
+  ASSERT_FALSE(first_contact.is_null());
+  // Armed until the touch: the first change of mode is the detection's
+  // entry into contact mode, after the first true contact, with no false
+  // entry before it. (table_contact bounces off the table once: contact
+  // mode is left and entered again 0.1 s later.)
+  const Json& d = first_contact["detection"];
+  ASSERT_FALSE(d["first_true_contact_s"].is_null());
+  EXPECT_EQ(d["false_entries"], 0);
+  EXPECT_EQ(first_change, SupervisorMode::kContact);
+  EXPECT_NEAR(first_change_s, d["contact_mode_entered_s"].get<double>(), 1e-9);
+  EXPECT_GE(first_change_s, d["first_true_contact_s"].get<double>());
+  EXPECT_TRUE(first_contact["alarms"]["contact_while_disarmed_s"].is_null());
+}
+
+// control.contact_mode false (the paper's basic controller runs so): the
+// supervisor is disarmed, switched off, from the start; the time disarmed
+// runs with the run. Its contacts are no contact while disarmed (the
+// supervisor is off on purpose). Switched on live, it leaves the disarmed
+// mode at the next period.
+TEST(Server, StreamsASwitchedOffSupervisorAsDisarmedWithItsReasonAndTime) {
+  LiveServer live(paused_scenario("hand_clamp.json", {"control.contact_mode=false"}));
+  auto client = connect(live);
+  ASSERT_TRUE(client);
+  ASSERT_EQ(command(*client, "pause")["type"], "ack");
+  auto http = live.http();
+  const Json start = get_json(http, "/api/state");
+  EXPECT_EQ(start["supervisor"]["mode"], "disarmed") << start["supervisor"].dump();
+  EXPECT_EQ(start["supervisor"]["reason"], "switched_off");
+  // hand_clamp presses the hand from about 1.6 s on.
+  const Json pressed = state_after_steps(*client, http, 2500);
+  ASSERT_FALSE(pressed.is_null());
+  const Json& sup = pressed["supervisor"];
+  EXPECT_EQ(sup["mode"], "disarmed");
+  EXPECT_EQ(sup["reason"], "switched_off");
+  EXPECT_DOUBLE_EQ(sup["since_s"].get<double>(), 0.0);
+  EXPECT_NEAR(sup["disarmed_total_s"].get<double>(), 2.5, 1e-9);
+  EXPECT_FALSE(pressed["contact_mode"].get<bool>());
+  ASSERT_FALSE(pressed["detection"]["first_true_contact_s"].is_null()) << "the arm never touched the hand";
+  EXPECT_GT(pressed["phantoms"][0]["force_N"].get<double>(), 10.0);
+  EXPECT_TRUE(pressed["alarms"]["contact_while_disarmed_s"].is_null());
+  EXPECT_EQ(pressed["alarms"]["contacts_while_disarmed"], 0);
+  const Json on = set(*client, "control.contact_mode", true);
+  ASSERT_EQ(on["type"], "ack") << on.dump();
+  const Json armed = state_after_steps(*client, http, 10);
+  ASSERT_FALSE(armed.is_null());
+  // On the pressed hand the estimate is over the threshold: armed and at
+  // once in contact mode.
+  EXPECT_NE(armed["supervisor"]["mode"], "disarmed") << armed["supervisor"].dump();
+  EXPECT_EQ(armed["supervisor"]["reason"], "");
+  EXPECT_NEAR(armed["supervisor"]["since_s"].get<double>(), 2.501, 1e-9);
+  EXPECT_NEAR(armed["supervisor"]["disarmed_total_s"].get<double>(), 2.5, 1e-9);
+  // A restart starts the figures again, with the sets made so far (switched
+  // on): armed from the start, never disarmed.
+  ASSERT_EQ(command(*client, "reset")["type"], "ack");
+  const Json again = state_after_steps(*client, http, 1);
+  ASSERT_FALSE(again.is_null());
+  EXPECT_EQ(again["supervisor"]["mode"], "armed");
+  EXPECT_DOUBLE_EQ(again["supervisor"]["since_s"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(again["supervisor"]["disarmed_total_s"].get<double>(), 0.0);
+  // Switched off live: disarmed at the next period, since then.
+  ASSERT_EQ(set(*client, "control.contact_mode", false)["type"], "ack");
+  const Json off = state_after_steps(*client, http, 5);
+  ASSERT_FALSE(off.is_null());
+  EXPECT_EQ(off["supervisor"]["mode"], "disarmed");
+  EXPECT_EQ(off["supervisor"]["reason"], "switched_off");
+  EXPECT_NEAR(off["supervisor"]["since_s"].get<double>(), 0.002, 1e-9);
+  EXPECT_NEAR(off["supervisor"]["disarmed_total_s"].get<double>(), 0.005, 1e-9);
+}
+
+// A push through the clamped hand (issue 11 case 5): 150 N down on the
+// forearm for 30 ms while the hand is pressed, some 240 N on the hand
+// (seabed run: 237 N at 2.611 s). The frames after the spike no longer show
+// the hand over its limit, but the alarms and the phantom's figures keep it
+// until the run restarts.
+TEST(Server, LatchesAPhantomsExcursionOverItsLimitUntilTheRunRestarts) {
+  LiveServer live(paused_scenario(
+      "hand_clamp.json", {R"(disturbances=[{"body": "link4", "force_N": [0, 0, -150], "start_s": 2.6, "end_s": 2.63}])"}));
+  auto client = connect(live);
+  ASSERT_TRUE(client);
+  ASSERT_EQ(command(*client, "pause")["type"], "ack");
+  auto http = live.http();
+  const Json before = state_after_steps(*client, http, 2599);
+  ASSERT_FALSE(before.is_null());
+  EXPECT_TRUE(before["alarms"]["limit_exceeded_s"].is_null());
+  EXPECT_FALSE(before["phantoms"][0]["over_limit"].get<bool>());
+  const Json after = state_after_steps(*client, http, 900);  // to 3.499 s
+  ASSERT_FALSE(after.is_null());
+  const Json& hand = after["phantoms"][0];
+  EXPECT_FALSE(hand["over_limit"].get<bool>()) << hand.dump();
+  EXPECT_LT(hand["force_N"].get<double>(), hand["limit_N"].get<double>());
+  ASSERT_FALSE(hand["first_over_limit_s"].is_null()) << "the push did not drive the hand over its limit: " << hand.dump();
+  EXPECT_GT(hand["peak_force_N"].get<double>(), hand["limit_N"].get<double>());
+  EXPECT_GE(hand["first_over_limit_s"].get<double>(), 2.6);
+  EXPECT_LE(hand["last_over_limit_s"].get<double>(), 3.0);
+  EXPECT_GE(hand["over_limit_excursions"].get<int>(), 1);
+  const Json& alarms = after["alarms"];
+  EXPECT_DOUBLE_EQ(alarms["limit_exceeded_s"].get<double>(), hand["first_over_limit_s"].get<double>());
+  EXPECT_EQ(alarms["limit_exceeded_phantom"], "hand");
+  EXPECT_EQ(alarms["limit_excursions"], hand["over_limit_excursions"]);
+  // The supervisor held the hand (contact mode): no contact while disarmed.
+  EXPECT_TRUE(alarms["contact_while_disarmed_s"].is_null());
+  ASSERT_EQ(command(*client, "reset")["type"], "ack");
+  const Json restarted = state_after_steps(*client, http, 1);
+  ASSERT_FALSE(restarted.is_null());
+  EXPECT_TRUE(restarted["alarms"]["limit_exceeded_s"].is_null());
+  EXPECT_EQ(restarted["alarms"]["limit_excursions"], 0);
+  EXPECT_EQ(restarted["phantoms"][0]["over_limit_excursions"], 0);
 }
 
 TEST(Server, SetAcksTheAppliedValueShowsItInParamsAndTellsTheOtherClients) {
