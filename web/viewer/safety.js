@@ -7,17 +7,25 @@
 // verdicts and detection figures of the run's metrics.json.
 //
 // Stream fields (docs/protocol.md) this reads when they are there, and
-// shows "n/a" for when they are not: supervisor {state, reason, detector,
-// reaction, threshold_N, release_N, entries, false_entries}, f_ext_hat_valid,
+// shows "n/a" or "unknown" for when they are not: supervisor {mode, reason,
+// since_s, disarmed_total_s; detector, reaction, threshold_N, release_N,
+// entries, false_entries where a stream has them}, f_ext_valid,
+// alarms {limit_exceeded_s, limit_exceeded_phantom, limit_excursions,
+// contact_while_disarmed_s, contacts_while_disarmed; velocity_limit,
+// velocity_joint, torque_limit, torque_joint where a stream has them},
 // detection {first_true_contact_s, contact_mode_entered_s, detection_delay_s,
 // contact_mode_entries, false_entries},
 // phantoms[] {name, region, kind, force_N, limit_N, over_limit, peak_force_N,
-// peak_time_s, first_over_limit_s, quasi_static_limit_N, transient_limit_N,
-// m_R_kg, v_normal_m_per_s, v_max_m_per_s}, run_over, speed_limit
-// {time_rate, allowed_m_per_s}, alarms {contact_while_disarmed,
-// velocity_limit, velocity_joint, torque_limit, torque_joint, ...} (the time
-// each started, or null); a supervisor judging per joint has no Cartesian
-// threshold_N (null) but joint_threshold_Nm and joint_release_Nm.
+// peak_time_s, first_over_limit_s, last_over_limit_s, over_limit_excursions,
+// quasi_static_limit_N, transient_limit_N, m_R_kg, v_normal_m_per_s,
+// v_max_m_per_s}, run_over, speed_limit {time_rate, allowed_m_per_s}; a
+// supervisor judging per joint has no Cartesian threshold_N (null) but
+// joint_threshold_Nm and joint_release_Nm.
+//
+// The banner latches: once a phantom went over its limit, or a true contact
+// came while the supervisor was disarmed, it says so until the run restarts
+// (the stream's figures are kept over every control period, so a spike of
+// one period between two frames is not lost).
 
 import { threshold } from './plots.js';
 
@@ -26,11 +34,21 @@ const kRedraw_ms = 100;
 // excursion of a few milliseconds may fall between two stream frames.
 export const kAlarmHold_s = 2.0;
 const kKindText = { quasi_static: 'clamped, quasi-static', transient: 'free, transient' };
+// Why the supervisor is disarmed (SupervisorState::disarm_reason): in a
+// few words for the badge, and in a sentence for the panel and tooltips.
+const kReasonWords = {
+  started_in_contact: 'started in contact',
+  biased_estimate: 'biased estimate',
+  ill_conditioned: 'ill-conditioned estimate',
+  switched_off: 'switched off',
+  leaving_contact: 'leaving a contact',
+};
 const kReasonText = {
-  started_in_contact: 'it started in contact',
-  biased_estimate: 'the force estimate is biased',
-  ill_conditioned: 'the force estimate is ill-conditioned (near a singular pose)',
-  switched_off: 'it is switched off',
+  started_in_contact: 'the force estimate was over the threshold from the run\'s start',
+  biased_estimate: 'the force estimate stays over the release level with no contact to explain it',
+  ill_conditioned: 'the Cartesian force estimate is invalid near a singular pose, and no fallback runs',
+  switched_off: 'contact mode is switched off (supervisor on: off)',
+  leaving_contact: 'it waits for the force to fall below the release level after leaving a contact',
 };
 
 function num(v, digits = 1, unit = '') {
@@ -68,6 +86,15 @@ function setFlag(e, cls, on) {
 export function reasonText(reason) {
   if (!reason) return '';
   return kReasonText[reason] || reason.replace(/_/g, ' ');
+}
+
+export function reasonWords(reason) {
+  if (!reason) return '';
+  return kReasonWords[reason] || reason.replace(/_/g, ' ');
+}
+
+function seconds(v, digits = 2) {
+  return Number.isFinite(v) ? `${v.toFixed(digits)} s` : 'n/a';
 }
 
 // What one world did since its run started, from its frames (the server's
@@ -197,66 +224,108 @@ export class SafetyPanel {
   }
 
   // The banner, the view's red frame and the header badge follow every frame.
+  // The banner latches for the run: a phantom over its limit (the stream's
+  // first_over_limit_s, kept over every period) and a true contact while
+  // disarmed stay on it until the run restarts; "now" while it lasts. The
+  // view's red frame and the red phantom follow the excursion itself (and
+  // kAlarmHold_s after it).
   alarm(frame) {
-    const over = [];
-    const worlds = [['', frame]];
-    if (frame.compare) worlds.push([` (compare world, ${frame.compare.controller || 'other'} controller)`, frame.compare]);
-    for (const [suffix, w] of worlds) {
+    const lines = [];
+    let now = false;
+    const worlds = [['', frame, this.main]];
+    if (frame.compare) {
+      worlds.push([` (compare world, ${frame.compare.controller || 'other'} controller)`, frame.compare, this.compare]);
+    }
+    for (const [suffix, w, track] of worlds) {
       for (const ph of w.phantoms || []) {
-        if (!ph.alarm) continue;
+        const seen = track.phantoms.get(ph.name);
+        const first = seen && seen.firstOver != null ? seen.firstOver : null;
+        if (!ph.alarm && first == null) continue;
+        now = now || !!ph.alarm;
         const kind = ph.kind === 'transient' ? 'transient' : 'quasi-static';
-        const force = ph.over_limit ? `${num(ph.force_N, 0, ' N')} now` : `${num(ph.peak_force_N, 0, ' N')} peak`;
-        const when = ph.over_limit ? '' : ` at t = ${num(ph.last_over_limit_s, 3, ' s')}`;
-        over.push(`${ph.name}: ${force}, over its ${num(ph.limit_N, 0, ' N')} ${kind} limit${when}${suffix}`);
+        const limit = `${num(ph.limit_N, 0, ' N')} ${kind} limit`;
+        const times = Number.isFinite(ph.over_limit_excursions) && ph.over_limit_excursions > 1
+          ? `, ${ph.over_limit_excursions} excursions` : '';
+        const peak = Number.isFinite(ph.peak_force_N) ? `peak ${num(ph.peak_force_N, 0, ' N')}` : '';
+        if (ph.over_limit) {
+          lines.push(`${ph.name}: ${num(ph.force_N, 0, ' N')} now, over its ${limit}${suffix}`);
+        } else {
+          const when = Number.isFinite(first) ? ` at t = ${first.toFixed(3)} s` : '';
+          lines.push(`${ph.name}: ${peak ? `${peak} ` : ''}over its ${limit}${when}${times}${suffix}`);
+        }
       }
     }
+    const text = [];
+    if (lines.length) text.push(`⚠ ISO/TS 15066 LIMIT EXCEEDED — ${lines.join(' · ')}`);
+    for (const [suffix, w] of worlds) {
+      const a = w.alarms || {};
+      if (!Number.isFinite(a.contact_while_disarmed_s)) continue;
+      const n = Number.isFinite(a.contacts_while_disarmed) && a.contacts_while_disarmed > 1
+        ? ` (${a.contacts_while_disarmed} contacts)` : '';
+      text.push(`⚠ A TRUE CONTACT WHILE THE SUPERVISOR WAS DISARMED at t = ${a.contact_while_disarmed_s.toFixed(3)} s${n}` +
+        `: it was not detected${suffix}`);
+    }
     const sup = frame.supervisor;
-    const disarmed = sup && sup.state === 'disarmed';
-    const alarms = frame.alarms || {};
-    let text = '';
+    const disarmed = sup && sup.mode === 'disarmed';
     let cls = '';
-    if (over.length) {
-      text = `⚠ OVER THE ISO/TS 15066 LIMIT — ${over.join(' · ')}`;
-      cls = 'over';
-    } else if (Number.isFinite(alarms.contact_while_disarmed)) {
-      text = `⚠ A TRUE CONTACT WHILE THE SUPERVISOR WAS DISARMED (t = ${alarms.contact_while_disarmed.toFixed(2)} s): ` +
-        'the arm was not protected';
-      cls = 'over';
+    if (text.length) {
+      cls = now ? 'over' : 'latched';
     } else if (disarmed) {
-      text = `⚠ SUPERVISOR DISARMED: ${reasonText(sup.reason) || 'no reason given'} — contacts are not detected`;
+      text.push(`SUPERVISOR DISARMED — ${reasonWords(sup.reason) || 'no reason given'}: contacts are not detected`);
       cls = 'disarmed';
     }
+    const key = `${cls}|${text.join('\n')}`;
     const a = this.hosts.alarm;
-    if (text !== this.alarmText) {
-      this.alarmText = text;
-      a.textContent = text;
-      a.classList.toggle('hidden', !text);
+    if (key !== this.alarmText) {
+      this.alarmText = key;
+      a.replaceChildren(...text.map((t) => el('div', 'alarm-line', t)));
+      if (cls === 'over' || cls === 'latched') {
+        a.lastChild.append(el('span', 'alarm-note', 'until the run restarts (⟲ run again)'));
+      }
+      a.classList.toggle('hidden', !text.length);
       a.dataset.kind = cls;
-      document.body.classList.toggle('alarm', cls === 'over');
+      a.title = disarmed && cls === 'disarmed' ? `the supervisor is disarmed because ${reasonText(sup.reason)}` : '';
     }
+    document.body.classList.toggle('alarm', now);
     this.badge(frame);
   }
 
+  // The header's supervisor badge: ARMED (green), CONTACT (amber), DISARMED
+  // with why (red), from the stream's supervisor.mode; class on/off says
+  // whether contact mode holds (scripts and tests read it), data-mode the mode.
   badge(frame) {
     const b = this.hosts.badge;
     const sup = frame.supervisor;
     const on = !!frame.contact_mode;
-    let state;
+    let mode;
     let text;
-    if (sup && sup.state) {
-      state = sup.state === 'contact' ? 'on' : sup.state === 'disarmed' ? 'disarmed' : 'armed';
-      text = sup.state === 'contact' ? 'CONTACT MODE' : sup.state === 'disarmed'
-        ? `DISARMED${sup.reason ? ': ' + reasonText(sup.reason) : ''}` : 'armed · free motion';
+    let title;
+    if (sup && sup.mode) {
+      mode = sup.mode;
+      const since = Number.isFinite(sup.since_s) ? ` since t = ${sup.since_s.toFixed(3)} s` : '';
+      const total = Number.isFinite(sup.disarmed_total_s) ? `; disarmed ${sup.disarmed_total_s.toFixed(2)} s of the run in all` : '';
+      if (mode === 'contact') {
+        text = 'CONTACT';
+        title = `contact mode: the supervisor reacts to a detected contact${since}${total}`;
+      } else if (mode === 'disarmed') {
+        text = `DISARMED — ${reasonWords(sup.reason) || 'no reason given'}`;
+        title = `disarmed${since}: it would not react to a contact now, because ${reasonText(sup.reason) || 'of no reason given'}${total}`;
+      } else {
+        text = 'ARMED';
+        title = `armed${since}: the supervisor watches the force estimate${total}`;
+      }
     } else {
-      // A stream without the supervisor's state: whether it is armed is not
-      // known, and the badge must not suggest it is.
-      state = on ? 'on' : 'off';
-      text = on ? 'CONTACT MODE' : 'free motion · armed: unknown';
+      // A stream (or a replayed file) without the supervisor's mode: whether
+      // it is armed is not known, and the badge must not suggest it is.
+      mode = on ? 'contact' : 'unknown';
+      text = on ? 'CONTACT' : 'free motion · armed: unknown';
+      title = on ? 'contact mode (the data has no supervisor mode)' : 'the data says no more than: not in contact mode';
     }
-    // `on`/`off` keep their meaning (contact mode or not) for scripts.
-    const cls = `badge ${state}${state !== 'on' && state !== 'off' ? (on ? ' on' : ' off') : ''}`;
+    const cls = `badge ${mode} ${on ? 'on' : 'off'}`;
     if (b.className !== cls) b.className = cls;
     if (b.dataset.state !== (on ? 'on' : 'off')) b.dataset.state = on ? 'on' : 'off';
+    if (b.dataset.mode !== mode) b.dataset.mode = mode;
+    if (b.title !== title) b.title = title;
     setText(b, text);
   }
 
@@ -283,16 +352,24 @@ export class SafetyPanel {
     const line = this.supLine;
     const sup = f && f.supervisor;
     const lv = f ? threshold(f) : null;
-    const key = f ? JSON.stringify([sup, lv, f.contact_mode, f.f_ext_hat_valid, f.alarms, f.speed_limit]) : '';
+    const key = f ? JSON.stringify([sup, lv, f.contact_mode, f.f_ext_valid, f.alarms, f.speed_limit]) : '';
     if (key === this.supKey) return;
     this.supKey = key;
     line.textContent = '';
     if (!f) return;
     line.append(el('span', '', 'supervisor'));
-    if (sup && sup.state) {
-      const s = el('span', `state ${sup.state}`, sup.state === 'contact' ? 'CONTACT MODE' : sup.state.toUpperCase());
+    if (sup && sup.mode) {
+      const s = el('span', `state ${sup.mode}`, sup.mode === 'contact' ? 'CONTACT MODE' : sup.mode.toUpperCase());
+      s.dataset.mode = sup.mode;
       line.append(s);
-      if (sup.state === 'disarmed') line.append(el('span', 'warn', `because ${reasonText(sup.reason) || 'of no reason given'}`));
+      if (sup.mode === 'disarmed') line.append(el('span', 'warn', `because ${reasonText(sup.reason) || 'of no reason given'}`));
+      if (Number.isFinite(sup.since_s)) line.append(el('span', 'numbers', `since ${seconds(sup.since_s, 3)}`));
+      // The time disarmed, once there is any (the badge's tooltip has it always).
+      if (sup.disarmed_total_s > 0) {
+        const d = el('span', 'numbers bad', `disarmed ${seconds(sup.disarmed_total_s)} of the run`);
+        d.dataset.figure = 'disarmed-total';
+        line.append(d);
+      }
     } else {
       line.append(el('span', `state ${f.contact_mode ? 'contact' : 'unknown'}`, f.contact_mode ? 'CONTACT MODE' : 'free motion'));
       line.append(el('span', 'warn', 'armed or disarmed: unknown (not in the data)'));
@@ -305,12 +382,14 @@ export class SafetyPanel {
       line.append(el('span', 'numbers', `in ${num(lv.enter, 1, ' N')} / out ${num(lv.release, 1, ' N')}`));
     }
     if (sup && sup.reaction) line.append(el('span', 'numbers', `reaction ${sup.reaction}`));
-    if (f.f_ext_hat_valid === false) line.append(el('span', 'warn', 'F̂ext invalid (near a singular pose)'));
-    else if (typeof f.f_ext_hat_valid !== 'boolean') line.append(el('span', 'numbers', 'F̂ext validity unknown'));
+    if (f.f_ext_valid === false) line.append(el('span', 'warn', 'F̂ext invalid (near a singular pose)'));
+    else if (typeof f.f_ext_valid !== 'boolean') line.append(el('span', 'numbers', 'F̂ext validity unknown'));
     const alarms = f.alarms || {};
-    if (Number.isFinite(alarms.contact_while_disarmed)) {
-      line.append(el('span', 'warn', `a contact while disarmed at ${alarms.contact_while_disarmed.toFixed(2)} s`));
+    if (Number.isFinite(alarms.contact_while_disarmed_s)) {
+      const n = Number.isFinite(alarms.contacts_while_disarmed) ? alarms.contacts_while_disarmed : 1;
+      line.append(el('span', 'warn', `${n} true contact${n === 1 ? '' : 's'} while disarmed, the first at ${alarms.contact_while_disarmed_s.toFixed(3)} s`));
     }
+
     if (Number.isFinite(alarms.velocity_limit)) {
       line.append(el('span', 'warn', `joint ${alarms.velocity_joint ?? '?'} over its velocity limit at ${alarms.velocity_limit.toFixed(2)} s`));
     }
