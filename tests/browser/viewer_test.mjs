@@ -7,8 +7,9 @@
 // unpushed path; compare mode with the controllers' figures; the pause
 // toggle, step; recording with its indicator; two pages stay in step; a
 // refused value snaps back; a 2 N threshold counts false entries; the safety
-// panel, detection delay and alarm in hand_clamp; a page opened after the
-// run ended starts it again; the layout at 800x600 and 1280x720; --token;
+// panel, detection delay, the supervisor badge and the latched alarm in
+// hand_clamp; a page opened after the run ended starts it again; the layout
+// at 800x600 and 1280x720; --token;
 // replay of a seabed run (file and --replay) with its verdicts; no file
 // system path in any page's text; reconnection after a server restart.
 // A console error or an uncaught exception on a page fails the test.
@@ -864,6 +865,45 @@ async function main() {
       return `hand: limit ${limit} N, "${row.verdict}", detection delay ${delay} (seabed run: ${(want * 1000).toFixed(1)} ms)`;
     });
 
+    // The badge follows the stream's supervisor.mode: armed in free motion,
+    // contact mode on the hand, disarmed (switched off) when the supervisor
+    // is turned off; each as the page's latest state frame says.
+    await check('the supervisor badge shows the mode the stream carries', 60000, async () => {
+      if (!handRun || !handRun.page) throw new Error('the hand_clamp page did not open');
+      const { server: hand, page: hp } = handRun;
+      const kText = { armed: /^ARMED$/, contact: /^CONTACT$/, disarmed: /^DISARMED — switched off$/ };
+      // Steps, then waits until the page shows the frame of the new time.
+      const badgeAfter = async (periods) => {
+        const ack = await postCommand(hand.base, 'step', { periods });
+        return until(10000, `the page did not show the state of t = ${ack.t} s`, () => hp.evaluate((t) => {
+          const st = window.seabedViewer.state;
+          const b = document.getElementById('contact-mode');
+          return st.t >= t - 1e-9 && b.dataset.mode === (st.supervisor && st.supervisor.mode)
+            ? { t: st.t, mode: st.supervisor.mode, reason: st.supervisor.reason, text: b.textContent,
+              cls: b.className, colour: getComputedStyle(b).backgroundColor } : null;
+        }, ack.t));
+      };
+      await postCommand(hand.base, 'reset');
+      const seen = [];
+      const expectBadge = (shown, mode) => {
+        if (shown.mode !== mode) throw new Error(`at t = ${shown.t} s the stream says ${shown.mode} (${shown.reason}), not ${mode}`);
+        if (!kText[mode].test(shown.text)) throw new Error(`the badge says "${shown.text}" for ${mode}`);
+        // on/off keeps saying whether contact mode holds.
+        if (shown.cls.split(' ').includes('on') !== (mode === 'contact')) throw new Error(`the badge's class is "${shown.cls}" for ${mode}`);
+        seen.push(`${shown.t.toFixed(2)} s "${shown.text}" (${shown.colour})`);
+      };
+      // Free motion above the hand, then pressing it (contact mode holds it).
+      expectBadge(await badgeAfter(500), 'armed');
+      expectBadge(await badgeAfter(2000), 'contact');
+      await postParams(hand.base, { 'control.contact_mode': false });
+      expectBadge(await badgeAfter(10), 'disarmed');
+      await hp.screenshot({ path: path.join(artifacts, 'badge_disarmed.png') });
+      await postParams(hand.base, { 'control.contact_mode': true });
+      const again = await badgeAfter(10);
+      if (again.mode === 'disarmed') throw new Error(`switched on again, the stream still says disarmed (${again.reason})`);
+      return seen.join('; ');
+    });
+
     await check('the alarm shows when a push drives the hand over its limit', 120000, async () => {
       if (!handRun || !handRun.page) throw new Error('the hand_clamp page did not open');
       const { server: hand, page: hp } = handRun;
@@ -888,7 +928,7 @@ async function main() {
       if (!over) throw new Error('no push drove the hand over its limit: the check of the alarm needs one');
       const alarm = await until(5000, 'no alarm banner while the hand is over its limit', () => hp.evaluate(() => {
         const a = document.getElementById('alarm');
-        return !a.classList.contains('hidden') && /OVER/.test(a.textContent) && document.body.classList.contains('alarm')
+        return !a.classList.contains('hidden') && /LIMIT EXCEEDED — hand/.test(a.textContent) && document.body.classList.contains('alarm')
           ? a.textContent : null;
       }));
       const shown = await hp.evaluate(() => {
@@ -906,7 +946,49 @@ async function main() {
       // The 3D view still shows the scene (drawn on changes only).
       const view = await pngStats(hp, await hp.locator('#canvas-host canvas').screenshot());
       if (view.stddev < 3) throw new Error(`the 3D view is blank during the alarm (luminance std dev ${view.stddev.toFixed(2)})`);
-      return `push [${over.force}] N on link3: ${over.ph.peak_force_N.toFixed(0)} N at t = ${over.ph.first_over_limit_s.toFixed(3)} s; "${alarm.trim()}"`;
+      // Latched: once the excursion and the view's 2 s hold after it are
+      // over (the push ended; the arm lifts off the hand by 5.5 s), the
+      // banner still says so, until the run restarts. Stepped 0.5 s at a
+      // time until the page's frame shows the hand within its limit and
+      // out of the hold.
+      await postCommand(hand.base, 'push_end');
+      let latched = null;
+      for (let k = 0; k < 20 && !latched; ++k) {
+        const late = await postCommand(hand.base, 'step', { periods: 500 });
+        const shown = await until(10000, `the page did not show the state of t = ${late.t} s`, () => hp.evaluate((t) => {
+          const v = window.seabedViewer;
+          const a = document.getElementById('alarm');
+          const ph = v.state.phantoms.find((p) => p.name === 'hand');
+          return v.state.t >= t - 1e-9 ? {
+            shown: !a.classList.contains('hidden'), kind: a.dataset.kind, text: a.textContent, quiet: !ph.over_limit && !ph.alarm,
+            frame: document.body.classList.contains('alarm'), t: v.state.t, force: ph.force_N,
+          } : null;
+        }, late.t));
+        if (shown.quiet) latched = shown;
+      }
+      if (!latched) throw new Error('the hand stayed over its limit, or in the alarm\'s hold, for 10 s after the push');
+      // The page's text follows its newest frame at the next animation frame.
+      const banner = () => hp.evaluate(() => {
+        const a = document.getElementById('alarm');
+        return { shown: !a.classList.contains('hidden'), kind: a.dataset.kind, text: a.textContent, frame: document.body.classList.contains('alarm') };
+      });
+      try {
+        await until(5000, 'no latched banner', async () => {
+          const b = await banner();
+          return b.shown && b.kind === 'latched' && /LIMIT EXCEEDED — hand: peak \d+ N over its 140 N/.test(b.text) && !b.frame;
+        });
+      } catch (e) {
+        throw new Error(`at t = ${latched.t} s (hand ${latched.force.toFixed(1)} N, within its limit and out of the hold) ` +
+          `the banner is ${JSON.stringify(await banner())}, not latched (the view's red frame off)`);
+      }
+      await hp.screenshot({ path: path.join(artifacts, 'alarm_latched.png') });
+      await hp.locator('#run-again').click();
+      await until(10000, 'the alarm banner stayed after "run again"', () => hp.evaluate(() => {
+        const st = window.seabedViewer.state;
+        return st.t < 0.5 && document.getElementById('alarm').classList.contains('hidden');
+      }));
+      return `push [${over.force}] N on link3: ${over.ph.peak_force_N.toFixed(0)} N at t = ${over.ph.first_over_limit_s.toFixed(3)} s; "${alarm.trim()}"; ` +
+        `still at t = ${latched.t.toFixed(2)} s with ${latched.force.toFixed(1)} N on the hand; gone after "run again"`;
     });
     if (handRun && handRun.close) await handRun.close();
     else if (handRun) handRun.server.kill('SIGKILL');
