@@ -1025,12 +1025,27 @@ async function main() {
         const lasting = await sp.evaluate(() => document.getElementById('run-state').dataset.state);
         if (lasting !== 'over') throw new Error(`the "run over" state went away by itself (now ${lasting})`);
         await sp.screenshot({ path: path.join(artifacts, 'run_over.png') });
+        // The restarted run is 1.5 s long: on a loaded machine a poll may
+        // come only after it is over again. So the page notes what it saw
+        // from the click on: the earliest state frame's time, and the run's
+        // state turning to running with the restarted run's frames.
+        await sp.evaluate(() => {
+          window.seabedEarliestT = Infinity;
+          window.seabedSeenRunning = null;
+          const badge = document.getElementById('run-state');
+          new MutationObserver(() => {
+            const st = window.seabedViewer.state;
+            if (badge.dataset.state === 'running' && !st.run_over && st.t < 1.5 && window.seabedSeenRunning == null) {
+              window.seabedSeenRunning = st.t;
+            }
+          }).observe(badge, { attributes: true, attributeFilter: ['data-state'] });
+        });
         await sp.locator('#run-over-again').click();
-        const again = await until(10000, '"run it again" did not start the run from t = 0', () => sp.evaluate(() => {
-          const st = window.seabedViewer.state;
-          return st.t < 0.5 && !st.run_over && document.getElementById('run-state').dataset.state === 'running' ? { t: st.t } : null;
-        }));
-        return `opened at t > 1.7 s: shown from t = ${first.t.toFixed(2)} s; "${over}" lasted; run again from t = ${again.t.toFixed(2)} s`;
+        const again = await until(10000, '"run it again" did not start the run from t = 0', () => sp.evaluate(() =>
+          (window.seabedEarliestT < 0.5 && window.seabedSeenRunning != null
+            ? { t: window.seabedEarliestT, running: window.seabedSeenRunning } : null)));
+        return `opened at t > 1.7 s: shown from t = ${first.t.toFixed(2)} s; "${over}" lasted; run again from t = ${again.t.toFixed(2)} s ` +
+          `(running at t = ${again.running.toFixed(2)} s)`;
       } finally {
         if (sp && !sp.isClosed()) await sp.close();
         short.kill('SIGKILL');
