@@ -901,6 +901,26 @@ async function main() {
       await postParams(hand.base, { 'control.contact_mode': true });
       const again = await badgeAfter(10);
       if (again.mode === 'disarmed') throw new Error(`switched on again, the stream still says disarmed (${again.reason})`);
+      // A 5 degree motor offset error (issue 11 case 1; restarts the run):
+      // the biased estimate may leave the supervisor disarmed when the hand is
+      // clamped. The banner says so exactly when the stream's alarm does.
+      await postParams(hand.base, { 'model_errors.motor_offset_deg': 5 });
+      let biased;
+      try {
+        await badgeAfter(2100);
+        biased = await until(5000, 'the banner does not follow the stream\'s contact-while-disarmed alarm', () => hp.evaluate(() => {
+          const st = window.seabedViewer.state;
+          const a = document.getElementById('alarm');
+          const at = st.alarms && st.alarms.contact_while_disarmed_s;
+          const says = !a.classList.contains('hidden') && a.textContent.includes('A TRUE CONTACT WHILE THE SUPERVISOR WAS DISARMED');
+          return says === Number.isFinite(at) ? { at, text: a.textContent, badge: document.getElementById('contact-mode').textContent } : null;
+        }));
+        if (Number.isFinite(biased.at)) await hp.screenshot({ path: path.join(artifacts, 'contact_while_disarmed.png') });
+      } finally {
+        await postParams(hand.base, { 'model_errors.motor_offset_deg': 0 });
+      }
+      seen.push(Number.isFinite(biased.at) ? `5° offset: "${biased.badge}", "${biased.text.trim()}"`
+        : `5° offset: no contact while disarmed in the stream, none on the banner ("${biased.badge}")`);
       return seen.join('; ');
     });
 

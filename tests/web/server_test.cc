@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <fstream>
 #include <memory>
 #include <set>
@@ -295,6 +296,55 @@ TEST(Server, StreamsASwitchedOffSupervisorAsDisarmedWithItsReasonAndTime) {
   EXPECT_EQ(off["supervisor"]["reason"], "switched_off");
   EXPECT_NEAR(off["supervisor"]["since_s"].get<double>(), 0.002, 1e-9);
   EXPECT_NEAR(off["supervisor"]["disarmed_total_s"].get<double>(), 0.005, 1e-9);
+}
+
+// Issue 11 case 1 as the stream tells it: hand_clamp with a 5 degree
+// motor offset error. The biased estimate may keep the supervisor disarmed
+// until the clamp (contact mode entered at start-up and left, and no
+// re-arming), and then the clamp is a true contact while disarmed. The
+// headless session of the same run is the oracle: its mode and reason in
+// the first period in which the arm touches something decide whether the
+// stream's alarm must name that period or stay null.
+TEST(Server, StreamsATrueContactWhileDisarmedAsTheSessionHadIt) {
+  const std::vector<std::string> overrides = {"model_errors.motor_offset_deg=5"};
+  Session session(load_scenario(std::filesystem::path(SEABED_SOURCE_ROOT) / "assets/scenarios/hand_clamp.json", overrides));
+  session.set_open_ended(true);
+  double touch_s = -1.0;
+  SupervisorMode mode = SupervisorMode::kArmed;
+  DisarmReason reason = DisarmReason::kNone;
+  long periods = 0;
+  while (touch_s < 0.0 && periods < 4000) {
+    ASSERT_TRUE(session.step());
+    ++periods;
+    if (arm_touches(session.plant().world(), session.plant().truth())) {
+      touch_s = session.time_s();
+      mode = session.last_sample().supervisor_mode;
+      reason = session.last_sample().disarm_reason;
+    }
+  }
+  ASSERT_GE(touch_s, 0.0) << "the arm never touched the hand";
+  LiveServer live(paused_scenario("hand_clamp.json", overrides));
+  auto client = connect(live);
+  ASSERT_TRUE(client);
+  ASSERT_EQ(command(*client, "pause")["type"], "ack");
+  auto http = live.http();
+  const Json state = state_after_steps(*client, http, static_cast<int>(periods));
+  ASSERT_FALSE(state.is_null());
+  EXPECT_NEAR(state["detection"]["first_true_contact_s"].get<double>(), touch_s, 1e-9);
+  EXPECT_EQ(state["supervisor"]["mode"], to_string(mode));
+  const Json& alarm = state["alarms"]["contact_while_disarmed_s"];
+  const bool disarmed = mode == SupervisorMode::kDisarmed && reason != DisarmReason::kSwitchedOff;
+  std::printf("hand_clamp, 5 deg offset: first touch at %.3f s, supervisor %s (%s)\n", touch_s, to_string(mode),
+              to_string(reason));
+  if (disarmed) {
+    ASSERT_FALSE(alarm.is_null()) << state["supervisor"].dump();
+    EXPECT_NEAR(alarm.get<double>(), touch_s, 1e-9);
+    EXPECT_EQ(state["alarms"]["contacts_while_disarmed"], 1);
+    EXPECT_GT(state["supervisor"]["disarmed_total_s"].get<double>(), 0.0);
+  } else {
+    EXPECT_TRUE(alarm.is_null()) << alarm.dump();
+    EXPECT_EQ(state["alarms"]["contacts_while_disarmed"], 0);
+  }
 }
 
 // A push through the clamped hand (issue 11 case 5): 150 N down on the
