@@ -55,7 +55,7 @@ function buildLegend() {
     ['sw', kColors.staticObject, 'table, fixed objects'],
     ['sw', kColors.dynamicObject, 'movable objects'],
     ['sw', kColors.phantom, 'body-region phantom (red: over its limit)'],
-    ['sw', 0xb0401f, 'arm tinted red: contact mode'],
+    ['sw', 0xc77a10, 'arm tinted amber: contact mode'],
     ['sw', kColors.compareArm, 'compare arm (translucent)'],
     ['sw', kColors.path, 'planned tool path · green ball: target'],
     ['sw', kColors.tool, 'yellow ball: the tool'],

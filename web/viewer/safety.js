@@ -280,7 +280,7 @@ export class SafetyPanel {
       this.alarmText = key;
       a.replaceChildren(...text.map((t) => el('div', 'alarm-line', t)));
       if (cls === 'over' || cls === 'latched') {
-        a.lastChild.append(el('span', 'alarm-note', 'until the run restarts (⟲ run again)'));
+        a.lastChild.append(el('span', 'alarm-note', ' until the run restarts (⟲ run again)'));
       }
       a.classList.toggle('hidden', !text.length);
       a.dataset.kind = cls;

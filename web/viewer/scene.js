@@ -21,7 +21,8 @@ export const kGridSpacing_m = 0.1;
 const kGridSize_m = 2.0;
 export const kForceArrow_m_per_N = 0.01;
 export const kMaxArrow_m = 0.6;
-const kContactTint = new THREE.Color(0.55, 0.06, 0.02);
+// Amber, as the supervisor badge in contact mode (red is for a limit exceeded).
+const kContactTint = new THREE.Color(0.6, 0.3, 0.0);
 // In software GL a frame costs about its pixel count: a large view draws at
 // most this many pixels and is scaled up (0.8 of the resolution at 1600x1000).
 const kSoftwarePixels = 500000;
