@@ -254,7 +254,13 @@ TEST(Server, StreamsASwitchedOffSupervisorAsDisarmedWithItsReasonAndTime) {
   ASSERT_TRUE(client);
   ASSERT_EQ(command(*client, "pause")["type"], "ack");
   auto http = live.http();
-  const Json start = get_json(http, "/api/state");
+  // The first frame: /api/state answers 503 until the stream has one.
+  int status = 0;
+  Json start;
+  ASSERT_TRUE(eventually([&] {
+    start = get_json(http, "/api/state", &status);
+    return status == 200;
+  }));
   EXPECT_EQ(start["supervisor"]["mode"], "disarmed") << start["supervisor"].dump();
   EXPECT_EQ(start["supervisor"]["reason"], "switched_off");
   // hand_clamp presses the hand from about 1.6 s on.
