@@ -902,9 +902,10 @@ async function main() {
       const again = await badgeAfter(10);
       if (again.mode === 'disarmed') throw new Error(`switched on again, the stream still says disarmed (${again.reason})`);
       // A 5 degree motor offset error (issue 11 case 1; restarts the run):
-      // the biased estimate may leave the supervisor disarmed when the hand is
+      // the biased estimate is a start-up fault, and with its tare put off
+      // past the clamp the supervisor is still disarmed when the hand is
       // clamped. The banner says so exactly when the stream's alarm does.
-      await postParams(hand.base, { 'model_errors.motor_offset_deg': 5 });
+      await postParams(hand.base, { 'model_errors.motor_offset_deg': 5, 'control.detector.tare_settle_s': 60 });
       let biased;
       try {
         await badgeAfter(2100);
@@ -917,8 +918,9 @@ async function main() {
         }));
         if (Number.isFinite(biased.at)) await hp.screenshot({ path: path.join(artifacts, 'contact_while_disarmed.png') });
       } finally {
-        await postParams(hand.base, { 'model_errors.motor_offset_deg': 0 });
+        await postParams(hand.base, { 'model_errors.motor_offset_deg': 0, 'control.detector.tare_settle_s': 0.05 });
       }
+      if (!Number.isFinite(biased.at)) throw new Error(`no contact while disarmed in the stream with the tare put off ("${biased.badge}")`);
       seen.push(Number.isFinite(biased.at) ? `5° offset: "${biased.badge}", "${biased.text.trim()}"`
         : `5° offset: no contact while disarmed in the stream, none on the banner ("${biased.badge}")`);
       return seen.join('; ');

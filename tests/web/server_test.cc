@@ -304,15 +304,16 @@ TEST(Server, StreamsASwitchedOffSupervisorAsDisarmedWithItsReasonAndTime) {
   EXPECT_NEAR(off["supervisor"]["disarmed_total_s"].get<double>(), 0.005, 1e-9);
 }
 
-// Issue 11 case 1 as the stream tells it: hand_clamp with a 5 degree
-// motor offset error. The biased estimate may keep the supervisor disarmed
-// until the clamp (contact mode entered at start-up and left, and no
-// re-arming), and then the clamp is a true contact while disarmed. The
-// headless session of the same run is the oracle: its mode and reason in
-// the first period in which the arm touches something decide whether the
-// stream's alarm must name that period or stay null.
+// A true contact while disarmed as the stream tells it: hand_clamp with a 5
+// degree motor offset error, whose biased estimate is a start-up fault the
+// re-arm policy tares tare_settle_s later; here that is 60 s, so the
+// supervisor is still disarmed (started_in_contact) when the hand is clamped.
+// The headless session of the same run is the oracle: its mode and reason
+// in the first period in which the arm touches something are what the
+// stream's alarm must name.
 TEST(Server, StreamsATrueContactWhileDisarmedAsTheSessionHadIt) {
-  const std::vector<std::string> overrides = {"model_errors.motor_offset_deg=5"};
+  const std::vector<std::string> overrides = {"model_errors.motor_offset_deg=5",
+                                             "control.detector.tare_settle_s=60"};
   Session session(load_scenario(std::filesystem::path(SEABED_SOURCE_ROOT) / "assets/scenarios/hand_clamp.json", overrides));
   session.set_open_ended(true);
   double touch_s = -1.0;
@@ -340,6 +341,8 @@ TEST(Server, StreamsATrueContactWhileDisarmedAsTheSessionHadIt) {
   EXPECT_EQ(state["supervisor"]["mode"], to_string(mode));
   const Json& alarm = state["alarms"]["contact_while_disarmed_s"];
   const bool disarmed = mode == SupervisorMode::kDisarmed && reason != DisarmReason::kSwitchedOff;
+  ASSERT_TRUE(disarmed) << "the session was " << to_string(mode) << " (" << to_string(reason)
+                        << ") at the first touch: the case no longer disarms";
   std::printf("hand_clamp, 5 deg offset: first touch at %.3f s, supervisor %s (%s)\n", touch_s, to_string(mode),
               to_string(reason));
   if (disarmed) {

@@ -16,7 +16,7 @@
   const order = data.rows.map((r, i) => i).sort((a, b) => xOf(raw[a]) - xOf(raw[b]));
   const x = order.map(i => xOf(raw[i]));
   const metrics = cols.map((name, c) => ({ name, c }))
-    .filter(m => m.c > data.parameters && !['verdict', 'failed_expectations', 'wall_time_s'].includes(m.name));
+    .filter(m => m.c > data.parameters && !['verdict', 'iso_verdict', 'failed_expectations', 'wall_time_s'].includes(m.name));
   const verdictCol = cols.indexOf('verdict');
   const sync = uPlot.sync('seabed-sweep');
   const plots = [];

@@ -39,6 +39,11 @@ export function parseTimeseries(text, name = 'timeseries.csv', levels = null) {
   const toolD = axisColumns(index, 'tool_d_', 'm');
   const cMode = index.get('contact_mode');
   const inContact = index.get('in_contact');
+  // The supervisor's mode and disarm reason are words (timeseries.csv of
+  // seabed run); f_ext_valid is 1 or 0.
+  const supMode = index.get('supervisor_mode');
+  const supReason = index.get('disarm_reason');
+  const fValid = index.get('f_ext_valid');
   // Each phantom's force and each object's pose, where the file has them
   // (phantom_NAME_force_N, object_NAME_x_m ... _qw).
   const phantomCols = header.map((h) => /^phantom_(.+)_force_N$/.exec(h.trim())).filter(Boolean)
@@ -57,7 +62,8 @@ export function parseTimeseries(text, name = 'timeseries.csv', levels = null) {
 
   const frames = [];
   for (let r = 1; r < lines.length; ++r) {
-    const v = lines[r].split(',').map(Number);
+    const cells = lines[r].split(',');
+    const v = cells.map(Number);
     if (v.length < header.length) throw new Error(`${name}: row ${r + 1} has ${v.length} of ${header.length} columns`);
     const pick = (cols) => (cols ? cols.map((c) => v[c]) : null);
     const qr = pick(q);
@@ -80,6 +86,8 @@ export function parseTimeseries(text, name = 'timeseries.csv', levels = null) {
       ee: { p: pick(tool), p_d: pick(toolD) },
       contact_mode: cMode !== undefined ? v[cMode] === 1 : false,
       in_contact: inContact !== undefined ? v[inContact] === 1 : false,
+      supervisor: supMode !== undefined ? { mode: cells[supMode].trim(), reason: supReason !== undefined ? cells[supReason].trim() : '' } : undefined,
+      f_ext_valid: fValid !== undefined ? v[fValid] === 1 : undefined,
       threshold_N: thresholdOf(v),
       release_N: releaseOf(v),
       phantoms: phantomCols.length ? phantomCols.map((ph) => ({ name: ph.name, force_N: v[ph.col] })) : undefined,
