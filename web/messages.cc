@@ -86,7 +86,14 @@ void world_fields(const WorldFrame& w, const SceneInfo& scene, nlohmann::json* j
   m["supervisor"] = {{"mode", to_string(r.supervisor_mode)},
                      {"reason", to_string(r.disarm_reason)},
                      {"since_s", r.mode_since_s},
-                     {"disarmed_total_s", r.disarmed_total_s}};
+                     {"disarmed_total_s", r.disarmed_total_s},
+                     {"detector", to_string(w.detector)},
+                     {"reaction", to_string(w.reaction)},
+                     {"joint_space", w.joint_space},
+                     {"detector_force_N", w.detector_force_N >= 0.0 ? nlohmann::json(w.detector_force_N)
+                                                                     : nlohmann::json(nullptr)},
+                     {"detector_threshold_N", w.detector_threshold_N},
+                     {"tares", w.tares}};
   m["f_ext_valid"] = w.f_ext_valid;
   m["alarms"] = {{"limit_exceeded_s", since(r.limit_exceeded_s)},
                  {"limit_exceeded_phantom", r.limit_exceeded_phantom >= 0 &&

@@ -498,6 +498,16 @@ void SimRunner::fill(Session& s, const SceneInfo& scene, const RunFigures& run, 
   f->time_rate = x.time_rate;
   f->speed_allowed_m_per_s = x.speed_allowed_m_per_s;
   f->f_ext_valid = x.f_ext_valid;
+  {
+    const SupervisorState& st = s.supervisor().state();
+    f->detector = s.supervisor().params().detector;
+    // The reaction that runs (a collision level's stop), else the one set.
+    f->reaction = st.contact_mode ? st.reaction : s.supervisor().params().reaction;
+    f->joint_space = st.joint_space;
+    f->detector_force_N = st.detector_force_N;
+    f->detector_threshold_N = st.detector_threshold_N;
+    f->tares = st.tares;
+  }
   f->run.first_true_contact_s = run.first_true_contact_s;
   f->run.contact_mode_entered_s = run.contact_mode_entered_s;
   f->run.entries = run.entries;

@@ -145,6 +145,15 @@ struct WorldFrame {
   double time_rate = 1.0;                // the speed limit's trajectory time rate
   double speed_allowed_m_per_s = -1.0;   // the normal speed it allows now; -1: off or no zone near
   bool f_ext_valid = true;               // the Cartesian estimate is valid (ControlOutput)
+  // The supervisor's detector and reaction (docs/safety.md), whether it
+  // watched joint space this period, the force it compared (-1: joint
+  // space), the threshold it used, and how often it tared.
+  DetectorKind detector = DetectorKind::kCartesian;
+  ReactionKind reaction = ReactionKind::kHold;
+  bool joint_space = false;
+  double detector_force_N = -1.0;
+  double detector_threshold_N = 0.0;
+  int tares = 0;
   bool diverged = false;
   RunFigures run;                        // since the run started
 };

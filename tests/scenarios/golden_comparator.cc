@@ -20,7 +20,7 @@ struct Rule {
 // The table of golden_comparator.h, in its order.
 constexpr Rule kRules[] = {
     {"hic*", 0.02, 1e-6, "a head injury criterion"},
-    {"*_m_per_s", 0.02, 1e-3, "a speed"},
+    {"*_m_per_s", 0.02, 5e-4, "a speed"},
     {"*_N_per_s", 0.05, 1e-4, "the drift of a force"},
     {"*_Nm_per_s", 0.05, 1e-5, "the drift of a torque"},
     {"*_rad_per_s", 0.02, 1e-4, "a joint velocity"},
@@ -33,7 +33,7 @@ constexpr Rule kRules[] = {
     {"*_N_per_cm2", 0.03, 0.01, "a pressure"},
     {"*_N", 0.03, 0.05, "a force"},
     {"*_Nm", 0.03, 0.005, "a torque"},
-    {"*_J", 0.03, 1e-4, "an energy"},
+    {"*_J", 0.03, 1e-6, "an energy"},
     {"*_kg", 0.02, 1e-3, "a mass"},
     {"*_Hz", 0.02, 0.01, "a frequency"},
     {"*_m", 0.05, 1e-6, "a length or a position error"},

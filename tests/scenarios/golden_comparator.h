@@ -13,7 +13,7 @@
 //   key                       relative  absolute   meaning
 //   hic*                      2 %       1e-6       HIC ~ a^2.5: 2 % is 0.8 % of the acceleration (the
 //                                                  40 kg chest's HIC is 0.002)
-//   *_m_per_s                 2 %       1 mm/s     a speed
+//   *_m_per_s                 2 %       0.5 mm/s   a speed (a graze of a re-contact is ~8 mm/s)
 //   *_N_per_s                 5 %       1e-4 N/s   a drift (slope) of a force
 //   *_Nm_per_s                5 %       1e-5 Nm/s  a drift of a torque
 //   *_rad_per_s               2 %       1e-4 rad/s a joint velocity (a URDF limit)
@@ -26,7 +26,7 @@
 //   *_N_per_cm2               3 %       0.01 N/cm2 a pressure (force / contact area)
 //   *_N                       3 %       0.05 N     a force
 //   *_Nm                      3 %       0.005 Nm   a torque
-//   *_J                       3 %       1e-4 J     an energy
+//   *_J                       3 %       1e-6 J     an energy (a graze of a re-contact is ~2e-5 J)
 //   *_kg                      2 %       1e-3 kg    an (effective) mass
 //   *_Hz                      2 %       0.01 Hz    a frequency
 //   *_m                       5 %       1e-6 m     a length or a position error (1 um)

@@ -1051,5 +1051,37 @@ TEST(Server, ReplayDrawsTheSceneOfTheScenarioMetricsJsonNames) {
   }
 }
 
+// The detector and the reaction are live parameters: the stream names the
+// ones the supervisor runs with from the next period on, a bad kind is an
+// error naming the field and changes nothing.
+TEST(Server, ChangesTheDetectorAndTheReactionLiveAndStreamsThem) {
+  LiveServer live(paused_scenario("table_contact.json"));
+  auto client = connect(live);
+  ASSERT_TRUE(client);
+  ASSERT_EQ(command(*client, "pause")["type"], "ack");
+  auto http = live.http();
+  const Json before = state_after_steps(*client, http, 5);
+  ASSERT_FALSE(before.is_null());
+  EXPECT_EQ(before["supervisor"]["detector"], "cartesian");
+  EXPECT_EQ(before["supervisor"]["reaction"], "hold");
+  EXPECT_EQ(before["supervisor"]["joint_space"], false);
+  EXPECT_DOUBLE_EQ(before["supervisor"]["detector_threshold_N"].get<double>(), 4.0);  // the scenario's
+  const Json bad = set(*client, "control.detector.kind", "psychic");
+  ASSERT_EQ(bad["type"], "error") << bad.dump();
+  EXPECT_NE(bad["message"].get<std::string>().find("detector"), std::string::npos) << bad.dump();
+  const Json ack = set(*client, "control.detector.kind", "highpass");
+  ASSERT_EQ(ack["type"], "ack") << ack.dump();
+  EXPECT_FALSE(ack["reset"].get<bool>());
+  ASSERT_EQ(set(*client, "control.reaction.kind", "stop")["type"], "ack");
+  const Json after = state_after_steps(*client, http, 5);
+  ASSERT_FALSE(after.is_null());
+  EXPECT_EQ(after["supervisor"]["detector"], "highpass");
+  EXPECT_EQ(after["supervisor"]["reaction"], "stop");
+  EXPECT_GT(after["t"].get<double>(), before["t"].get<double>());  // the run went on
+  const Json doc = get_json(http, "/api/params");
+  EXPECT_EQ(doc["params"]["control.detector.kind"], "highpass");
+  EXPECT_EQ(doc["params"]["control.reaction.kind"], "stop");
+}
+
 }  // namespace
 }  // namespace seabed::testing
