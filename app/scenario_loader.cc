@@ -17,6 +17,7 @@
 #include <utility>
 
 #include "description/input_error.h"
+#include "description/json_input.h"
 #include "description/robot_description.h"
 #include "engine/mesh_loader.h"
 #include "safety/body_regions.h"
@@ -213,27 +214,6 @@ std::string unknown_key(const std::string& key, const Json& object_format,
   return message + "; keys: " + join(keys, ", ");
 }
 
-// Line and column (both from 1) of the character nlohmann stopped at: its
-// `byte` counts the characters read, the offending one included.
-std::string line_and_column(const std::string& text, std::size_t byte) {
-  const std::size_t index = std::min(byte > 0 ? byte - 1 : 0, text.size());
-  const std::size_t line = 1 + static_cast<std::size_t>(std::count(
-                                   text.begin(), text.begin() + static_cast<long>(index), '\n'));
-  const std::size_t line_start = index == 0 ? 0 : text.rfind('\n', index - 1);
-  const std::size_t column =
-      line_start == std::string::npos || index == 0 ? index + 1 : index - line_start;
-  return "line " + std::to_string(line) + ", column " + std::to_string(column);
-}
-
-// nlohmann's message without its "[json.exception...] parse error at ...:"
-// prefix, whose position we compute ourselves (its column is off with comments).
-std::string parse_problem(const std::string& what) {
-  const auto at = what.find("parse error");
-  if (at == std::string::npos) return what;
-  const auto colon = what.find(": ", at);
-  return colon == std::string::npos ? what : what.substr(colon + 2);
-}
-
 // A closed or open interval with what it measures, for checks and messages.
 struct Range {
   double lo = 0.0;
@@ -286,7 +266,10 @@ class Context {
   }
 
   [[noreturn]] void fail_override(const std::string& text, const std::string& problem) const {
-    throw InputError(file_.string(), "--set " + text, problem);
+    // A value of 100 kB is not echoed whole.
+    constexpr std::size_t kShown = 120;
+    throw InputError(file_.string(), "--set " + (text.size() > kShown ? text.substr(0, kShown) + "..." : text),
+                     problem);
   }
 
   void note_override(const std::string& pointer, const std::string& text) {
@@ -519,8 +502,11 @@ void apply_override(Context* context, Json* document, const std::string& text) {
         text, "expected a dotted path before '=', e.g. physics.substeps, got \"" + path + "\"");
   Json value;
   try {
-    value = Json::parse(value_text);
-  } catch (const Json::exception&) {
+    value = parse_json_input<Json>(value_text, /*comments=*/false);
+  } catch (const JsonInputError& error) {
+    if (error.kind() != JsonInputError::Kind::kSyntax)
+      context->fail_override(text, "the value" + (error.field().empty() ? "" : " at " + error.field()) + ": " +
+                                       error.problem());
     value = value_text;  // a bare word: the string itself
   }
 
@@ -627,83 +613,12 @@ void apply_override(Context* context, Json* document, const std::string& text) {
   }
 }
 
-// nlohmann keeps the last of two equal keys without a word; in a scenario the
-// first one would be silently ignored. Tracks where the parser is (a JSON
-// pointer) to name the repeated key.
-class DuplicateKeyCheck {
- public:
-  struct Found {
-    std::string pointer;
-    std::string key;
-  };
-
-  bool operator()(int /*depth*/, Json::parse_event_t event, Json& parsed) {
-    switch (event) {
-      case Json::parse_event_t::object_start:
-        frames_.push_back({true, {}, {}, 0});
-        break;
-      case Json::parse_event_t::array_start:
-        frames_.push_back({false, {}, {}, 0});
-        break;
-      case Json::parse_event_t::key: {
-        Frame& frame = frames_.back();
-        frame.key = parsed.get<std::string>();
-        if (!frame.keys.insert(frame.key).second) throw Found{pointer(), frame.key};
-        break;
-      }
-      case Json::parse_event_t::object_end:
-      case Json::parse_event_t::array_end:
-        frames_.pop_back();
-        element_done();
-        break;
-      case Json::parse_event_t::value:
-        element_done();
-        break;
-    }
-    return true;
-  }
-
- private:
-  struct Frame {
-    bool object;
-    std::set<std::string> keys;
-    std::string key;    // object: the current key
-    std::size_t index;  // array: the current element
-  };
-
-  void element_done() {
-    if (!frames_.empty() && !frames_.back().object) ++frames_.back().index;
-  }
-  std::string pointer() const {
-    std::string p;
-    for (const Frame& frame : frames_)
-      p = frame.object ? child(p, frame.key) : child(p, frame.index);
-    return p;
-  }
-
-  std::vector<Frame> frames_;
-};
-
+// Depth and duplicate keys: description/json_input.h.
 Json parse_document(const Context& context, const std::string& text) {
   try {
-    return Json::parse(text, DuplicateKeyCheck(), /*allow_exceptions=*/true,
-                       /*ignore_comments=*/true);
-  } catch (const DuplicateKeyCheck::Found& found) {
-    context.fail(found.pointer, "duplicate key \"" + found.key + "\" (each key may appear once)");
-  } catch (const Json::parse_error& error) {
-    context.fail(line_and_column(text, error.byte), parse_problem(error.what()));
-  } catch (const Json::out_of_range& error) {
-    // A number too large for a double: "number overflow parsing '1e400'".
-    std::string problem = error.what();
-    problem = problem.substr(problem.find(']') + 2);
-    std::string field;
-    const auto open = problem.find('\'');
-    const auto close = problem.rfind('\'');
-    if (open != std::string::npos && close > open) {
-      const auto at = text.find(problem.substr(open + 1, close - open - 1));
-      if (at != std::string::npos) field = line_and_column(text, at + 1);
-    }
-    context.fail(field, problem);
+    return parse_json_input<Json>(text);
+  } catch (const JsonInputError& error) {
+    context.fail(error.field(), error.problem());
   }
 }
 

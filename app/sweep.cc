@@ -21,6 +21,7 @@
 #include "app/session.h"
 #include "app/text_format.h"
 #include "description/input_error.h"
+#include "description/json_input.h"
 #include "web/web_assets.h"
 
 namespace seabed {
@@ -42,17 +43,14 @@ std::string read_text(const fs::path& file) {
   return text.str();
 }
 
-// JSON with comments; a syntax error names its line and column.
+// JSON with comments; a syntax error names its line and column, nesting
+// too deep and a repeated key their JSON pointer (description/json_input.h).
 ordered_json parse_json_file(const fs::path& file) {
   const std::string text = read_text(file);
   try {
-    return ordered_json::parse(text, nullptr, true, /*ignore_comments=*/true);
-  } catch (const json::parse_error& error) {
-    std::string what = error.what();
-    const std::string marker = "parse error at ";
-    const std::size_t at = what.find(marker);
-    if (at != std::string::npos) what = what.substr(at + marker.size());
-    throw InputError(file.string(), "", what);
+    return parse_json_input<ordered_json>(text);
+  } catch (const JsonInputError& error) {
+    throw InputError(file.string(), error.field(), error.problem());
   }
 }
 
@@ -471,7 +469,7 @@ int parse_positive(const std::string& text, const std::string& field) {
 
 bool is_sweep_file(const fs::path& file) {
   try {
-    const ordered_json doc = ordered_json::parse(read_text(file), nullptr, true, true);
+    const ordered_json doc = parse_json_input<ordered_json>(read_text(file));
     return doc.is_object() && (doc.contains("grid") || doc.contains("random"));
   } catch (const std::exception&) {
     return false;

@@ -3,9 +3,10 @@
 # controller's own model (control); links no physics engine.
 add_library(seabed_description
   input_error.cc
+  json_input.cc
   robot_description.cc
   sea_transmission.cc)
 target_include_directories(seabed_description PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seabed_description
-  PUBLIC Eigen3::Eigen
-  PRIVATE PkgConfig::URDFDOM nlohmann_json::nlohmann_json seabed_warnings)
+  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE PkgConfig::URDFDOM seabed_warnings)

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "description/input_error.h"
+#include "description/json_input.h"
 
 namespace seabed {
 namespace {
@@ -158,9 +159,9 @@ class DrivesReader {
   json parse() const {
     const std::string text = read_text(path_, "drive data");
     try {
-      return json::parse(text, nullptr, true, /*ignore_comments=*/true);
-    } catch (const json::parse_error& error) {
-      fail("", std::string("malformed JSON: ") + error.what());
+      return parse_json_input<json>(text);
+    } catch (const JsonInputError& error) {
+      fail(error.field(), "malformed JSON: " + error.problem());
     }
   }
 

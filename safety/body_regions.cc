@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "description/input_error.h"
+#include "description/json_input.h"
 
 namespace seabed {
 namespace {
@@ -87,9 +88,9 @@ BodyRegionTable parse_body_region_table(const std::string& text,
   const Reader reader(file);
   Json document;
   try {
-    document = Json::parse(text, nullptr, true, /*ignore_comments=*/true);
-  } catch (const Json::exception& error) {
-    reader.fail("", std::string("not valid JSON: ") + error.what());
+    document = parse_json_input<Json>(text);
+  } catch (const JsonInputError& error) {
+    reader.fail(error.field(), "not valid JSON: " + error.problem());
   }
   if (!document.is_object()) reader.fail("", "expected a JSON object at the top level");
   for (auto it = document.begin(); it != document.end(); ++it)

@@ -21,6 +21,7 @@
 
 #include "app/scenario_loader.h"
 #include "description/input_error.h"
+#include "description/json_input.h"
 #include "web/browser_text.h"
 #include "web/messages.h"
 #include "web/params.h"
@@ -642,9 +643,9 @@ struct Server::Impl {
       if (!it->second.bucket.take(options.rate_limit_per_s, rate_now())) {
         Json id = nullptr;
         try {
-          const Json m = Json::parse(text);
+          const Json m = parse_json_input<Json>(text, /*comments=*/false);
           if (m.is_object() && m.contains("id")) id = m["id"];
-        } catch (const Json::exception&) {
+        } catch (const JsonInputError&) {
         }
         send_to(client, error_message(id, "rate limit: at most " + std::to_string(options.rate_limit_per_s) +
                                               " messages per second per client; this one was not applied"));
@@ -653,9 +654,9 @@ struct Server::Impl {
     }
     Json m;
     try {
-      m = Json::parse(text);
-    } catch (const Json::exception& e) {
-      send_to(client, error_message(nullptr, std::string("malformed JSON (") + e.what() +
+      m = parse_json_input<Json>(text, /*comments=*/false);
+    } catch (const JsonInputError& e) {
+      send_to(client, error_message(nullptr, "malformed JSON (" + e.message() +
                                                  "): expected one JSON object with a \"type\""));
       return;
     }
@@ -870,9 +871,9 @@ struct Server::Impl {
       return true;
     }
     try {
-      *body = Json::parse(req.body);
-    } catch (const Json::exception& e) {
-      error_response(res, 400, std::string("malformed JSON body (") + e.what() + "): expected a JSON object");
+      *body = parse_json_input<Json>(req.body, /*comments=*/false);
+    } catch (const JsonInputError& e) {
+      error_response(res, 400, "malformed JSON body (" + e.message() + "): expected a JSON object");
       return false;
     }
     if (!body->is_object()) {
@@ -1067,9 +1068,9 @@ Server::Server(ServeOptions options) : impl_(std::make_unique<Impl>(std::move(op
   if (!m.options.replay_dir.empty()) {
     m.replay = true;
     try {
-      m.replay_metrics = Json::parse(read_text(m.options.replay_dir / "metrics.json"));
-    } catch (const Json::exception& e) {
-      throw InputError((m.options.replay_dir / "metrics.json").string(), "", std::string("not JSON: ") + e.what());
+      m.replay_metrics = parse_json_input<Json>(read_text(m.options.replay_dir / "metrics.json"), false);
+    } catch (const JsonInputError& e) {
+      throw InputError((m.options.replay_dir / "metrics.json").string(), e.field(), "not JSON: " + e.problem());
     }
     m.load_replay_scene();
     return;

@@ -289,8 +289,53 @@ INSTANTIATE_TEST_SUITE_P(
         BadSweep{"swept_value_out_of_range", R"({"scenario": "SCENARIO", "grid": {"physics.substeps": [8, 100]}})",
                  "/grid: run 1 (physics.substeps=100): "},
         BadSweep{"bad_override", R"({"scenario": "SCENARIO", "grid": {"duration_s": [1]}, "overrides": {"sensors.seeed": 1}})",
-                 "unknown key \"seeed\""}),
+                 "unknown key \"seeed\""},
+        // nlohmann keeps the last of two equal keys: the first would be lost without a word.
+        BadSweep{"duplicate_top_level_key",
+                 R"({"scenario": "SCENARIO", "grid": {"duration_s": [1]}, "scenario": "SCENARIO"})",
+                 "/scenario: duplicate key \"scenario\" (each key may appear once)"},
+        BadSweep{"duplicate_swept_path", R"({"scenario": "SCENARIO", "grid": {"duration_s": [1], "duration_s": [2]}})",
+                 "/grid/duration_s: duplicate key \"duration_s\" (each key may appear once)"},
+        BadSweep{"duplicate_override",
+                 R"({"scenario": "SCENARIO", "grid": {"duration_s": [1]},
+                     "overrides": {"sensors.seed": 1, "sensors.seed": 2}})",
+                 "/overrides/sensors.seed: duplicate key \"sensors.seed\""},
+        BadSweep{"duplicate_random_range",
+                 R"({"scenario": "SCENARIO",
+                     "random": {"seed": 1, "count": 2, "ranges": {"duration_s": [1, 2], "duration_s": [2, 3]}}})",
+                 "/random/ranges/duration_s: duplicate key \"duration_s\""},
+        BadSweep{"duplicate_key_in_a_swept_value",
+                 R"({"scenario": "SCENARIO", "grid": {"physics": [{"substeps": 4, "substeps": 8}]}})",
+                 "/grid/physics/0/substeps: duplicate key \"substeps\""}),
     [](const ::testing::TestParamInfo<BadSweep>& case_info) { return std::string(case_info.param.name); });
+
+// Before the depth limit (description/json_input.h) a swept value nested
+// 100,000 levels crashed validate and sweep (SIGSEGV).
+TEST_F(SweepCommand, RefusesJsonNestedPastTheDepthLimitNamingTheFieldAndReadsFiftyLevels) {
+  const std::string fixture = (kRoot / "tests/data/scenarios/pick_short.json").string();
+  const auto nested = [](std::size_t levels) { return std::string(levels, '[') + std::string(levels, ']'); };
+  const fs::path deep = dir_ / "deep.json";
+  std::ofstream(deep) << R"({"scenario": ")" << fixture << R"(", "grid": {"name": [)" << nested(100000) << "]}}";
+  for (const char* command : {"validate", "sweep"}) {
+    std::vector<std::string> args = {command, deep.string()};
+    if (std::string(command) == "sweep") args.insert(args.end(), {"--out", (dir_ / "out").string()});
+    const testing::CliResult r = seabed(args);
+    EXPECT_EQ(r.signal, 0) << command << " crashed";
+    EXPECT_EQ(r.exit_code, 2) << command << ": " << r.err.substr(0, 400);
+    EXPECT_EQ(r.err.rfind(deep.string() + ": /grid/name/0/0/0/", 0), 0u) << command << ": " << r.err.substr(0, 400);
+    EXPECT_NE(r.err.find("nested deeper than 64 objects and arrays (at line 1, column "), std::string::npos)
+        << command << ": " << r.err.substr(0, 400);
+    EXPECT_LT(r.err.size(), 1000u);
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+  // Fifty levels (in the free-form description) are a valid sweep.
+  const fs::path fifty = dir_ / "fifty.json";
+  std::ofstream(fifty) << R"({"scenario": ")" << fixture << R"(", "grid": {"duration_s": [1]}, "description": )"
+                       << nested(50) << "}";
+  const testing::CliResult r = seabed({"validate", fifty.string()});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("valid sweep of 1 runs"), std::string::npos) << r.out;
+}
 
 TEST_F(SweepCommand, BadShardOptionsExitTwo) {
   testing::CliResult r = seabed({"sweep", kGrid.string(), "--shard", "3/2", "--out", (dir_ / "o").string()});
