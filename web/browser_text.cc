@@ -92,7 +92,9 @@ std::string strip_paths(std::string_view input, const std::vector<std::string>& 
     const std::string_view path = run.substr(0, trimmed);
     const std::size_t slashes = static_cast<std::size_t>(std::count(path.begin(), path.end(), '/'));
     const bool inner_slash = path.find('/', path.front() == '/' ? 1 : 0) != std::string_view::npos;
-    if (slashes >= 1 && inner_slash && path.back() != '/' && has_extension(last_segment(path))) {
+    // "http://evil.example" names a site, not a file: a URL stays whole.
+    const bool url = i > 0 && text[i - 1] == ':' && path.starts_with("//");
+    if (!url && slashes >= 1 && inner_slash && path.back() != '/' && has_extension(last_segment(path))) {
       out += last_segment(path);
       out.append(run.substr(trimmed));
     } else {

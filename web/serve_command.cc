@@ -38,6 +38,11 @@ ServeCommand::ServeCommand(CLI::App& app) {
       ->take_all()
       ->expected(1);
   c->add_option("--max-clients", options_.max_clients, "WebSocket connections at most")->capture_default_str();
+  c->add_option("--allow-origin", options_.allowed_origins,
+                "Another origin (scheme://host[:port]) whose pages may drive the server, e.g. behind a "
+                "proxy (repeatable); by default only the viewer's own")
+      ->take_all()
+      ->expected(1);
 }
 
 int ServeCommand::run() {

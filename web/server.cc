@@ -1,6 +1,8 @@
 #include "web/server.h"
 
+#include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -24,6 +26,7 @@
 #include "description/json_input.h"
 #include "web/browser_text.h"
 #include "web/messages.h"
+#include "web/origin_policy.h"
 #include "web/params.h"
 #include "web/sim_runner.h"
 #include "web/static_files.h"
@@ -136,6 +139,11 @@ void check_serve_options(const ServeOptions& o) {
     throw InputError("", "--max-clients", "expected a number from 1 to 10000");
   if (!o.controller.empty() && o.controller != "basic" && o.controller != "extended")
     throw InputError("", "--controller", "expected basic or extended");
+  for (const std::string& origin : o.allowed_origins)
+    if (OriginPolicy::normalise_origin(origin).empty())
+      throw InputError("", "--allow-origin",
+                       "expected an origin scheme://host[:port] (http or https, no path), e.g. "
+                       "http://lab.example:8080, got \"" + origin.substr(0, 100) + "\"");
   if (!o.replay_dir.empty()) {
     for (const char* name : {"timeseries.csv", "metrics.json"})
       if (!fs::is_regular_file(o.replay_dir / name))
@@ -146,6 +154,7 @@ void check_serve_options(const ServeOptions& o) {
 
 struct Server::Impl {
   ServeOptions options;
+  OriginPolicy origin_policy{options.bind_address, options.allowed_origins};
   fs::path root;
   StaticFiles files;
   bool replay = false;
@@ -865,6 +874,19 @@ struct Server::Impl {
     return answer.get();
   }
 
+  static bool changes_state(const std::string& method) {
+    return method != "GET" && method != "HEAD" && method != "OPTIONS";
+  }
+  // "application/json" of "Application/JSON; charset=utf-8".
+  static std::string media_type(const std::string& header) {
+    std::string type = header.substr(0, header.find(';'));
+    while (!type.empty() && (type.back() == ' ' || type.back() == '\t')) type.pop_back();
+    const auto start = type.find_first_not_of(" \t");
+    type = start == std::string::npos ? "" : type.substr(start);
+    std::transform(type.begin(), type.end(), type.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    return type;
+  }
+
   bool parse_body(const httplib::Request& req, httplib::Response& res, Json* body) {
     if (req.body.empty()) {
       *body = Json::object();
@@ -917,6 +939,28 @@ struct Server::Impl {
         if (!bucket.take(options.rate_limit_per_s, now)) {
           error_response(res, 429, "rate limit: at most " + std::to_string(options.rate_limit_per_s) +
                                        " requests per second per address");
+          return httplib::Server::HandlerResponse::Handled;
+        }
+      }
+      // Same origin (web/origin_policy.h), before the token: a foreign page
+      // is told it is foreign, whatever it guessed.
+      const std::string host = req.get_header_value("Host");
+      if (const std::string why = origin_policy.check_host(host, false); !why.empty()) {
+        error_response(res, 403, "refused: " + why);
+        return httplib::Server::HandlerResponse::Handled;
+      }
+      if (changes_state(req.method)) {
+        if (const std::string why = origin_policy.check_origin(req.get_header_value("Origin"), host); !why.empty()) {
+          error_response(res, 403, "refused: " + why);
+          return httplib::Server::HandlerResponse::Handled;
+        }
+        // A form or a text/plain fetch is what a cross-site page can send
+        // without asking: a request that changes state is JSON or empty.
+        const std::string type = media_type(req.get_header_value("Content-Type"));
+        if (type != "application/json" && !(type.empty() && req.body.empty())) {
+          error_response(res, 415,
+                         "expected Content-Type: application/json for " + req.method + " (got " +
+                             (type.empty() ? std::string("none") : "\"" + type.substr(0, 80) + "\"") + ")");
           return httplib::Server::HandlerResponse::Handled;
         }
       }
@@ -1109,6 +1153,11 @@ void Server::start() {
       m.options.ws_port >= 0 ? m.options.ws_port : (m.options.port == 0 ? 0 : m.options.port + 1));
   ws_config.token = m.options.token;
   ws_config.max_clients = static_cast<std::size_t>(m.options.max_clients);
+  ws_config.check_handshake = [&m](const std::string& host, const std::string& origin) {
+    std::string why = m.origin_policy.check_host(host, true);
+    if (why.empty()) why = m.origin_policy.check_origin(origin, host);
+    return why.empty() ? why : "refused: " + why;
+  };
   WsHandlers handlers;
   handlers.on_open = [&m](ClientId id) { m.on_open(id); };
   handlers.on_close = [&m](ClientId id) { m.on_close(id); };
@@ -1126,7 +1175,9 @@ void Server::start() {
                                " (in use? try --port 0 for any free port)");
     m.http_port = m.options.port;
   }
+  m.origin_policy.set_ports(m.http_port, ws_config.port);  // a fixed port is known before
   m.ws_port = m.ws->start();
+  m.origin_policy.set_ports(m.http_port, m.ws_port);
   m.started = true;
   m.http_thread = std::thread([&m] { m.http.listen_after_bind(); });
   // httplib's stop() does nothing until the listening thread is running (it

@@ -45,6 +45,8 @@ struct ServeOptions {
   std::function<std::chrono::steady_clock::time_point()> push_clock;
   bool start_paused = false;
   bool restart_on_connect = true;        // the first browser to connect restarts the run
+  // --allow-origin: more origins whose pages may drive the server (web/origin_policy.h).
+  std::vector<std::string> allowed_origins;
 };
 
 // Checks the options that do not need the scenario (ranges, --bind without

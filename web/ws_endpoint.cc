@@ -68,6 +68,20 @@ struct WsEndpoint::Impl {
 
   bool validate(Handle handle) {
     WsServer::connection_ptr con = server.get_con_from_hdl(handle);
+    if (config.check_handshake) {
+      const std::string why =
+          config.check_handshake(con->get_request_header("Host"), con->get_request_header("Origin"));
+      if (!why.empty()) {
+        std::string escaped;
+        for (const char c : why) {
+          if (c == '"' || c == '\\') escaped += '\\';
+          escaped += c;
+        }
+        con->set_status(websocketpp::http::status_code::forbidden);
+        con->set_body("{\"error\": \"" + escaped + "\"}");
+        return false;
+      }
+    }
     if (!config.token.empty() && query_token(con->get_resource()) != config.token &&
         cookie_token(con->get_request_header("Cookie")) != config.token) {
       con->set_status(websocketpp::http::status_code::unauthorized);

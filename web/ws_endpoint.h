@@ -28,6 +28,9 @@ struct WsEndpointConfig {
   std::size_t max_clients = 64;
   std::size_t max_message_bytes = 64 * 1024;
   std::size_t max_buffered_bytes = 256 * 1024;    // per connection, then frames are dropped
+  // Called with the handshake's Host and Origin headers (empty when absent):
+  // empty to go on, else why not (the 403's text). Empty: every handshake.
+  std::function<std::string(const std::string& host, const std::string& origin)> check_handshake;
 };
 
 // Called on the I/O thread; they must not block.

@@ -24,6 +24,12 @@ TEST(BrowserText, LeavesJsonPointersRoutesAndPlainWordsAlone) {
   EXPECT_EQ(strip_paths(text, {}), text);
 }
 
+TEST(BrowserText, LeavesUrlsWhole) {
+  // An origin refused (web/origin_policy.h) names the site, whose host looks like a file name.
+  const std::string text = "refused: Origin \"http://evil.example\" is not this server's viewer; see https://a.example/x.html";
+  EXPECT_EQ(strip_paths(text, {}), text);
+}
+
 TEST(BrowserText, DropsTheServersOwnFoldersAlsoWithoutAFileName) {
   const std::vector<std::string> folders = {"/srv/seabed", "/srv/seabed/out/run1", "/root"};
   EXPECT_EQ(strip_paths("the server is replaying /srv/seabed/out/run1: sets are refused", folders),

@@ -14,9 +14,17 @@
 #include <set>
 #include <thread>
 #include <utility>
+#include <vector>
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <sys/time.h>
+#include <unistd.h>
 
 #include "app/scenario_loader.h"
 #include "app/session.h"
+#include "description/input_error.h"
 #include "tests/web/web_test_support.h"
 
 namespace seabed::testing {
@@ -943,6 +951,206 @@ TEST(Server, WantsTheTokenOnEveryHttpRequestAndTheHandshake) {
   EXPECT_FALSE(wrong.connect(live.ws_url("?token=nope"), 10000));
   EXPECT_EQ(wrong.handshake_status(), 401);
   EXPECT_TRUE(connect(live, nullptr, "?token=s3cret"));
+}
+
+// ---- Same origin (web/origin_policy.h, docs/serve.md) ----
+
+// A WebSocket handshake with exactly these headers on a plain socket (the
+// websocketpp client writes Host itself): the response's status and body.
+struct RawResponse {
+  int status = 0;
+  std::string text;
+};
+
+RawResponse raw_handshake(int port, const std::vector<std::pair<std::string, std::string>>& headers) {
+  RawResponse r;
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) return r;
+  timeval timeout{10 * kWaitScale, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(static_cast<std::uint16_t>(port));
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0) {
+    ::close(fd);
+    return r;
+  }
+  std::string request =
+      "GET / HTTP/1.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+      "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n";
+  for (const auto& [name, value] : headers) request += name + ": " + value + "\r\n";
+  request += "\r\n";
+  (void)!::write(fd, request.data(), request.size());
+  // The status line and headers; a refusal's body follows them.
+  char buffer[4096];
+  for (;;) {
+    const ssize_t n = ::read(fd, buffer, sizeof buffer);
+    if (n <= 0) break;
+    r.text.append(buffer, static_cast<std::size_t>(n));
+    const auto end = r.text.find("\r\n\r\n");
+    if (end != std::string::npos && (r.text.find(" 101 ") != std::string::npos || r.text.find('}', end) != std::string::npos))
+      break;
+  }
+  ::close(fd);
+  if (r.text.rfind("HTTP/1.1 ", 0) == 0) r.status = std::atoi(r.text.c_str() + 9);
+  return r;
+}
+
+std::string origin_of(const LiveServer& live, const std::string& name = "127.0.0.1") {
+  return "http://" + name + ":" + std::to_string(live.server->http_port());
+}
+
+TEST(Server, RefusesAForeignOriginPostWith403AndChangesNothing) {
+  LiveServer live(paused_options());
+  auto http = live.http();
+  const Json before = get_json(http, "/api/params");
+  const std::string change = R"({"control.contact_threshold_N": 7.5})";
+  // What a page on another site can send without a preflight, and what it can send with one.
+  for (const char* type : {"text/plain", "application/x-www-form-urlencoded", "application/json"}) {
+    auto res = http.Post("/api/params", {{"Origin", "http://evil.example"}}, change, type);
+    ASSERT_TRUE(res);
+    EXPECT_EQ(res->status, 403) << type << ": " << res->body;
+    const std::string error = Json::parse(res->body)["error"];
+    EXPECT_NE(error.find("Origin \"http://evil.example\" is not this server's viewer"), std::string::npos) << error;
+  }
+  auto command = http.Post("/api/commands/resume", {{"Origin", "http://evil.example"}}, "{}", "application/json");
+  EXPECT_EQ(command->status, 403);
+  // Not even the same host on another port, nor a sandboxed page's "null".
+  for (const std::string& origin : {"http://127.0.0.1:" + std::to_string(live.server->ws_port()), std::string("null"),
+                                    std::string("https://127.0.0.1:") + std::to_string(live.server->http_port())}) {
+    EXPECT_EQ(http.Post("/api/params", {{"Origin", origin}}, change, "application/json")->status, 403) << origin;
+  }
+  EXPECT_EQ(get_json(http, "/api/params"), before);
+  // GETs only read: a foreign page cannot read their answers (no CORS headers).
+  EXPECT_EQ(http.Get("/api/params", {{"Origin", "http://evil.example"}})->status, 200);
+}
+
+TEST(Server, WantsJsonOnEveryRequestThatChangesStateWith415) {
+  LiveServer live(paused_options());
+  auto http = live.http();
+  const Json before = get_json(http, "/api/params");
+  for (const char* type : {"text/plain", "application/x-www-form-urlencoded", "multipart/form-data; boundary=x"}) {
+    auto res = http.Post("/api/params", R"({"control.contact_threshold_N": 7.5})", type);
+    ASSERT_TRUE(res);
+    EXPECT_EQ(res->status, 415) << type;
+    EXPECT_NE(Json::parse(res->body)["error"].get<std::string>().find("expected Content-Type: application/json"),
+              std::string::npos);
+  }
+  EXPECT_EQ(get_json(http, "/api/params"), before);
+  // JSON with a charset, and a command without a body (curl -X POST), go through.
+  auto charset = http.Post("/api/params", R"({"control.contact_threshold_N": 7.5})", "Application/JSON; charset=utf-8");
+  EXPECT_EQ(charset->status, 200) << charset->body;
+  httplib::Request bare;
+  bare.method = "POST";
+  bare.path = "/api/commands/step";
+  auto step = http.send(bare);
+  ASSERT_TRUE(step);
+  EXPECT_EQ(step->status, 200) << step->body;
+}
+
+TEST(Server, TakesSameOriginAndNoOriginRequests) {
+  LiveServer live(paused_options());
+  auto http = live.http();
+  int status = 0;
+  for (const char* name : {"127.0.0.1", "localhost", "[::1]"}) {
+    auto res = http.Post("/api/params", {{"Origin", origin_of(live, name)}},
+                         R"({"control.contact_threshold_N": 8})", "application/json");
+    ASSERT_TRUE(res);
+    EXPECT_EQ(res->status, 200) << name << ": " << res->body;
+  }
+  const Json applied = post_json(http, "/api/params", {{"control.contact_threshold_N", 9}}, &status);  // no Origin
+  EXPECT_EQ(status, 200) << applied.dump();
+  EXPECT_DOUBLE_EQ(applied["applied"]["control.contact_threshold_N"].get<double>(), 9.0);
+  EXPECT_EQ(raw_handshake(live.server->ws_port(), {{"Host", "127.0.0.1:" + std::to_string(live.server->ws_port())},
+                                                   {"Origin", origin_of(live)}}).status, 101);
+  EXPECT_EQ(raw_handshake(live.server->ws_port(), {{"Host", "localhost:" + std::to_string(live.server->ws_port())},
+                                                   {"Origin", origin_of(live, "localhost")}}).status, 101);
+  EXPECT_TRUE(connect(live));  // the websocketpp client sends no Origin
+}
+
+TEST(Server, RefusesAForeignOriginWebSocketHandshakeWith403) {
+  LiveServer live(paused_options());
+  const std::string host = "127.0.0.1:" + std::to_string(live.server->ws_port());
+  for (const std::string& origin : {std::string("http://evil.example"), std::string("http://evil.example:") +
+                                        std::to_string(live.server->http_port()), std::string("null")}) {
+    const RawResponse r = raw_handshake(live.server->ws_port(), {{"Host", host}, {"Origin", origin}});
+    EXPECT_EQ(r.status, 403) << origin << ": " << r.text;
+    EXPECT_NE(r.text.find("is not this server's viewer"), std::string::npos) << r.text;
+  }
+  EXPECT_TRUE(connect(live));  // still serving
+}
+
+TEST(Server, RefusesAnotherHostWith403AgainstDnsRebinding) {
+  LiveServer live(paused_options());
+  auto http = live.http();
+  const std::string port = std::to_string(live.server->http_port());
+  for (const std::string& host : {"evil.example:" + port, std::string("evil.example"), "127.0.0.1:1" + port}) {
+    auto res = http.Get("/api/params", {{"Host", host}});
+    ASSERT_TRUE(res);
+    EXPECT_EQ(res->status, 403) << host;
+    EXPECT_NE(Json::parse(res->body)["error"].get<std::string>().find("is not this server's"), std::string::npos);
+  }
+  // A rebound page is same-origin to itself: its POST carries its own name in both.
+  auto post = http.Post("/api/params", {{"Host", "evil.example:" + port}, {"Origin", "http://evil.example:" + port}},
+                        R"({"control.contact_threshold_N": 7.5})", "application/json");
+  EXPECT_EQ(post->status, 403);
+  EXPECT_EQ(http.Get("/api/info", {{"Host", "localhost:" + port}})->status, 200);
+  const RawResponse ws = raw_handshake(live.server->ws_port(),
+                                       {{"Host", "evil.example:" + std::to_string(live.server->ws_port())}});
+  EXPECT_EQ(ws.status, 403) << ws.text;
+  EXPECT_NE(ws.text.find("Host"), std::string::npos) << ws.text;
+}
+
+TEST(Server, TakesAnOriginGivenWithAllowOriginAndRefusesMalformedOnes) {
+  web::ServeOptions o = paused_options();
+  o.allowed_origins = {"https://Lab.Example/"};
+  LiveServer live(o);
+  auto http = live.http();
+  auto res = http.Post("/api/params", {{"Host", "lab.example"}, {"Origin", "https://lab.example"}},
+                       R"({"control.contact_threshold_N": 8})", "application/json");
+  EXPECT_EQ(res->status, 200) << res->body;
+  EXPECT_EQ(http.Post("/api/params", {{"Origin", "https://other.example"}}, "{}", "application/json")->status, 403);
+  for (const char* bad : {"lab.example", "ftp://lab.example", "http://lab.example/path", "http://"}) {
+    web::ServeOptions b = loopback_options();
+    b.allowed_origins = {bad};
+    try {
+      web::check_serve_options(b);
+      ADD_FAILURE() << bad << " was taken";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.field(), "--allow-origin");
+    }
+  }
+}
+
+// Issue 19 item 1 on the server: the one depth limit and duplicate-key check
+// of description/json_input.h, answered as an error and the connection kept.
+TEST(Server, AnswersMessagesNestedPastTheDepthLimitOrWithARepeatedKeyWithAnError) {
+  LiveServer live(paused_options());
+  auto client = connect(live);
+  ASSERT_TRUE(client);
+  const std::string deep = std::string(20000, '[') + std::string(20000, ']');
+  client->send(R"({"type": "set", "path": "control.contact_threshold_N", "value": )" + deep + "}");
+  const Json too_deep = next_of_type(*client, "error");
+  ASSERT_FALSE(too_deep.is_null());
+  EXPECT_NE(too_deep["message"].get<std::string>().find("/value/0/0/0/"), std::string::npos) << too_deep;
+  EXPECT_NE(too_deep["message"].get<std::string>().find("nested deeper than 64 objects and arrays"),
+            std::string::npos);
+  client->send(R"({"type": "set", "path": "control.contact_threshold_N", "value": 7, "value": 8})");
+  const Json repeated = next_of_type(*client, "error");
+  ASSERT_FALSE(repeated.is_null());
+  EXPECT_NE(repeated["message"].get<std::string>().find("/value: duplicate key \"value\""), std::string::npos)
+      << repeated;
+  EXPECT_EQ(set(*client, "control.contact_threshold_N", 8)["type"], "ack");
+  auto http = live.http();
+  auto body = http.Post("/api/params", R"({"control.contact_threshold_N": )" + deep + "}", "application/json");
+  EXPECT_EQ(body->status, 400);
+  EXPECT_NE(body->body.find("nested deeper than 64"), std::string::npos) << body->body.substr(0, 300);
+  auto twice = http.Post("/api/params", R"({"control.contact_threshold_N": 7, "control.contact_threshold_N": 9})",
+                         "application/json");
+  EXPECT_EQ(twice->status, 400);
+  EXPECT_NE(twice->body.find("duplicate key"), std::string::npos) << twice->body;
+  EXPECT_DOUBLE_EQ(get_json(http, "/api/params")["params"]["control.contact_threshold_N"].get<double>(), 8.0);
 }
 
 TEST(Server, RefusesHandshakesBeyondTheClientLimitWith503) {
