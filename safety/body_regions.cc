@@ -90,6 +90,8 @@ BodyRegionTable parse_body_region_table(const std::string& text,
   try {
     document = parse_json_input<Json>(text);
   } catch (const JsonInputError& error) {
+    // A syntax error's line and column go in the text; depth and a repeated key name their pointer.
+    if (error.kind() == JsonInputError::Kind::kSyntax) reader.fail("", "not valid JSON: " + error.message());
     reader.fail(error.field(), "not valid JSON: " + error.problem());
   }
   if (!document.is_object()) reader.fail("", "expected a JSON object at the top level");
