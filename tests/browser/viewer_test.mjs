@@ -306,7 +306,22 @@ async function postParams(base, body) {
   return r.json();
 }
 
+// A step of many periods goes as steps of at most 250 (the same periods in
+// the same order): the server gives a request 10 s to apply, which a long
+// step may not get in the sanitizer build on a loaded machine.
+const kStepChunk = 250;
+
 async function postCommand(base, name, body = {}) {
+  if (name === 'step' && Number.isInteger(body.periods) && body.periods > kStepChunk) {
+    let ack = null;
+    for (let left = body.periods; left > 0; left -= kStepChunk)
+      ack = await postOneCommand(base, name, { ...body, periods: Math.min(kStepChunk, left) });
+    return ack;
+  }
+  return postOneCommand(base, name, body);
+}
+
+async function postOneCommand(base, name, body) {
   const r = await fetch(`${base}/api/commands/${name}`, {
     method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify(body),
   });
