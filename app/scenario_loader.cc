@@ -111,16 +111,7 @@ const std::map<std::string, std::string>& comparison_symbols() {
 
 // JSON pointers (RFC 6901).
 std::string child(const std::string& pointer, const std::string& key) {
-  std::string escaped;
-  for (const char c : key) {
-    if (c == '~')
-      escaped += "~0";
-    else if (c == '/')
-      escaped += "~1";
-    else
-      escaped += c;
-  }
-  return pointer + "/" + escaped;
+  return pointer + "/" + json_pointer_token(key);
 }
 
 std::string child(const std::string& pointer, std::size_t index) {

@@ -77,20 +77,6 @@ fs::path resolve(const fs::path& sweep_file, const std::string& name) {
                        " (beside the sweep file) and " + root.string() + " (the project root)");
 }
 
-// A JSON pointer token: ~ and / escaped (RFC 6901).
-std::string pointer_token(const std::string& key) {
-  std::string out;
-  for (const char c : key) {
-    if (c == '~')
-      out += "~0";
-    else if (c == '/')
-      out += "~1";
-    else
-      out += c;
-  }
-  return out;
-}
-
 bool is_integer(const ordered_json& v) {
   return v.is_number_integer() || (v.is_number_float() && std::isfinite(v.get<double>()) &&
                                    std::floor(v.get<double>()) == v.get<double>());
@@ -120,7 +106,7 @@ void read_grid(const fs::path& file, const ordered_json& grid, SweepSpec* spec) 
   std::size_t total = 1;
   std::vector<std::vector<json>> axes;
   for (const auto& [path, values] : grid.items()) {
-    const std::string field = "/grid/" + pointer_token(path);
+    const std::string field = "/grid/" + json_pointer_token(path);
     if (!values.is_array() || values.empty())
       throw InputError(file.string(), field, "expected a non-empty array of values, got " + describe(values));
     if (total > kMaxRuns / values.size())
@@ -151,7 +137,7 @@ void read_random(const fs::path& file, const ordered_json& random, SweepSpec* sp
                                        describe(random));
   for (const auto& [key, value] : random.items())
     if (key != "seed" && key != "count" && key != "ranges")
-      throw InputError(f, "/random/" + pointer_token(key), "unknown key \"" + key + "\"; keys: seed, count, ranges");
+      throw InputError(f, "/random/" + json_pointer_token(key), "unknown key \"" + key + "\"; keys: seed, count, ranges");
   for (const char* key : {"seed", "count", "ranges"})
     if (!random.contains(key)) throw InputError(f, "/random", std::string("missing \"") + key + "\"");
   const ordered_json& seed = random["seed"];
@@ -171,7 +157,7 @@ void read_random(const fs::path& file, const ordered_json& random, SweepSpec* sp
   };
   std::vector<Range> bounds;
   for (const auto& [path, range] : ranges.items()) {
-    const std::string field = "/random/ranges/" + pointer_token(path);
+    const std::string field = "/random/ranges/" + json_pointer_token(path);
     if (!range.is_array() || range.size() != 2 || !range[0].is_number() || !range[1].is_number() ||
         !std::isfinite(range[0].get<double>()) || !std::isfinite(range[1].get<double>()) ||
         range[0].get<double>() > range[1].get<double>())
@@ -484,7 +470,7 @@ SweepSpec load_sweep(const fs::path& file) {
                                 describe(doc));
   for (const auto& [key, value] : doc.items())
     if (key != "scenario" && key != "grid" && key != "random" && key != "overrides" && key != "description")
-      throw InputError(f, "/" + pointer_token(key),
+      throw InputError(f, "/" + json_pointer_token(key),
                        "unknown key \"" + key + "\"; keys: scenario, grid, random, overrides, description");
   SweepSpec spec;
   spec.file = file;

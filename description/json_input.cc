@@ -8,20 +8,6 @@
 namespace seabed {
 namespace {
 
-// JSON pointers (RFC 6901).
-std::string pointer_token(const std::string& key) {
-  std::string escaped;
-  for (const char c : key) {
-    if (c == '~')
-      escaped += "~0";
-    else if (c == '/')
-      escaped += "~1";
-    else
-      escaped += c;
-  }
-  return escaped;
-}
-
 // A pointer 64 levels deep under long keys would fill the screen.
 std::string shorten(std::string pointer) {
   constexpr std::size_t kMax = 240;
@@ -117,7 +103,7 @@ class Checks {
   std::string pointer() const {
     std::string p;
     for (const Frame& frame : frames_)
-      p += "/" + (frame.object ? pointer_token(frame.key) : std::to_string(frame.index));
+      p += "/" + (frame.object ? json_pointer_token(frame.key) : std::to_string(frame.index));
     return p;
   }
 
@@ -180,5 +166,18 @@ Json parse_json_input(const std::string& text, bool comments) {
 
 template nlohmann::json parse_json_input<nlohmann::json>(const std::string&, bool);
 template nlohmann::ordered_json parse_json_input<nlohmann::ordered_json>(const std::string&, bool);
+
+std::string json_pointer_token(const std::string& key) {
+  std::string escaped;
+  for (const char c : key) {
+    if (c == '~')
+      escaped += "~0";
+    else if (c == '/')
+      escaped += "~1";
+    else
+      escaped += c;
+  }
+  return escaped;
+}
 
 }  // namespace seabed

@@ -50,6 +50,9 @@ Json parse_json_input(const std::string& text, bool comments = true);
 extern template nlohmann::json parse_json_input<nlohmann::json>(const std::string&, bool);
 extern template nlohmann::ordered_json parse_json_input<nlohmann::ordered_json>(const std::string&, bool);
 
+// A JSON pointer token (RFC 6901): "~" as "~0", "/" as "~1".
+std::string json_pointer_token(const std::string& key);
+
 // "line L, column C" of the 1-based byte offset `byte` of `text`.
 std::string json_line_and_column(const std::string& text, std::size_t byte);
 
