@@ -41,4 +41,9 @@ struct ForceEstimate {
 ForceEstimate estimate_tool_force(const PointJacobian& jacobian, const JointVector& tau_ext_Nm,
                                   const ForceEstimateParams& params = {});
 
+// The joint motion that moves the tool point by dx [m], by the same damped
+// least squares: dq = J_v^T (J_v J_v^T + lambda^2 I)^-1 dx (for a retreat).
+JointVector joint_motion_for(const PointJacobian& jacobian, const Eigen::Vector3d& dx_m,
+                             const ForceEstimateParams& params = {});
+
 }  // namespace seabed

@@ -285,12 +285,8 @@ void ContactSupervisor::enter(double time_s, const ControlOutput& control, const
                     : estimate_tool_force(control.tool_jacobian, residual_).force_N;
     if (control.f_ext_valid && f.norm() > 1e-9) {
       retreat_dir_ = f.normalized();
-      const Eigen::Vector3d dx = params_.retreat_distance_m * retreat_dir_;
-      const PointJacobian& j = control.tool_jacobian;
-      const ForceEstimate fe = estimate_tool_force(j, JointVector::Zero(j.cols()));
-      const double lambda2 = fe.sigma_min_m < 0.05 ? 0.05 * 0.05 : 1e-6;
-      const Eigen::Matrix3d jjt = j * j.transpose() + lambda2 * Eigen::Matrix3d::Identity();
-      retreat_dq_rad_ = j.transpose() * jjt.ldlt().solve(dx);
+      retreat_dq_rad_ =
+          joint_motion_for(control.tool_jacobian, params_.retreat_distance_m * retreat_dir_);
     } else {
       state_.reaction = ReactionKind::kStop;
     }
