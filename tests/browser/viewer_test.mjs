@@ -248,7 +248,9 @@ async function openViewer(browser, url, name, viewport = { width: 1400, height: 
       }
     };
   });
-  await page.goto(url);
+  // The page's own scripts, not the rest of its resources: readiness is
+  // checked below. The default 30 s is for an unloaded machine.
+  await page.goto(url, { waitUntil: 'domcontentloaded', timeout: 30000 * kTimeScale });
   try {
     await until(40000, `${name}: the viewer did not load the arm${live ? ' and receive a state frame' : ''}`,
       () => page.evaluate((needState) => !!(window.seabedViewer && window.seabedViewer.ready &&
