@@ -55,6 +55,31 @@ nlohmann::json contact_event_json(const ContactEvent& e) {
           {"pass", e.pass}};
 }
 
+// The peak-to-peak errors over the last kSteadyWindow_s of the samples.
+void compute_steady_state(const std::vector<Sample>& samples, SteadyStateMetrics* out) {
+  const Sample& last = samples.back();
+  const double from = std::max(samples.front().t_s, last.t_s - kSteadyWindow_s);
+  const Eigen::Index n = last.q_rad.size();
+  JointVector lo = JointVector::Constant(n, INFINITY), hi = JointVector::Constant(n, -INFINITY);
+  Eigen::Vector3d xlo = Eigen::Vector3d::Constant(INFINITY), xhi = Eigen::Vector3d::Constant(-INFINITY);
+  bool finished = true;
+  for (auto it = samples.rbegin(); it != samples.rend() && it->t_s >= from; ++it) {
+    const JointVector e = it->q_d_rad - it->q_rad;
+    lo = lo.cwiseMin(e);
+    hi = hi.cwiseMax(e);
+    const Eigen::Vector3d x = it->tool_d_m - it->tool_m;
+    xlo = xlo.cwiseMin(x);
+    xhi = xhi.cwiseMax(x);
+    finished = finished && it->trajectory_finished;
+  }
+  out->window_s = last.t_s - from;
+  out->from_s = from;
+  out->trajectory_finished = finished;
+  out->joint_error_pp_rad.assign(static_cast<std::size_t>(n), 0.0);
+  for (Eigen::Index i = 0; i < n; ++i) out->joint_error_pp_rad[static_cast<std::size_t>(i)] = hi(i) - lo(i);
+  out->cartesian_error_pp_m = (xhi - xlo).maxCoeff();
+}
+
 }  // namespace
 
 void compute_sample_metrics(const std::vector<Sample>& samples, double period_s, Metrics* m) {
@@ -89,6 +114,7 @@ void compute_sample_metrics(const std::vector<Sample>& samples, double period_s,
     m->joint_error_final_rad[i] = std::abs(last.q_d_rad(i) - last.q_rad(i));
   }
   m->cartesian_error_final_m = (last.tool_d_m - last.tool_m).norm();
+  compute_steady_state(samples, &m->steady_state);
 
   // Drift over the first contact episode, from 0.3 s after it began.
   if (m->contact.first_true_contact_s >= 0.0) {
@@ -268,6 +294,17 @@ void apply_verdict_rules(Metrics* m) {
       m->warnings.push_back(printf_string("joint %zu reached its position limit %d time%s", i + 1,
                                           l.joint_limit_hits[i], l.joint_limit_hits[i] == 1 ? "" : "s"));
   }
+  const SteadyStateMetrics& st = m->steady_state;
+  if (st.trajectory_finished && st.cartesian_error_pp_m > kSteadyOscillationWarning_m) {
+    std::size_t worst = 0;
+    for (std::size_t i = 1; i < st.joint_error_pp_rad.size(); ++i)
+      if (st.joint_error_pp_rad[i] > st.joint_error_pp_rad[worst]) worst = i;
+    m->warnings.push_back(printf_string(
+        "still oscillating after the trajectory ended: the Cartesian error swings %.2f mm peak-to-peak over the "
+        "last %.2f s (joint %zu: %.2f mrad); the final error is one sample of that",
+        1e3 * st.cartesian_error_pp_m, st.window_s, worst + 1,
+        st.joint_error_pp_rad.empty() ? 0.0 : 1e3 * st.joint_error_pp_rad[worst]));
+  }
   check("joint velocities within the URDF limits",
         fast.empty() ? "" : "URDF velocity limit exceeded by more than the margin: " + fast);
   check("no joint held at its torque limit",
@@ -357,6 +394,12 @@ nlohmann::json Metrics::to_json() const {
       {"planned_time_s", planned_time_s},
       {"execution_time_s", execution_time_s},
       {"stop_points", stops},
+      {"steady_state",
+       {{"window_s", steady_state.window_s},
+        {"from_s", steady_state.from_s},
+        {"trajectory_finished", steady_state.trajectory_finished},
+        {"joint_error_pp_rad", steady_state.joint_error_pp_rad},
+        {"cartesian_error_pp_m", steady_state.cartesian_error_pp_m}}},
       {"contact",
        {{"mode_entered_s", contact.mode_entered_s},
         {"time_in_contact_mode_s", contact.time_in_contact_mode_s},

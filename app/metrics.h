@@ -121,6 +121,21 @@ inline constexpr double kVelocityLimitMargin = 1.1;
 inline constexpr double kTorqueLimitTimeMargin_s = 0.5;
 
 // One verdict rule checked on a run: its JUnit testcase name, and why it failed.
+// The errors over the run's last kSteadyWindow_s (the whole run if shorter):
+// a limit cycle or a ringing link that the final error samples at one phase.
+struct SteadyStateMetrics {
+  double window_s = 0.0;                 // the window's length
+  double from_s = 0.0;                   // its start
+  bool trajectory_finished = false;      // the trajectory had ended before the window began
+  std::vector<double> joint_error_pp_rad;  // peak-to-peak of q_d - q, per joint
+  // The largest peak-to-peak of the three components of x_d - x.
+  double cartesian_error_pp_m = 0.0;
+};
+inline constexpr double kSteadyWindow_s = 1.0;
+// Over this after the trajectory ended, the run gets the warning "still
+// oscillating" (the stop points' 1 mm gates).
+inline constexpr double kSteadyOscillationWarning_m = 1.0e-3;
+
 struct VerdictCheck {
   std::string name;
   bool pass = true;
@@ -141,6 +156,7 @@ struct Metrics {
   double planned_time_s = 0.0;
   double execution_time_s = -1.0;         // when the trajectory's last segment ended; -1: never
   std::vector<StopPointRecord> stop_points;
+  SteadyStateMetrics steady_state;
   ContactMetrics contact;
   std::vector<PhantomContact> safety;     // one per phantom, in scenario order
   DetectionMetrics detection;

@@ -169,8 +169,11 @@ void metrics_tables(const Metrics& m, std::ostringstream* h) {
   *h << "<table><thead><tr><th>joint error [mrad]</th>";
   for (std::size_t i = 0; i < dof; ++i) *h << "<th>q" << i + 1 << "</th>";
   *h << "</tr></thead><tbody>\n";
-  const std::pair<const char*, const std::vector<double>*> rows[] = {
-      {"RMS", &m.joint_error_rms_rad}, {"max", &m.joint_error_max_rad}, {"final", &m.joint_error_final_rad}};
+  const std::pair<std::string, const std::vector<double>*> rows[] = {
+      {"RMS", &m.joint_error_rms_rad},
+      {"max", &m.joint_error_max_rad},
+      {"final", &m.joint_error_final_rad},
+      {"peak-to-peak, last " + number(m.steady_state.window_s, 2) + " s", &m.steady_state.joint_error_pp_rad}};
   for (const auto& [name, values] : rows) {
     *h << "<tr><td>" << name << "</td>";
     for (double v : *values) *h << "<td>" << number(1e3 * v, 3) << "</td>";
@@ -182,6 +185,9 @@ void metrics_tables(const Metrics& m, std::ostringstream* h) {
   const std::pair<std::string, std::string> scalars[] = {
       {"Cartesian error, max", number(1e3 * m.cartesian_error_max_m, 3) + " mm"},
       {"Cartesian error, final", number(1e3 * m.cartesian_error_final_m, 3) + " mm"},
+      {"Cartesian error, peak-to-peak over the last " + number(m.steady_state.window_s, 2) + " s",
+       number(1e3 * m.steady_state.cartesian_error_pp_m, 3) + " mm" +
+           (m.steady_state.trajectory_finished ? "" : " (the trajectory still ran then)")},
       {"planned time", number(m.planned_time_s, 3) + " s"},
       {"execution time", time_or_never(m.execution_time_s)},
       {"simulated time", number(m.sim_time_s, 3) + " s"},

@@ -61,14 +61,20 @@ std::string run_summary(const RunRecord& record, const fs::path& out_dir) {
   for (std::size_t i = 0; i < m.joint_error_rms_rad.size(); ++i) s << printf_string("%10s", ("q" + std::to_string(i + 1)).c_str());
   s << "\n";
   const std::pair<const char*, const std::vector<double>*> rows[] = {
-      {"rms", &m.joint_error_rms_rad}, {"max", &m.joint_error_max_rad}, {"final", &m.joint_error_final_rad}};
+      {"rms", &m.joint_error_rms_rad},
+      {"max", &m.joint_error_max_rad},
+      {"final", &m.joint_error_final_rad},
+      {"p-p last window", &m.steady_state.joint_error_pp_rad}};
   for (const auto& [name, values] : rows) {
     s << "    " << name << std::string(18 - std::strlen(name), ' ');
     for (double v : *values) s << printf_string("%10.3f", 1e3 * v);
     s << "\n";
   }
   s << "  Cartesian error     max " << printf_string("%.3f mm", 1e3 * m.cartesian_error_max_m) << ", final "
-    << printf_string("%.3f mm", 1e3 * m.cartesian_error_final_m) << "\n";
+    << printf_string("%.3f mm", 1e3 * m.cartesian_error_final_m) << ", peak-to-peak "
+    << printf_string("%.3f mm over the last %.2f s", 1e3 * m.steady_state.cartesian_error_pp_m,
+                     m.steady_state.window_s)
+    << (m.steady_state.trajectory_finished ? "" : " (the trajectory still ran then)") << "\n";
   s << "  time                planned " << printf_string("%.3f s", m.planned_time_s) << ", execution "
     << time_or_never(m.execution_time_s) << "\n";
   for (const StopPointRecord& p : m.stop_points)

@@ -185,7 +185,8 @@ void read_random(const fs::path& file, const ordered_json& random, SweepSpec* sp
 
 const char* const kMetricColumns[] = {
     "joint_error_rms_norm_rad", "joint_error_max_norm_rad", "joint_error_final_norm_rad",
-    "cartesian_error_max_m",    "cartesian_error_final_m",  "execution_time_s",
+    "cartesian_error_max_m",    "cartesian_error_final_m",  "steady_state.joint_error_pp_max_rad",
+    "steady_state.cartesian_error_pp_m", "execution_time_s",
     "contact.max_true_force_N", "contact.max_estimated_force_N", "contact.mode_entered_s",
     "detection.detection_delay_s", "detection.peak_force_before_detection_N",
     "detection.false_triggers", "safety.peak_force_N", "safety.quasi_static_force_N",
@@ -334,6 +335,9 @@ std::vector<std::string> row_of(const SweepSpec& spec, std::size_t run, const Me
   r.push_back(shortest(norm(m->joint_error_final_rad)));
   r.push_back(shortest(m->cartesian_error_max_m));
   r.push_back(shortest(m->cartesian_error_final_m));
+  const std::vector<double>& pp = m->steady_state.joint_error_pp_rad;
+  r.push_back(shortest(pp.empty() ? 0.0 : *std::max_element(pp.begin(), pp.end())));
+  r.push_back(shortest(m->steady_state.cartesian_error_pp_m));
   r.push_back(shortest(m->execution_time_s));
   r.push_back(shortest(m->contact.max_true_force_N));
   r.push_back(shortest(m->contact.max_estimated_force_N));
