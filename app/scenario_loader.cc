@@ -64,7 +64,7 @@ constexpr const char* kFormat = R"({
     "controller": "string", "contact_mode": "bool", "contact_threshold_N": "number",
     "contact_hysteresis_N": "number", "contact_min_dwell_s": "number",
     "contact_release_distance_m": "number", "contact_release_blend_s": "number",
-    "contact_hold_friction": "bool",
+    "contact_hold_friction": "bool", "friction_compensation": "string",
     "detector": {"kind": "string", "joint_contact_threshold_Nm": "per_joint",
                  "joint_collision_threshold_Nm": "per_joint", "joint_fallback": "bool",
                  "highpass_time_constant_s": "number", "adaptive_speed_gain_Ns_per_m": "number",
@@ -982,6 +982,14 @@ void read_control(const Node& node, int dof, Scenario* s) {
     c.kind = ControllerKind::kExtended;
   else
     kind.fail_expected("\"basic\" or \"extended\"");
+  const Node compensation = node["friction_compensation"];
+  const std::string compensation_name = compensation.string_or("paper", "\"paper\" or \"breakaway\"");
+  if (compensation_name == "paper")
+    c.friction_compensation = FrictionCompensation::kPaper;
+  else if (compensation_name == "breakaway")
+    c.friction_compensation = FrictionCompensation::kBreakaway;
+  else
+    compensation.fail_expected("\"paper\" or \"breakaway\"");
 
   SupervisorParams& p = s->supervisor;
   p.enabled = node["contact_mode"].boolean_or(p.enabled);
@@ -1045,6 +1053,7 @@ void read_control(const Node& node, int dof, Scenario* s) {
   gains.expect_object("an object of controller gains");
   ControllerGains& g = c.gains;
   g = ControllerGains::defaults(dof);
+  if (c.friction_compensation == FrictionCompensation::kBreakaway) g.d_q_Nms_per_rad = ControllerGains::breakaway_d_q(dof);
   const auto gain = [&](const char* key, JointVector* v, const char* unit) {
     *v = gains[key].per_joint(*v, closed(0.0, 1e6, "a gain", unit), dof);
   };

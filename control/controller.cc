@@ -46,6 +46,7 @@ Controller::Controller(const RobotDescription& description, const ControllerConf
     f.coulomb_Nm *= e.friction_scale;
     f.static_Nm *= e.friction_scale;
     f.viscous_Nms_per_rad *= e.friction_scale;
+    f.load_coefficient *= e.friction_scale;
     friction_hat_.push_back(f);
   }
   coupling_ = description.tendon_coupling;
@@ -117,8 +118,10 @@ void Controller::reset(const SensorReadings& readings) {
   theta_d_dot_.setZero();
   run_estimators(readings);
   initialised_ = true;
-  // The arm starts at rest: zero velocities, zero momentum.
+  // The arm starts at rest: zero velocities, zero momentum. The friction
+  // estimate starts at zero too until the first update sets it bumplessly.
   friction_observer_.reset(JointVector::Zero(n_));
+  first_update_ = true;
   momentum_observer_.reset(JointVector::Zero(n_));
   mass_prev_.resize(0, 0);
   theta_d_prev_.resize(0);
@@ -225,17 +228,39 @@ const ControlOutput& Controller::update(const SensorReadings& readings,
   }
   out_.tau_c_Nm = out_.tau_feedback_Nm + out_.tau_gravity_Nm;
 
-  // Friction: observer (extended) or the model's Coulomb feed-forward (basic).
+  // Friction: observer (extended) or the model's Coulomb feed-forward
+  // (basic), and the breakaway compensation when chosen.
+  const bool breakaway = config_.friction_compensation == FrictionCompensation::kBreakaway;
+  scratch_.setZero();
+  if (breakaway) {
+    for (int i = 0; i < n_; ++i) {
+      // What the controller asks of the rotor beyond the spring's pull.
+      const double net = out_.tau_c_Nm(i) + out_.tau_damping_Nm(i) - tau_el_raw_(i);
+      // The model's friction at rest: static friction and its load part.
+      const double breakaway_Nm =
+          friction_hat_[i].static_Nm + friction_hat_[i].load_coefficient * std::abs(tau_el_raw_(i));
+      scratch_(i) = breakaway_Nm > 0.0 ? breakaway_Nm * std::tanh(net / (kBreakawayWidth * breakaway_Nm)) : 0.0;
+    }
+  }
   if (extended) {
     // The torque the amplifiers delivered last period, through the model's reduction.
     tau_m_hat_ = readings.motor_torque_Nm.cwiseProduct(reduction_hat_);
     friction_observer_.set_gain(gains.friction_observer_L_per_s);
-    out_.tau_friction_Nm = friction_observer_.update(dt, tau_m_hat_, tau_el_raw_, theta_dot_);
+    if (first_update_) {
+      // Bumpless start: the estimate begins where this first command equals
+      // the torque delivered before the start (what held the arm), so a
+      // model error in tau_el_hat is not a step of the command.
+      friction_observer_.reset(theta_dot_, tau_m_hat_ - out_.tau_c_Nm - out_.tau_damping_Nm - scratch_);
+    }
+    out_.tau_friction_Nm = friction_observer_.update(dt, tau_m_hat_, tau_el_raw_, theta_dot_) + scratch_;
+  } else if (breakaway) {
+    out_.tau_friction_Nm = scratch_;
   } else {
     for (int i = 0; i < n_; ++i)
       out_.tau_friction_Nm(i) = friction_hat_[i].coulomb_Nm *
                                 std::tanh(theta_d_dot_(i) / gains.friction_ff_velocity_rad_per_s);
   }
+  first_update_ = false;
   out_.tau_m_Nm = out_.tau_c_Nm + out_.tau_damping_Nm + out_.tau_friction_Nm;
   run_momentum_observer();
   return out_;

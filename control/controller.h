@@ -44,6 +44,20 @@ namespace seabed {
 
 enum class ControllerKind { kBasic, kExtended };
 
+// The friction compensation (docs/controllers.md, "Settling").
+//   kPaper: the paper's, the default of the reproduction. Basic: the model's
+//     Coulomb friction in the direction of the desired rotor velocity.
+//     Extended: the friction observer alone.
+//   kBreakaway: both controllers add the model's breakaway friction (static
+//     friction plus its load part) in the direction of the net torque the
+//     controller asks of the rotor, smoothed over kBreakawayWidth of it. The
+//     rotor then follows small commands it would otherwise stick against, so
+//     the state feedback reaches the link and damps it. The basic
+//     controller's Coulomb feed-forward gives way to it; the extended
+//     controller's observer estimates what is left.
+enum class FrictionCompensation { kPaper, kBreakaway };
+inline constexpr double kBreakawayWidth = 0.1;  // share of the breakaway torque
+
 // Gains per joint (size dof) and filter constants. Defaults: see
 // controller.cc, where each value is tuned and justified.
 struct ControllerGains {
@@ -63,6 +77,8 @@ struct ControllerGains {
   double friction_ff_velocity_rad_per_s = 0.02;  // smoothing of the basic controller's friction feed-forward
 
   static ControllerGains defaults(int dof);
+  // The joint-side D that goes with FrictionCompensation::kBreakaway (its default there).
+  static JointVector breakaway_d_q(int dof);
 };
 
 struct ControllerConfig {
@@ -70,6 +86,7 @@ struct ControllerConfig {
   ControllerGains gains = ControllerGains::defaults(4);
   ModelErrors model_errors;
   double period_s = 1.0e-3;
+  FrictionCompensation friction_compensation = FrictionCompensation::kPaper;
 };
 
 // Everything the controller computed in one period (reflected, joint side).
@@ -146,6 +163,7 @@ class Controller {
   std::vector<FrictionParams> friction_hat_;
   // Estimator state.
   bool initialised_ = false;
+  bool first_update_ = true;      // the next update is the first since reset (bumpless start)
   bool estimated_ = false;        // estimate() ran for this period, update() has not
   double estimated_at_s_ = 0.0;   // the readings' time it ran for
   JointVector q_prev_, theta_prev_, q_dot_, theta_dot_, tau_el_raw_, tau_el_filt_, tau_el_slow_;

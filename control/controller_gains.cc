@@ -21,4 +21,17 @@ ControllerGains ControllerGains::defaults(int dof) {
   return g;
 }
 
+// With the breakaway compensation the rotor follows small commands, and the
+// joint-side D reaches the link: 2.5x the default D_q raises the link mode's
+// damping ratio from 0.12 to about 0.3 on the one-joint linearisation of
+// joint 2 (link 0.3 kg m^2 on its 40 Nm/rad spring, the 3 ms velocity
+// filter); joint 4 only 2x: its light link rings on at 2.5x when n_t is 20 %
+// low (the gains reach the plant 1.56x larger). docs/controllers.md, Settling.
+JointVector ControllerGains::breakaway_d_q(int dof) {
+  JointVector v(dof);
+  const double values[] = {7.5, 7.5, 3.0, 1.2};
+  for (int i = 0; i < dof; ++i) v(i) = values[i < 4 ? i : 3];
+  return v;
+}
+
 }  // namespace seabed

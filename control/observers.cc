@@ -15,6 +15,13 @@ void FrictionObserver::reset(const JointVector& theta_dot_rad_per_s) {
   tau_f_hat_.setZero(inertia_.size());
 }
 
+void FrictionObserver::reset(const JointVector& theta_dot_rad_per_s, const JointVector& tau_f_hat_Nm) {
+  assert(gain_ > 0.0 && tau_f_hat_Nm.size() == inertia_.size());
+  // tau_f_hat = L I (v_hat - theta_dot): the state that gives that estimate.
+  tau_f_hat_ = tau_f_hat_Nm;
+  velocity_hat_ = theta_dot_rad_per_s + tau_f_hat_Nm.cwiseQuotient(gain_ * inertia_);
+}
+
 const JointVector& FrictionObserver::update(double dt_s, const JointVector& tau_m_Nm,
                                             const JointVector& tau_el_Nm,
                                             const JointVector& theta_dot_rad_per_s) {

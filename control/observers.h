@@ -28,6 +28,9 @@ class FrictionObserver {
   FrictionObserver(const JointVector& inertia_kgm2, double gain_L_per_s);
 
   void reset(const JointVector& theta_dot_rad_per_s);
+  // Starts from the estimate tau_f_hat (bumpless: the first command equals
+  // the torque delivered before the start).
+  void reset(const JointVector& theta_dot_rad_per_s, const JointVector& tau_f_hat_Nm);
   // tau_m: motor torque delivered over the last period; tau_el: elastic torque
   // estimate; theta_dot: measured rotor velocity. Returns tau_f_hat.
   const JointVector& update(double dt_s, const JointVector& tau_m_Nm,

@@ -54,6 +54,13 @@ void SeaDrives::reset(const JointVector& phi_rad) {
   state_.tau_m_Nm.setZero();
 }
 
+void SeaDrives::hold_rotors() {
+  for (Eigen::Index i = 0; i < state_.tau_m_Nm.size(); ++i) {
+    const double limit = params_.torque_limit_Nm(i);
+    state_.tau_m_Nm(i) = mode_ == DriveMode::kLocked ? 0.0 : std::clamp(state_.tau_el_Nm(i), -limit, limit);
+  }
+}
+
 const JointVector& SeaDrives::update_springs(const JointVector& q, const JointVector& q_dot) {
   const Eigen::Index n = q.size();
   for (Eigen::Index i = 0; i < n; ++i) {

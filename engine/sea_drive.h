@@ -60,6 +60,11 @@ class SeaDrives {
 
   // Puts the rotors at phi with zero velocity.
   void reset(const JointVector& phi_rad);
+  // The motors hold the rotors where they are: the applied torque becomes
+  // the spring torque of the last update_springs (within the torque limits),
+  // as if they had held them before; none while the brakes are locked. What
+  // a controller reads as the torque delivered before its first period.
+  void hold_rotors();
 
   // Spring torques from the link state and the current rotor state; stores
   // them in state() and returns J_t^T tau_el for the links. No allocation.

@@ -76,6 +76,8 @@ nlohmann::json params_document(const Scenario& s, const ServerParams& server) {
   d["server.time_scale"] = server.time_scale;
   d["server.stream_hz"] = server.stream_hz;
   d["control.controller"] = s.controller.kind == ControllerKind::kBasic ? "basic" : "extended";
+  d["control.friction_compensation"] =
+      s.controller.friction_compensation == FrictionCompensation::kBreakaway ? "breakaway" : "paper";
   d["model_errors.motor_offset_deg"] =
       e.motor_offset_deg.size() == 1 ? nlohmann::json(e.motor_offset_deg(0)) : per_joint(e.motor_offset_deg);
   d["model_errors.gravity_scale"] = e.gravity_scale;
