@@ -21,6 +21,9 @@ Scaling quintic(double tau) {
           60.0 * tau * (1.0 - 3.0 * tau + 2.0 * t2)};
 }
 
+// Points along a Cartesian segment checked at construction.
+constexpr int kPathChecks = 50;
+
 }  // namespace
 
 struct Trajectory::Segment {
@@ -57,11 +60,28 @@ Trajectory::Trajectory(const TrajectorySpec& spec, const RobotModel& model,
         throw InputError("", where + "/q", "expected " + std::to_string(n) + " joint angles");
       seg.q_end = w.q_rad;
     } else {
+      const std::string named = w.name.empty() ? "" : "waypoint '" + w.name + "' ";
       if (!ik_->solve(w.position_m, w.pitch_rad, q, &seg.q_end))
-        throw InputError("", where + "/position_m", "out of the arm's reach at that pitch");
+        throw InputError("", where + "/position_m", named + ik_->why_unreachable(w.position_m, w.pitch_rad, q));
       const JointVector qs = q;
       seg.pitch_start = qs(1) + qs(2) + qs(3);
       seg.pitch_end = w.pitch_rad;
+      // The straight line there, as update() will follow it (each sample from
+      // the one before): a point of it the arm cannot reach within its limits
+      // would hold the reference there.
+      const Eigen::Vector3d x_start = model.tool_pose(qs).translation();
+      JointVector sample = qs;
+      for (int check = 1; check < kPathChecks; ++check) {
+        const double s = static_cast<double>(check) / kPathChecks;
+        const Eigen::Vector3d x = x_start + s * (w.position_m - x_start);
+        const double pitch = seg.pitch_start + s * (w.pitch_rad - seg.pitch_start);
+        const JointVector hint = sample;
+        if (!ik_->solve(x, pitch, hint, &sample))
+          throw InputError("", where + "/position_m",
+                           named + "the straight line there leaves the reach within the joint limits " +
+                               std::to_string(static_cast<int>(100.0 * s)) + " % of the way: " +
+                               ik_->why_unreachable(x, pitch, hint));
+      }
     }
     seg.x_end = model.tool_pose(seg.q_end).translation();
     planned += w.duration_s;

@@ -53,8 +53,10 @@ struct StopPointRecord {
 };
 
 // Plays a TrajectorySpec in control time. Construction resolves Cartesian
-// waypoints through the model's IK (throws InputError for unreachable ones);
-// update() does not allocate.
+// waypoints through the model's IK within the URDF's joint limits, the
+// straight line to each checked at 50 points (throws InputError naming the
+// waypoint, the joint and its limit for one out of reach); update() does not
+// allocate.
 class ArmInverseKinematics;
 
 class Trajectory {
