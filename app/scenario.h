@@ -16,12 +16,19 @@
 
 namespace seabed {
 
-// A timed world event: grasp or release a (dynamic) body by name.
+// A world event: grasp or release a (dynamic) body by name, either at a time
+// (timed) or when the gate of a stop point opens (bound: `at_stop` names the
+// stop-point waypoint). Events fire in the order listed; one waits for those
+// before it.
 struct GraspEvent {
   enum class Kind { kGrasp, kRelease };
   Kind kind = Kind::kGrasp;
+  // Timed: when it fires [s]. Bound: its stop point's planned arrival (no
+  // waiting), which orders it among the events; it fires when the gate opens.
   double time_s = 0.0;
+  std::string at_stop;                // bound: the stop point's waypoint name; timed: empty
   std::string body;
+  bool bound() const { return !at_stop.empty(); }
 };
 
 // A force on a body (link name or obstacle name) over a time window: the scripted push.

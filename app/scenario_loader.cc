@@ -16,6 +16,8 @@
 #include <sstream>
 #include <utility>
 
+#include "control/robot_model.h"
+#include "control/trajectory.h"
 #include "description/input_error.h"
 #include "description/json_input.h"
 #include "description/robot_description.h"
@@ -52,7 +54,7 @@ constexpr const char* kFormat = R"({
       "name": "string", "region": "string", "mode": "string", "radius_m": "number",
       "position_m": "vector3", "contact_area_cm2": "number", "damping_Ns_per_m": "number",
       "friction": "number"}],
-    "events": [{"time_s": "number", "grasp": "string", "release": "string"}]
+    "events": [{"time_s": "number", "at_stop": "string", "grasp": "string", "release": "string"}]
   },
   "trajectory": {
     "start_q_deg": "joint_angles",
@@ -809,6 +811,10 @@ void read_world(const Node& world, const RobotDescription& robot, Scenario* s) {
     s->obstacles.push_back(std::move(o));
     s->phantoms.push_back(std::move(p));
   }
+}
+
+// world.events, once the trajectory is known (an event may name a stop point).
+void read_events(const Node& world, Scenario* s) {
   std::vector<std::string> dynamic;
   const auto is_phantom = [&](const std::string& name) {
     return std::any_of(s->phantoms.begin(), s->phantoms.end(),
@@ -816,18 +822,59 @@ void read_world(const Node& world, const RobotDescription& robot, Scenario* s) {
   };
   for (const ObstacleSpec& o : s->obstacles)
     if (o.mass_kg > 0.0 && !is_phantom(o.name)) dynamic.push_back(o.name);
-  std::map<std::string, double> grasped;  // body -> since when
+  // The stop points, with when each is planned to be reached (no waiting).
+  std::vector<std::string> stops;
+  std::map<std::string, double> stop_planned_s;
+  std::map<std::string, int> waypoint_count;
+  double planned_s = 0.0;
+  for (const Waypoint& w : s->trajectory.waypoints) {
+    planned_s += w.duration_s;
+    ++waypoint_count[w.name];
+    if (w.stop && !w.name.empty()) {
+      stops.push_back(w.name);
+      stop_planned_s.emplace(w.name, planned_s);
+    }
+    planned_s += w.dwell_s;
+  }
+  std::map<std::string, double> grasped;  // body -> since when (planned)
   double previous_s = 0.0;
   for (const Node& node : world["events"].elements("an array of events")) {
     node.expect_object(
-        "an event: {\"time_s\": t, \"grasp\": body} or {\"time_s\": t, \"release\": body}");
+        "an event: {\"time_s\": t or \"at_stop\": stop point, \"grasp\" or \"release\": body}");
     GraspEvent e;
-    e.time_s = node["time_s"].number(closed(0.0, s->duration_s, "a time within the run", "s"));
-    if (e.time_s < previous_s)
-      node["time_s"].fail(
-          "events must be in time order: expected a time >= " + format_number(previous_s) +
-          " s (the event before), got " + format_number(e.time_s));
-    previous_s = e.time_s;
+    const bool timed = node["time_s"].present(), bound = node["at_stop"].present();
+    if (timed == bound)
+      node.fail(timed ? "expected one of time_s or at_stop, got both"
+                      : "missing key \"time_s\" (a time in s) or \"at_stop\" (the name of a stop-point waypoint)");
+    // When it is planned to fire: its time, or its stop point's planned arrival.
+    double when_s = 0.0;
+    if (timed) {
+      e.time_s = node["time_s"].number(closed(0.0, s->duration_s, "a time within the run", "s"));
+      when_s = e.time_s;
+    } else {
+      const Node at = node["at_stop"];
+      e.at_stop = at.nonempty_string("the name of a stop-point waypoint");
+      const auto count = waypoint_count.find(e.at_stop);
+      if (count == waypoint_count.end())
+        at.fail("no waypoint named \"" + e.at_stop + "\" in /trajectory/waypoints; stop points: " +
+                list_or_none(stops));
+      if (!stop_planned_s.contains(e.at_stop))
+        at.fail("waypoint \"" + e.at_stop +
+                "\" is not a stop point (\"stop\": true), so it has no gate to open; stop points: " +
+                list_or_none(stops));
+      if (count->second > 1)
+        at.fail(std::to_string(count->second) + " waypoints are named \"" + e.at_stop +
+                "\"; a stop point an event waits for needs a name of its own");
+      e.time_s = stop_planned_s[e.at_stop];
+      when_s = e.time_s;
+    }
+    const Node when = node[timed ? "time_s" : "at_stop"];
+    if (when_s < previous_s)
+      when.fail("events must be in the order they fire: expected a time >= " + format_number(previous_s) +
+                " s (the event before), got " +
+                (timed ? format_number(when_s) + " s"
+                       : "stop point \"" + e.at_stop + "\", planned at " + format_number(when_s) + " s"));
+    previous_s = when_s;
     const bool grasp = node["grasp"].present();
     if (grasp == node["release"].present())
       node.fail(grasp ? "expected one of grasp or release, got both"
@@ -851,13 +898,26 @@ void read_world(const Node& world, const RobotDescription& robot, Scenario* s) {
       body.fail("\"" + e.body + "\" is grasped already (since " + format_number(grasped[e.body]) +
                 " s)");
     if (!grasp && !grasped.contains(e.body))
-      body.fail("\"" + e.body + "\" is not grasped at " + format_number(e.time_s) +
+      body.fail("\"" + e.body + "\" is not grasped at " + format_number(when_s) +
                 " s: a release needs an earlier grasp");
     if (grasp)
-      grasped[e.body] = e.time_s;
+      grasped[e.body] = when_s;
     else
       grasped.erase(e.body);
+    if (timed) e.at_stop.clear();
     s->grasps.push_back(std::move(e));
+  }
+}
+
+// Every Cartesian waypoint, and the straight line to it, within reach and the
+// joint limits: what the session's trajectory will check, here so that
+// `validate` finds it too.
+void check_reachable(const Context& context, const RobotDescription& robot, const Scenario& s) {
+  const RobotModel model(robot);
+  try {
+    const Trajectory trajectory(s.trajectory, model, robot);
+  } catch (const InputError& error) {
+    context.fail(error.field().empty() ? "/trajectory" : "/" + error.field(), error.problem());
   }
 }
 
@@ -1200,6 +1260,8 @@ Scenario convert(const Context& context, const Json& document) {
 
   read_world(root["world"], robot, &s);
   read_trajectory(root["trajectory"], robot, &s);
+  read_events(root["world"], &s);
+  check_reachable(context, robot, s);
   read_control(root["control"], dof, &s);
   s.controller.period_s = s.control_period_s;
   read_model_errors(root["model_errors"], dof, &s);

@@ -53,10 +53,22 @@ Session::Session(const Scenario& scenario)
     speed_limiter_ = std::make_unique<SpeedLimiter>(limit, controller_->model(), scenario_.trajectory, robot_);
   }
 
-  std::sort(scenario_.grasps.begin(), scenario_.grasps.end(),
-            [](const GraspEvent& a, const GraspEvent& b) { return a.time_s < b.time_s; });
-  for (const GraspEvent& e : scenario_.grasps)
+  // In the order listed (the loader checked it is the planned order of firing).
+  const std::vector<StopPointRecord>& stops = trajectory_->stop_points();
+  for (const GraspEvent& e : scenario_.grasps) {
     event_bodies_.push_back(find_named_body(plant_->world(), e.body, "/world/events"));
+    int stop = -1;
+    if (e.bound()) {
+      const auto it = std::find_if(stops.begin(), stops.end(),
+                                   [&](const StopPointRecord& r) { return r.name == e.at_stop; });
+      if (it == stops.end())
+        throw InputError(scenario_.file.string(), "/world/events",
+                         "no stop point named '" + e.at_stop + "' in the trajectory");
+      stop = static_cast<int>(it - stops.begin());
+    }
+    event_stops_.push_back(stop);
+  }
+  event_fired_s_.assign(scenario_.grasps.size(), -1.0);
   for (const Disturbance& d : scenario_.disturbances)
     disturbance_bodies_.push_back(find_named_body(plant_->world(), d.body, "/disturbances"));
 
@@ -120,14 +132,7 @@ bool Session::step() {
   if (over()) return false;
   const double t = plant_->time_s();
   // World events and the scripted pushes due now.
-  while (next_event_ < scenario_.grasps.size() && scenario_.grasps[next_event_].time_s <= t + 1e-12) {
-    const BodyId body = event_bodies_[next_event_];
-    if (scenario_.grasps[next_event_].kind == GraspEvent::Kind::kGrasp)
-      plant_->world().grasp(body);
-    else
-      plant_->world().release(body);
-    ++next_event_;
-  }
+  fire_due_events(t);
   plant_->clear_push();
   for (std::size_t k = 0; k < scenario_.disturbances.size(); ++k) {
     const Disturbance& d = scenario_.disturbances[k];
@@ -144,6 +149,8 @@ bool Session::step() {
   }
   // A stop or retreat reaction replaces the trajectory's reference while it runs.
   override_reference_ = trajectory_->update(t, estimates.tool_position_m);
+  // An event bound to a stop point fires in the period its gate opened, before the plant steps.
+  fire_due_events(t);
   supervisor_->override_reference(t, &override_reference_);
   const Reference& reference = override_reference_;
   const ControlOutput& control = controller_->update(readings, reference);
@@ -154,6 +161,23 @@ bool Session::step() {
   record(control, supervision, reference);
   if (!open_ended_) safety_->record(*plant_);
   return !over();
+}
+
+void Session::fire_due_events(double t) {
+  const std::vector<StopPointRecord>& stops = trajectory_->stop_points();
+  while (next_event_ < scenario_.grasps.size()) {
+    const GraspEvent& e = scenario_.grasps[next_event_];
+    const int stop = event_stops_[next_event_];
+    const bool due = stop >= 0 ? stops[static_cast<std::size_t>(stop)].reached_s >= 0.0 : e.time_s <= t + 1e-12;
+    if (!due) return;
+    const BodyId body = event_bodies_[next_event_];
+    if (e.kind == GraspEvent::Kind::kGrasp)
+      plant_->world().grasp(body);
+    else
+      plant_->world().release(body);
+    event_fired_s_[next_event_] = t;
+    ++next_event_;
+  }
 }
 
 void Session::record(const ControlOutput& control, const SupervisorState& supervision,
@@ -238,17 +262,27 @@ const Metrics& Session::finish() {
   check_expectations(scenario_.expect, &m);
   // The phantoms, the supervisor, the limits and the divergence (docs/safety.md).
   apply_verdict_rules(&m);
-  // What else a person would want to know: an event of the world that fired
-  // before a stop point planned ahead of it was reached (the arm lagged the
-  // plan: a grasp where the gripper is not yet), and how long the tool-force
-  // estimate was invalid (detection watched joint space then).
-  for (const GraspEvent& e : scenario_.grasps)
+  // What else a person would want to know: a timed event of the world that
+  // fired before its stop point's gate opened (the arm lagged the plan: a
+  // grasp where the gripper is not yet), and how long the tool-force estimate
+  // was invalid (detection watched joint space then). A timed event's stop
+  // point is the last one planned to be reached at or before its time.
+  for (std::size_t k = 0; k < scenario_.grasps.size(); ++k) {
+    const GraspEvent& e = scenario_.grasps[k];
+    if (e.bound()) continue;
+    const StopPointRecord* own = nullptr;
     for (const StopPointRecord& stop : m.stop_points)
-      if (stop.planned_s <= e.time_s + 1e-9 && (stop.reached_s < 0.0 || stop.reached_s > e.time_s + 1e-9))
-        m.warnings.push_back(printf_string(
-            "the %s of '%s' at t = %.3f s fired before stop point '%s' (planned %.3f s) was reached (%s)",
-            e.kind == GraspEvent::Kind::kGrasp ? "grasp" : "release", e.body.c_str(), e.time_s, stop.name.c_str(),
-            stop.planned_s, stop.reached_s < 0.0 ? "never" : printf_string("at %.3f s", stop.reached_s).c_str()));
+      if (stop.planned_s <= e.time_s + 1e-9) own = &stop;
+    const double fired_s = event_fired_s_[k];
+    if (own == nullptr || fired_s < 0.0) continue;
+    if (own->reached_s >= 0.0 && own->reached_s <= fired_s + 1e-9) continue;
+    m.warnings.push_back(printf_string(
+        "a timed event before its stop point: the %s of '%s' at t = %.3f s fired before the gate of stop point "
+        "'%s' (planned %.3f s) opened (%s); \"at_stop\": \"%s\" would wait for it",
+        e.kind == GraspEvent::Kind::kGrasp ? "grasp" : "release", e.body.c_str(), fired_s, own->name.c_str(),
+        own->planned_s, own->reached_s < 0.0 ? "never" : printf_string("at %.3f s", own->reached_s).c_str(),
+        own->name.c_str()));
+  }
   const auto invalid = std::count_if(samples_.begin(), samples_.end(), [](const Sample& x) { return !x.f_ext_valid; });
   if (invalid > 0)
     m.warnings.push_back(printf_string(

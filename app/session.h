@@ -98,10 +98,15 @@ class Session {
   ContactSupervisor& supervisor() { return *supervisor_; }
   const Trajectory& trajectory() const { return *trajectory_; }
   const SafetyRecorder& safety_record() const { return *safety_; }
+  // When each of the scenario's world events (in its order) fired [s]; -1: not yet.
+  const std::vector<double>& event_fired_s() const { return event_fired_s_; }
   // The speed limit, when the scenario has it on (else null).
   const SpeedLimiter* speed_limiter() const { return speed_limiter_.get(); }
 
  private:
+  // Fires the world events due at time t, in order: timed ones at their time,
+  // bound ones once their stop point's gate has opened.
+  void fire_due_events(double t);
   void record(const ControlOutput& control, const SupervisorState& supervision,
               const Reference& reference);
 
@@ -113,6 +118,8 @@ class Session {
   std::unique_ptr<Trajectory> trajectory_;
   std::unique_ptr<SpeedLimiter> speed_limiter_;
   std::vector<BodyId> event_bodies_, disturbance_bodies_;
+  std::vector<int> event_stops_;      // per event: its stop point's index (bound), else -1
+  std::vector<double> event_fired_s_;
   std::size_t next_event_ = 0;
   MotorCommand command_;
   Reference override_reference_;   // the trajectory's, or the supervisor's reaction's

@@ -357,6 +357,28 @@ TEST_F(RunCommand, BadInputExitsTwoWithTheFileAndFieldAndWritesNothing) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+// What `seabed validate` rejects (tests/app/malformed/cases.tsv), `run` does
+// too: a waypoint beyond a joint limit, an event bound to a waypoint that is
+// no stop point.
+TEST_F(RunCommand, AWaypointBeyondAJointLimitOrAnEventAtNoStopPointExitsTwoNamingTheField) {
+  const fs::path malformed = kRoot / "tests/app/malformed";
+  const fs::path out = dir_ / "never";
+  CliResult r = run_seabed({"run", (malformed / "waypoint_beyond_joint_limit.json").string(), "--out", out.string()}, dir_);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err.rfind((malformed / "waypoint_beyond_joint_limit.json").string() +
+                            ": /trajectory/waypoints/0/position_m: waypoint 'high' needs joint 4 (joint4) at 123.2 deg, "
+                            "beyond its upper limit 114.6 deg (URDF)",
+                        0),
+            0u)
+      << r.err;
+  r = run_seabed({"run", (malformed / "event_at_non_stop.json").string(), "--out", out.string()}, dir_);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err.rfind((malformed / "event_at_non_stop.json").string() + ": /world/events/0/at_stop: ", 0), 0u)
+      << r.err;
+  EXPECT_EQ(r.out, "");
+  EXPECT_FALSE(fs::exists(out));
+}
+
 TEST_F(RunCommand, ControllerOptionSelectsTheControllerAndNamesTheDefaultOutputFolder) {
   const CliResult r = run_seabed({"run", kFixture.string(), "--controller", "basic"}, dir_);
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;

@@ -171,8 +171,13 @@ TEST(ScenarioLoader, ConvertsEverySectionOfTheFullFixture) {
   EXPECT_EQ(s.grasps[0].kind, GraspEvent::Kind::kGrasp);
   EXPECT_EQ(s.grasps[0].time_s, 1.0);
   EXPECT_EQ(s.grasps[0].body, "payload");
+  EXPECT_EQ(s.grasps[0].at_stop, "");
   EXPECT_EQ(s.grasps[1].kind, GraspEvent::Kind::kRelease);
-  EXPECT_EQ(s.grasps[1].time_s, 4.0);
+  // Bound to P1: fires when its gate opens; time_s is its planned arrival
+  // (1.5 s to "above", 1.0 s on to P1).
+  EXPECT_EQ(s.grasps[1].at_stop, "P1");
+  EXPECT_TRUE(s.grasps[1].bound());
+  EXPECT_NEAR(s.grasps[1].time_s, 2.5, 1e-12);
 
   ASSERT_EQ(s.trajectory.start_q_rad.size(), 4);
   for (int i = 0; i < 4; ++i)
