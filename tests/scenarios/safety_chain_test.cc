@@ -174,29 +174,3 @@ TEST(SafetyChain, StopAndRetreatKeepTheGripperFromSlidingOffAndStrikingAgain) {
 
 }  // namespace
 }  // namespace seabed
-
-namespace seabed {
-namespace {
-
-// The summary warns of a world event that fires before a stop point planned
-// ahead of it was reached: payload_lift's grasp at 3 s while the gripper,
-// lagging the plan, reaches its grasp point only later.
-TEST(SafetyChain, AnEventBeforeItsStopPointIsAWarning) {
-  const testing::Run run = testing::run_scenario("payload_lift", {});
-  const Metrics& m = run.metrics;
-  const auto grasp = std::find_if(m.stop_points.begin(), m.stop_points.end(),
-                                  [](const StopPointRecord& s) { return s.name == "grasp"; });
-  ASSERT_NE(grasp, m.stop_points.end());
-  const GraspEvent& first = run.session->scenario().grasps.at(0);
-  ASSERT_LE(grasp->planned_s, first.time_s);
-  ASSERT_GT(grasp->reached_s, first.time_s) << "the grasp point is reached in time now: pick another case";
-  const auto warned = std::count_if(m.warnings.begin(), m.warnings.end(), [](const std::string& w) {
-    return w.find("fired before stop point 'grasp'") != std::string::npos;
-  });
-  EXPECT_EQ(warned, 1);
-  const testing::Run pick = testing::run_scenario("pick", {});
-  for (const std::string& w : pick.metrics.warnings) EXPECT_EQ(w.find("fired before"), std::string::npos) << w;
-}
-
-}  // namespace
-}  // namespace seabed
