@@ -5,6 +5,7 @@
 //
 //   build/tools/seabed_reproduce [DOCS_DIR]     (default: <source>/docs)
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -24,6 +25,8 @@ namespace {
 struct Result {
   Metrics metrics;
   std::vector<Sample> samples;
+  std::vector<Waypoint> waypoints;    // as the scenario has them
+  std::vector<double> events_fired_s; // world.events in order; -1: never
 };
 
 Result run(const std::string& scenario, const std::vector<std::string>& overrides) {
@@ -33,6 +36,8 @@ Result run(const std::string& scenario, const std::vector<std::string>& override
   Result r;
   r.metrics = session.run();
   r.samples = session.samples();
+  r.waypoints = session.scenario().trajectory.waypoints;
+  r.events_fired_s = session.event_fired_s();
   std::fprintf(stderr, ".");
   return r;
 }
@@ -168,32 +173,56 @@ int reproduce(const std::filesystem::path& docs) {
              std::abs(e.contact_force_drift_per_s) < 0.02});
   }
 
-  // Claims 4 and 5: payload lift and inch-foot-inch (Figs. 7 and 8).
-  const auto stops = [](const Metrics& m) {
-    std::ostringstream out;
-    for (const StopPointRecord& s : m.stop_points)
-      out << s.name << " " << (s.reached_s < 0 ? std::string("never") : printf_string("%.2f s", s.reached_s))
-          << printf_string(" (planned %.2f); ", s.planned_s);
-    return out.str();
-  };
-  const Metrics lift_basic = run("payload_lift", with("basic", false)).metrics;
-  const Metrics lift_extended = run("payload_lift", with("extended", false)).metrics;
+  // Claims 7 and 8: payload lift and inch-foot-inch (Figs. 7 and 8).
+  // The lift's events wait for the gates of the stop points "grasp" and
+  // "release" (world.events at_stop), so a late grasp delays the whole lift:
+  // each stop point is due its segment's duration after the gate before it
+  // opened (and its dwell), not at its planned time with no waiting.
+  const Result lift_basic = run("payload_lift", with("basic", false));
+  const Result lift_extended = run("payload_lift", with("extended", false));
   {
-    const auto reached = [](const Metrics& m, const std::string& name) {
-      for (const StopPointRecord& s : m.stop_points)
-        if (s.name == name) return s;
-      return StopPointRecord{};
+    struct Gate {
+      double reached_s = -1.0, due_s = -1.0, planned_s = 0.0;
     };
-    const StopPointRecord top = reached(lift_extended, "top");
-    const StopPointRecord release = reached(lift_extended, "release");
-    const StopPointRecord basic_top = reached(lift_basic, "top");
-    claims.push_back({"Payload lift (500 g, unknown to the model): extended reaches the top within "
-                      "1 mm by the planned time + 0.5 s and the release point within 3 mm; basic "
-                      "takes longer",
-                      "extended: " + stops(lift_extended) + "basic: " + stops(lift_basic),
-                      top.reached_s >= 0 && top.reached_s <= top.planned_s + 0.5 &&
-                          release.reached_s >= 0 &&
-                          (basic_top.reached_s < 0 || basic_top.reached_s > top.reached_s)});
+    const auto gate = [](const Result& r, const std::string& name) {
+      double start_s = 0.0;  // of the segment, as it ran; -1: never began
+      std::size_t stop = 0;
+      for (const Waypoint& w : r.waypoints) {
+        const double end_s = start_s < 0.0 ? -1.0 : start_s + w.duration_s;
+        if (!w.stop) {
+          start_s = end_s < 0.0 ? -1.0 : end_s + w.dwell_s;
+          continue;
+        }
+        const StopPointRecord& record = r.metrics.stop_points.at(stop++);
+        if (w.name == name) return Gate{record.reached_s, end_s, record.planned_s};
+        start_s = end_s < 0.0 || record.reached_s < 0.0 ? -1.0 : std::max(end_s, record.reached_s) + w.dwell_s;
+      }
+      return Gate{};
+    };
+    const auto at = [](double t_s) { return t_s < 0.0 ? std::string("never") : printf_string("%.2f s", t_s); };
+    const auto lift = [&](const Result& r) {
+      std::string text;
+      for (const char* name : {"grasp", "top", "release"}) {
+        const Gate g = gate(r, name);
+        text += printf_string("%s %s (planned %.2f", name, at(g.reached_s).c_str(), g.planned_s) +
+                (g.due_s < 0.0                                 ? std::string(", never due")
+                 : std::abs(g.due_s - g.planned_s) > 1e-9 ? printf_string(", due %.2f", g.due_s)
+                                                              : std::string()) +
+                "); ";
+      }
+      return text;
+    };
+    const Gate top = gate(lift_extended, "top");
+    const Gate release = gate(lift_extended, "release");
+    const Gate basic_top = gate(lift_basic, "top");
+    claims.push_back({"Payload lift (500 g, unknown to the model; grasp and release when the gates of their "
+                      "stop points open): extended reaches the top within 1 mm by its due time + 0.5 s (due: "
+                      "its 2 s after the grasp point's gate and dwell) and the release point within 3 mm; "
+                      "basic takes longer",
+                      "extended: " + lift(lift_extended) + "basic: " + lift(lift_basic),
+                      top.reached_s >= 0 && top.reached_s <= top.due_s + 0.5 && release.reached_s >= 0 &&
+                          (basic_top.reached_s < 0 ||
+                           basic_top.reached_s - basic_top.due_s > top.reached_s - top.due_s)});
   }
   const Metrics ifi_basic = run("inch_foot_inch", with("basic", false)).metrics;
   const Metrics ifi_extended = run("inch_foot_inch", with("extended", false)).metrics;
@@ -307,8 +336,11 @@ millimetre at the rate of its elastic-torque filters (1 s), not its gains.
 - **Why the gates open late.** On joint 2 the weight is
   (1 + 100/40)/160 = 0.022 rad/Nm, and a 1 mm gate needs the filter residual
   under about 0.08 Nm. The 500 g payload (2.2 Nm) starts about 29 mm off:
-  ln 29 = 3.4 s at T = 1 s, which is the top at 10.1 s instead of 5.3 s. The
-  gate logic of `control/trajectory.cc` is not the cause.
+  ln 29 = 3.4 s at T = 1 s. With the grasp bound to its gate (3.61 s), the
+  tool is 18 mm off the top when it is due (6.11 s); it then rings at about
+  2 Hz between 2 and 15 mm, and the 1 mm gate opens at 7.73 s as a swing
+  passes through it. The gate logic of `control/trajectory.cc` is not the
+  cause.
 - **Why T is 1 s.** A linearised single-joint model (rotor, spring, link, both
   filters, velocity and theta_d_dot filters, friction observer) puts the
   link-on-spring mode at 1.75 Hz with damping ratio 0.06 at T = 1 s. K_theta
