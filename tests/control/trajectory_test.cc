@@ -5,6 +5,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "description/input_error.h"
+
 namespace seabed {
 namespace {
 
@@ -95,6 +97,34 @@ TEST_F(TrajectoryTest, CartesianSegmentKeepsTheToolOnTheStraightLine) {
     EXPECT_LT(off.norm(), 1e-9) << "t = " << t;  // on the line through a and b
   }
   EXPECT_LT((trajectory.update(1.0, b).x_d_m - b).norm(), 1e-9);
+}
+
+// Both ends of the second segment are within reach and the joint limits, but
+// the straight line between them cuts the corner, where the horizontal tool
+// needs a joint beyond its limit or more than the arm's reach. Construction
+// refuses it, naming the waypoint; each end alone passes.
+TEST_F(TrajectoryTest, AStraightLineThatLeavesTheReachWithinTheJointLimitsIsRefused) {
+  TrajectorySpec spec;
+  spec.start_q_rad = start_;
+  Waypoint a, b;
+  a.kind = b.kind = Waypoint::Kind::kCartesian;
+  a.pitch_rad = b.pitch_rad = std::numbers::pi / 2;
+  a.name = "front";
+  a.position_m = Eigen::Vector3d(0.4, 0.0, 0.3);
+  b.name = "side";
+  b.position_m = Eigen::Vector3d(0.0, 0.4, 0.3);
+  spec.waypoints = {a};
+  EXPECT_NO_THROW(Trajectory(spec, model_, robot_));
+  try {
+    spec.waypoints = {a, b};
+    Trajectory trajectory(spec, model_, robot_);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& error) {
+    EXPECT_EQ(error.field(), "trajectory/waypoints/1/position_m");
+    EXPECT_NE(error.problem().find("waypoint 'side' the straight line there leaves the reach within the joint limits"),
+              std::string::npos)
+        << error.problem();
+  }
 }
 
 TEST_F(TrajectoryTest, StopPointWaitsForTheToolAndRecordsWhenItArrived) {
