@@ -66,7 +66,7 @@ constexpr const char* kFormat = R"({
     "controller": "string", "contact_mode": "bool", "contact_threshold_N": "number",
     "contact_hysteresis_N": "number", "contact_min_dwell_s": "number",
     "contact_release_distance_m": "number", "contact_release_blend_s": "number",
-    "contact_hold_friction": "bool", "friction_compensation": "string",
+    "contact_hold_friction": "bool", "friction_compensation": "string", "bumpless_start": "bool",
     "detector": {"kind": "string", "joint_contact_threshold_Nm": "per_joint",
                  "joint_collision_threshold_Nm": "per_joint", "joint_fallback": "bool",
                  "highpass_time_constant_s": "number", "adaptive_speed_gain_Ns_per_m": "number",
@@ -1050,6 +1050,7 @@ void read_control(const Node& node, int dof, Scenario* s) {
     c.friction_compensation = FrictionCompensation::kBreakaway;
   else
     compensation.fail_expected("\"paper\" or \"breakaway\"");
+  c.bumpless_start = node["bumpless_start"].boolean_or(c.bumpless_start);
 
   SupervisorParams& p = s->supervisor;
   p.enabled = node["contact_mode"].boolean_or(p.enabled);

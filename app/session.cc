@@ -32,6 +32,7 @@ Session::Session(const Scenario& scenario)
   plant_config.sensors = scenario_.sensors;
   plant_config.obstacles = scenario_.obstacles;
   plant_config.initial_q_rad = scenario_.trajectory.start_q_rad;
+  plant_config.start_held_by_motors = scenario_.controller.bumpless_start;
   plant_ = std::make_unique<Plant>(robot_, plant_config);
 
   ControllerConfig controller_config = scenario_.controller;

@@ -246,7 +246,7 @@ const ControlOutput& Controller::update(const SensorReadings& readings,
     // The torque the amplifiers delivered last period, through the model's reduction.
     tau_m_hat_ = readings.motor_torque_Nm.cwiseProduct(reduction_hat_);
     friction_observer_.set_gain(gains.friction_observer_L_per_s);
-    if (first_update_) {
+    if (first_update_ && config_.bumpless_start) {
       // Bumpless start: the estimate begins where this first command equals
       // the torque delivered before the start (what held the arm), so a
       // model error in tau_el_hat is not a step of the command.

@@ -87,6 +87,11 @@ struct ControllerConfig {
   ModelErrors model_errors;
   double period_s = 1.0e-3;
   FrictionCompensation friction_compensation = FrictionCompensation::kPaper;
+  // The extended controller's friction estimate starts where its first
+  // command equals the torque delivered before the start (the plant's holding
+  // torque), not at zero as in the paper: no step of k delta from a model
+  // error in tau_el_hat. Off in the reproduction.
+  bool bumpless_start = false;
 };
 
 // Everything the controller computed in one period (reflected, joint side).

@@ -41,7 +41,7 @@ void Plant::initialise() {
   drives_.reset(drives_.equilibrium_rotor_positions(q_, g));
   drives_.set_mode(config_.drive_mode);
   drives_.update_springs(q_, q_dot_);
-  drives_.hold_rotors();
+  if (config_.start_held_by_motors) drives_.hold_rotors();
   truth_.contacts.reserve(256);
   truth_.peak_normal_force_N.assign(world_.bodies().size(), 0.0);
   summed_force_.assign(world_.bodies().size(), 0.0);

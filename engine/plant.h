@@ -40,6 +40,11 @@ struct PlantConfig {
   // Start with the rotors where the springs hold the arm still at initial_q
   // (else with the rotors at zero deflection).
   bool start_in_equilibrium = true;
+  // The motors hold the rotors before the start: the torque delivered
+  // before the first period (the readings' motor torque) is the spring
+  // torque (SeaDrives::hold_rotors); else none was (a brake held them). A
+  // controller's bumpless start takes over from it (control.bumpless_start).
+  bool start_held_by_motors = false;
   DriveMode drive_mode = DriveMode::kTorque;
   // Divergence: a joint or rotor (reflected) faster than the joint's URDF
   // velocity limit times this margin is a numerical blow-up, and the run

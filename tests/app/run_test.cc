@@ -489,13 +489,14 @@ bool any_starts_with(const json& texts, const std::string& prefix) {
   return false;
 }
 
-// Issue 11, case 5: a push on link3 (100 N down for 0.5 s, as a viewer's drag)
+// Issue 11, case 5: a push on link3 (150 N down for 0.5 s, as a viewer's drag; 100 N
+// was marginal: 247 to 700 N on the hand as its start moves by 0.1 s)
 // drives the gripper into the clamped hand far over its limit. No expectation
 // is on the phantom, yet the run fails, exit 1, with the phantom named in
 // metrics.json, junit.xml and the summary. Without the push the phantom passes.
 TEST_F(RunCommand, APushThroughTheClampedHandFailsTheRunWithThePhantomAsTheReason) {
   const CliResult pushed = run_seabed(
-      hand_clamp_run(dir_ / "push", {"--set", R"(disturbances=[{"body": "link3", "force_N": [0, 0, -100],
+      hand_clamp_run(dir_ / "push", {"--set", R"(disturbances=[{"body": "link3", "force_N": [0, 0, -150],
                                                               "start_s": 3.0, "end_s": 3.5}])"}),
       dir_);
   EXPECT_EQ(pushed.exit_code, 1) << pushed.out << pushed.err;

@@ -376,7 +376,7 @@ TEST_F(SweepCommand, ARunWhosePhantomFailsItsIsoLimitFailsItsRowAndTheSweep) {
   std::ofstream(sweep) << R"({
     "scenario": ")" << (kRoot / "assets/scenarios/hand_clamp.json").string() << R"(",
     "overrides": {"duration_s": 4, "expect": {}},
-    "grid": {"disturbances": [[], [{"body": "link3", "force_N": [0, 0, -100], "start_s": 3.0, "end_s": 3.5}]]}
+    "grid": {"disturbances": [[], [{"body": "link3", "force_N": [0, 0, -150], "start_s": 3.0, "end_s": 3.5}]]}
   })";
   const testing::CliResult r = seabed({"sweep", sweep.string(), "--jobs", "2", "--out", (dir_ / "s").string()});
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
