@@ -6,7 +6,7 @@ add_executable(seabed_meshgen meshgen.cc)
 target_link_libraries(seabed_meshgen PRIVATE Eigen3::Eigen seabed_warnings)
 
 # Regenerates docs/paper-reproduction.md and its figures (paper section V).
-add_executable(seabed_reproduce reproduce.cc svg_plot.cc)
+add_executable(seabed_reproduce reproduce.cc robustness.cc svg_plot.cc)
 target_link_libraries(seabed_reproduce PRIVATE seabed_app seabed_warnings)
 target_compile_definitions(seabed_reproduce PRIVATE SEABED_SOURCE_ROOT="${SEABED_SOURCE_ROOT}")
 

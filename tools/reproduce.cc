@@ -17,6 +17,7 @@
 #include "app/text_format.h"
 #include "app/scenario_loader.h"
 #include "app/session.h"
+#include "robustness.h"
 #include "svg_plot.h"
 
 namespace seabed {
@@ -296,7 +297,10 @@ int reproduce(const std::filesystem::path& docs) {
   for (std::size_t k = 0; k < claims.size(); ++k)
     doc << "| " << k + 1 << " | " << claims[k].claim << " | " << claims[k].measured << " | "
         << (claims[k].pass ? "yes" : "**no**") << " |\n";
-  doc << "\n## The momentum observer in free motion\n\n"
+  doc << "\n"
+      << robustness_study(std::filesystem::path(SEABED_SOURCE_ROOT) / "assets/sweeps/robustness.json",
+                          docs / "figures" / "robustness_pick.svg");
+  doc << "## The momentum observer in free motion\n\n"
          "The observer works from the model (gravity) and the elastic torque estimate (stiffness, "
          "offset, n_t): a model error looks like an external force although nothing touches the "
          "arm. Largest |F_ext_hat| during the free pick, extended controller:\n\n"

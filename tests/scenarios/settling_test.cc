@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "app/sweep.h"
 #include "scenario_support.h"
 
 namespace seabed {
@@ -143,6 +144,30 @@ TEST_P(AfterThePick, WithThePapersCompensationTheLinkStillRingsTwoSecondsAfterTh
 }
 
 INSTANTIATE_TEST_SUITE_P(Settling, AfterThePick, ::testing::Values("extended", "basic"));
+
+// Samples of the Monte Carlo study (assets/sweeps/robustness.json, all four
+// model errors at once, docs/paper-reproduction.md) kept as tests: with the
+// settling options the extended controller ends the pick within 5 mm and
+// swinging under 1 mm over the last second, as every one of the 200 does
+// there.
+TEST(Settling, TheRobustnessStudysFirstSamplesEndThePickSettledWithTheOptions) {
+  const SweepSpec spec = load_sweep(std::filesystem::path(SEABED_SOURCE_ROOT) / "assets/sweeps/robustness.json");
+  ASSERT_GE(spec.values.size(), 200u);
+  for (std::size_t k = 0; k < 4; ++k) {
+    std::vector<std::string> o = sweep_run_overrides(spec, k);
+    o.push_back("control.controller=extended");
+    o.push_back("control.friction_compensation=breakaway");
+    o.push_back("control.bumpless_start=true");
+    const auto run = run_scenario("pick", o);
+    const Metrics& m = run.metrics;
+    std::string sample;
+    for (const std::string& x : sweep_run_overrides(spec, k)) sample += x + " ";
+    EXPECT_TRUE(m.diverged.empty()) << sample;
+    EXPECT_TRUE(m.steady_state.trajectory_finished) << sample;
+    EXPECT_LT(m.steady_state.cartesian_error_pp_m, 1e-3) << sample;
+    EXPECT_LT(m.cartesian_error_final_m, 5e-3) << sample;
+  }
+}
 
 TEST(BumplessStart, TheFirstCommandIsTheTorqueThatHeldTheArmDespiteAMotorOffset) {
   // A 3 deg offset puts k delta = 2.4 Nm on joint 1's tau_el_hat; the first

@@ -27,6 +27,8 @@ const kParams = {
   'control.reaction.retreat_distance_m': { folder: 'Contact supervisor', label: 'retreat distance (m)', min: 0.005, max: 0.3, step: 0.005 },
   'control.reaction.retreat_time_s': { folder: 'Contact supervisor', label: 'retreat time (s)', min: 0.01, max: 2, step: 0.01 },
   'control.controller': { folder: 'Scenario', label: 'controller', options: ['basic', 'extended'] },
+  'control.friction_compensation': { folder: 'Scenario', label: 'friction comp.', options: ['paper', 'breakaway'] },
+  'control.bumpless_start': { folder: 'Scenario', label: 'bumpless start' },
   'control.gains.k_theta_Nm_per_rad': { folder: 'Gains', label: 'k_θ (Nm/rad)', step: 1 },
   'control.gains.d_theta_Nms_per_rad': { folder: 'Gains', label: 'd_θ (Nms/rad)', step: 0.1 },
   'control.gains.k_q_Nm_per_rad': { folder: 'Gains', label: 'k_q (Nm/rad)', step: 1 },
