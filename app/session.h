@@ -2,7 +2,9 @@
 // A session: one run of a scenario. Builds the plant (truth), the controller
 // (its own perturbed model), the contact-mode supervisor and the reference
 // trajectory, and steps them once per control period:
-//   readings -> trajectory -> controller -> supervisor -> drives -> plant.
+//   readings -> estimate -> speed limit -> trajectory (and events) ->
+//   reaction's reference -> controller -> supervisor -> drives -> plant
+// (Session::step; docs/architecture.md has the steps one by one).
 // Ground truth goes only to the metrics and the recorder. Stops at the
 // scenario's duration or on divergence (the verdict says when and where);
 // what was recorded stays.

@@ -59,7 +59,7 @@ enum class FrictionCompensation { kPaper, kBreakaway };
 inline constexpr double kBreakawayWidth = 0.1;  // share of the breakaway torque
 
 // Gains per joint (size dof) and filter constants. Defaults: see
-// controller.cc, where each value is tuned and justified.
+// controller_gains.cc, and docs/controllers.md ("Gains and why") says why.
 struct ControllerGains {
   JointVector k_theta_Nm_per_rad;      // motor-side P
   JointVector d_theta_Nms_per_rad;     // motor-side D

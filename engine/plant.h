@@ -48,7 +48,7 @@ struct PlantConfig {
   DriveMode drive_mode = DriveMode::kTorque;
   // Divergence: a joint or rotor (reflected) faster than the joint's URDF
   // velocity limit times this margin is a numerical blow-up, and the run
-  // stops. 20: 60 rad/s for the BioRob's 3 rad/s, far above what any motion,
+  // stops. 30: 90 rad/s for the BioRob's 3 rad/s, far above what any motion,
   // impact or a viewer's mouse push (35 N for 0.5 s on a link, seabed serve)
   // reaches (docs/safety.md, "Verdict"), well below a blow-up, which grows
   // without bound within a few periods. A velocity over the limit but under
