@@ -1043,12 +1043,9 @@ void read_control(const Node& node, int dof, Scenario* s) {
   else
     kind.fail_expected("\"basic\" or \"extended\"");
   const Node compensation = node["friction_compensation"];
-  const std::string compensation_name = compensation.string_or("paper", "\"paper\" or \"breakaway\"");
-  if (compensation_name == "paper")
-    c.friction_compensation = FrictionCompensation::kPaper;
-  else if (compensation_name == "breakaway")
-    c.friction_compensation = FrictionCompensation::kBreakaway;
-  else
+  if (!friction_compensation_from_string(
+          compensation.string_or(to_string(c.friction_compensation), "\"paper\" or \"breakaway\""),
+          &c.friction_compensation))
     compensation.fail_expected("\"paper\" or \"breakaway\"");
   c.bumpless_start = node["bumpless_start"].boolean_or(c.bumpless_start);
 

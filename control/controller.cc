@@ -24,6 +24,19 @@ RobotModelParams model_params(const ModelErrors& errors) {
 
 }  // namespace
 
+const char* to_string(FrictionCompensation compensation) {
+  return compensation == FrictionCompensation::kBreakaway ? "breakaway" : "paper";
+}
+
+bool friction_compensation_from_string(const std::string& name, FrictionCompensation* compensation) {
+  for (FrictionCompensation c : {FrictionCompensation::kPaper, FrictionCompensation::kBreakaway})
+    if (name == to_string(c)) {
+      *compensation = c;
+      return true;
+    }
+  return false;
+}
+
 Controller::Controller(const RobotDescription& description, const ControllerConfig& config)
     : config_(config),
       model_(description, model_params(config.model_errors)),

@@ -32,6 +32,7 @@
 // update() never allocate and never throw.
 
 #include <Eigen/Core>
+#include <string>
 
 #include "control/model_errors.h"
 #include "control/observers.h"
@@ -57,6 +58,9 @@ enum class ControllerKind { kBasic, kExtended };
 //     controller's observer estimates what is left.
 enum class FrictionCompensation { kPaper, kBreakaway };
 inline constexpr double kBreakawayWidth = 0.1;  // share of the breakaway torque
+// Its names in scenarios and params ("paper", "breakaway").
+const char* to_string(FrictionCompensation compensation);
+bool friction_compensation_from_string(const std::string& name, FrictionCompensation* compensation);
 
 // Gains per joint (size dof) and filter constants. Defaults: see
 // controller_gains.cc, and docs/controllers.md ("Gains and why") says why.

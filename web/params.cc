@@ -76,8 +76,7 @@ nlohmann::json params_document(const Scenario& s, const ServerParams& server) {
   d["server.time_scale"] = server.time_scale;
   d["server.stream_hz"] = server.stream_hz;
   d["control.controller"] = s.controller.kind == ControllerKind::kBasic ? "basic" : "extended";
-  d["control.friction_compensation"] =
-      s.controller.friction_compensation == FrictionCompensation::kBreakaway ? "breakaway" : "paper";
+  d["control.friction_compensation"] = to_string(s.controller.friction_compensation);
   d["control.bumpless_start"] = s.controller.bumpless_start;
   d["model_errors.motor_offset_deg"] =
       e.motor_offset_deg.size() == 1 ? nlohmann::json(e.motor_offset_deg(0)) : per_joint(e.motor_offset_deg);
