@@ -82,6 +82,12 @@ void compute_steady_state(const std::vector<Sample>& samples, SteadyStateMetrics
 
 }  // namespace
 
+double joint_norm(const std::vector<double>& per_joint) {
+  double s = 0.0;
+  for (double x : per_joint) s += x * x;
+  return std::sqrt(s);
+}
+
 void compute_sample_metrics(const std::vector<Sample>& samples, double period_s, Metrics* m) {
   if (samples.empty()) return;
   const Eigen::Index n = samples.front().q_rad.size();

@@ -174,6 +174,10 @@ struct Metrics {
   nlohmann::json to_json() const;
 };
 
+// The Euclidean norm over the joints of a per-joint figure (joint_error_rms_rad,
+// ...): the sweep's *_norm_rad columns, and the RMS the paper's claims compare.
+double joint_norm(const std::vector<double>& per_joint);
+
 // Fills the metrics that come from the samples.
 void compute_sample_metrics(const std::vector<Sample>& samples, double period_s, Metrics* metrics);
 

@@ -311,12 +311,6 @@ std::string shortest(double value) {
   return json(value).dump();
 }
 
-double norm(const std::vector<double>& v) {
-  double s = 0.0;
-  for (double x : v) s += x * x;
-  return std::sqrt(s);
-}
-
 std::string value_text(const json& value) { return value.is_string() ? value.get<std::string>() : value.dump(); }
 
 std::vector<std::string> row_of(const SweepSpec& spec, std::size_t run, const Metrics* m,
@@ -330,9 +324,9 @@ std::vector<std::string> row_of(const SweepSpec& spec, std::size_t run, const Me
     r.push_back("");
     return r;
   }
-  r.push_back(shortest(norm(m->joint_error_rms_rad)));
-  r.push_back(shortest(norm(m->joint_error_max_rad)));
-  r.push_back(shortest(norm(m->joint_error_final_rad)));
+  r.push_back(shortest(joint_norm(m->joint_error_rms_rad)));
+  r.push_back(shortest(joint_norm(m->joint_error_max_rad)));
+  r.push_back(shortest(joint_norm(m->joint_error_final_rad)));
   r.push_back(shortest(m->cartesian_error_max_m));
   r.push_back(shortest(m->cartesian_error_final_m));
   const std::vector<double>& pp = m->steady_state.joint_error_pp_rad;

@@ -50,11 +50,7 @@ std::vector<std::string> with(const std::string& controller, bool contact_mode,
   return more;
 }
 
-double rms_norm(const Metrics& m) {
-  double s = 0.0;
-  for (double e : m.joint_error_rms_rad) s += e * e;
-  return std::sqrt(s);
-}
+double rms_norm(const Metrics& m) { return joint_norm(m.joint_error_rms_rad); }
 
 struct Claim {
   std::string claim;

@@ -34,12 +34,6 @@ constexpr Setup kSetups[] = {{"basic, paper", "basic", false},
                              {"basic, breakaway", "basic", true},
                              {"extended, breakaway", "extended", true}};
 
-double rms_norm(const Metrics& m) {
-  double s = 0.0;
-  for (double e : m.joint_error_rms_rad) s += e * e;
-  return std::sqrt(s);
-}
-
 struct Outcome {
   double rms_ratio = 0.0;
   double final_m = 0.0;
@@ -89,7 +83,7 @@ std::string robustness_study(const std::filesystem::path& sweep_file, const std:
       std::vector<std::string> o = spec.overrides;
       const std::vector<std::string> more = setup_overrides(kScenes[s], kSetups[u]);
       o.insert(o.end(), more.begin(), more.end());
-      nominal_rms[s][u] = rms_norm(run(kScenes[s], o));
+      nominal_rms[s][u] = joint_norm(run(kScenes[s], o).joint_error_rms_rad);
     }
   // Every sample on every scene and setup, over the machine's cores.
   std::vector<Outcome> outcomes(count * kScenes_n * kSetups_n);
@@ -106,7 +100,7 @@ std::string robustness_study(const std::filesystem::path& sweep_file, const std:
         o.insert(o.end(), more.begin(), more.end());
         const Metrics m = run(kScenes[s], o);
         Outcome& r = outcomes[job];
-        r.rms_ratio = rms_norm(m) / nominal_rms[s][u];
+        r.rms_ratio = joint_norm(m.joint_error_rms_rad) / nominal_rms[s][u];
         r.final_m = m.cartesian_error_final_m;
         r.pp_m = m.steady_state.cartesian_error_pp_m;
         r.finished = m.steady_state.trajectory_finished;

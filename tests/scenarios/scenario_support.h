@@ -28,11 +28,7 @@ inline Run run_scenario(const std::string& name, const std::vector<std::string>&
 }
 
 // Euclidean norm of the per-joint RMS errors.
-inline double rms_norm(const Metrics& m) {
-  double sum = 0.0;
-  for (double e : m.joint_error_rms_rad) sum += e * e;
-  return std::sqrt(sum);
-}
+inline double rms_norm(const Metrics& m) { return joint_norm(m.joint_error_rms_rad); }
 
 inline double max_final(const Metrics& m) {
   double worst = 0.0;
