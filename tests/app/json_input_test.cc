@@ -16,6 +16,7 @@
 #include "description/input_error.h"
 #include "description/json_input.h"
 #include "tests/app/cli_runner.h"
+#include "tests/support/test_folder.h"
 
 namespace seabed {
 namespace {
@@ -65,16 +66,9 @@ TEST(ScenarioLoader, NamesTheLineOfTheBracketPastTheLimitAfterCommentsAndStrings
 }
 
 // A folder of its own for each test, removed afterwards.
-class DeepInput : public ::testing::Test {
+class DeepInput : public testing::TestFolder {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("seabed_deep_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  DeepInput() : TestFolder("seabed_deep_") {}
 
   testing::CliResult seabed(const std::vector<std::string>& args) {
     testing::CliOptions options;
@@ -86,8 +80,6 @@ class DeepInput : public ::testing::Test {
     std::ofstream(file) << text;
     return file;
   }
-
-  fs::path dir_;
 };
 
 TEST_F(DeepInput, ValidateCommandRefusesAScenarioNestedAHundredThousandLevelsNamingTheField) {

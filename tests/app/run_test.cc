@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "tests/app/cli_runner.h"
+#include "tests/support/test_folder.h"
 
 namespace seabed {
 namespace {
@@ -68,16 +69,9 @@ CliResult run_seabed(const std::vector<std::string>& args, const fs::path& cwd,
 }
 
 // A folder of its own for each test, removed afterwards.
-class RunCommand : public ::testing::Test {
+class RunCommand : public testing::TestFolder {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("seabed_run_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  RunCommand() : TestFolder("seabed_run_") {}
 
   // seabed run FIXTURE --out dir_/NAME ARGS...
   CliResult run_fixture(const std::string& name, std::vector<std::string> args = {}) {
@@ -85,8 +79,6 @@ class RunCommand : public ::testing::Test {
     all.insert(all.end(), args.begin(), args.end());
     return run_seabed(all, dir_);
   }
-
-  fs::path dir_;
 };
 
 TEST_F(RunCommand, WritesTheFourFilesAndASummaryAndExitsZeroWhenEveryExpectationHolds) {

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "description/input_error.h"
+#include "tests/support/test_folder.h"
 
 namespace seabed {
 namespace {
@@ -60,17 +61,9 @@ std::string load_error(const std::string& text, const std::vector<std::string>& 
 }
 
 // A folder of its own for each test, removed afterwards.
-class ScenarioPaths : public ::testing::Test {
+class ScenarioPaths : public testing::TestFolder {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("seabed_scenario_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
+  ScenarioPaths() : TestFolder("seabed_scenario_") {}
 };
 
 const char* const kMinimalBody =

@@ -17,6 +17,7 @@
 
 #include "description/input_error.h"
 #include "tests/app/cli_runner.h"
+#include "tests/support/test_folder.h"
 
 namespace seabed {
 namespace {
@@ -131,16 +132,9 @@ TEST(LoadSweep, DrawsTheSameRandomSamplesEveryTimeWithinTheirRanges) {
 }
 
 // A folder of its own for each test, removed afterwards.
-class SweepCommand : public ::testing::Test {
+class SweepCommand : public testing::TestFolder {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("seabed_sweep_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  SweepCommand() : TestFolder("seabed_sweep_") {}
 
   testing::CliResult seabed(const std::vector<std::string>& args, std::map<std::string, std::string> vars = {}) {
     testing::CliOptions options;
@@ -148,8 +142,6 @@ class SweepCommand : public ::testing::Test {
     options.env = std::move(vars);
     return testing::run_seabed(args, options);
   }
-
-  fs::path dir_;
 };
 
 TEST_F(SweepCommand, WritesOneRowPerRunInRunOrderAndAnInlinedSummaryPage) {

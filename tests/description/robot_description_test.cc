@@ -10,6 +10,7 @@
 #include <string>
 
 #include "description/input_error.h"
+#include "tests/support/test_folder.h"
 
 namespace seabed {
 namespace {
@@ -37,19 +38,16 @@ std::string replaced(std::string text, const std::string& from, const std::strin
 }
 
 // A copy of the shipped description in a temporary folder, with edits.
-class BrokenDescription : public ::testing::Test {
+class BrokenDescription : public testing::TestFolder {
  protected:
+  BrokenDescription() : TestFolder("seabed_broken_") {}
+
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("seabed_broken_" + std::to_string(::getpid()) +
-            "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
+    TestFolder::SetUp();
     std::filesystem::copy(kRobotDir / "meshes", dir_ / "meshes");
     urdf_ = read(kUrdf);
     drives_ = read(kRobotDir / "biorob_x5.drives.json");
   }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
 
   // Loads the edited copy and returns the error message (empty if it loaded).
   std::string load_error() {
@@ -63,7 +61,6 @@ class BrokenDescription : public ::testing::Test {
     return "";
   }
 
-  std::filesystem::path dir_;
   std::string urdf_;
   std::string drives_;
 };

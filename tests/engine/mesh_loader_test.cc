@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "description/input_error.h"
+#include "tests/support/test_folder.h"
 
 namespace seabed {
 namespace {
@@ -77,24 +78,15 @@ std::string read_bytes(const std::filesystem::path& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-class MeshLoaderTest : public ::testing::Test {
+class MeshLoaderTest : public testing::TestFolder {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("seabed_mesh_loader_test_" + std::to_string(getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
+  MeshLoaderTest() : TestFolder("seabed_mesh_loader_test_") {}
 
   std::filesystem::path write(const std::string& name, const std::string& contents) const {
     const std::filesystem::path path = dir_ / name;
     std::ofstream(path, std::ios::binary) << contents;
     return path;
   }
-
-  std::filesystem::path dir_;
 };
 
 constexpr char kUnitCubeObj[] =
