@@ -1111,7 +1111,8 @@ void read_control(const Node& node, int dof, Scenario* s) {
   gains.expect_object("an object of controller gains");
   ControllerGains& g = c.gains;
   g = ControllerGains::defaults(dof);
-  if (c.friction_compensation == FrictionCompensation::kBreakaway) g.d_q_Nms_per_rad = ControllerGains::breakaway_d_q(dof);
+  if (c.friction_compensation == FrictionCompensation::kBreakaway)
+    g.d_q_Nms_per_rad = ControllerGains::breakaway_d_q(dof);  // its default D_q; a set one wins
   const auto gain = [&](const char* key, JointVector* v, const char* unit) {
     *v = gains[key].per_joint(*v, closed(0.0, 1e6, "a gain", unit), dof);
   };
