@@ -6,6 +6,7 @@ add_library(seabed_app STATIC
   session.cc
   safety_recorder.cc
   metrics.cc
+  output_file.cc
   interrupt.cc
   recorder.cc
   report.cc

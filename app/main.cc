@@ -17,6 +17,7 @@
 #include <numbers>
 
 #include "app/bench_command.h"
+#include "app/output_file.h"
 #include "app/run_command.h"
 #include "app/scenario_loader.h"
 #include "app/sweep.h"
@@ -222,6 +223,13 @@ int main(int argc, char** argv) {
   } catch (const seabed::InputError& error) {
     std::fprintf(stderr, "%s\n", error.what());
     return 2;
+  } catch (const seabed::OutputError& error) {
+    std::fprintf(stderr, "seabed: %s\n", error.what());
+    return 2;
+  } catch (const std::exception& error) {
+    // The backstop: every known failure has its own message above.
+    std::fprintf(stderr, "seabed: internal error: %s\n", error.what());
+    return 70;
   }
   return 0;
 }
