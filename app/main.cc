@@ -163,20 +163,36 @@ int main(int argc, char** argv) {
   sweep_cmd->add_option("sweep", sweep_file, "Sweep file (docs/sweeps.md)");
   sweep_cmd->add_option("--jobs,-j", sweep.jobs, "Worker threads")->check(CLI::Range(1, 1024));
   sweep_cmd->add_option("--shard", sweep.shard,
-                        "Run the K-th of M slices (runs with index % M == K-1), e.g. 2/4 [default: from "
-                        "SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT or JOB_COMPLETION_INDEX, else 1/1]");
+                        "Run the K-th of M slices (runs with index % M == K-1), e.g. 2/4 [default: shard "
+                        "SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX (from 0) of --shard-count M, else 1/1]");
   sweep_cmd->add_option("--shard-count", sweep.shard_count,
-                        "Number of slices M with JOB_COMPLETION_INDEX (a Kubernetes indexed Job)")
+                        "Number of shards M with a batch index (SLURM_ARRAY_TASK_ID, JOB_COMPLETION_INDEX); "
+                        "once the output folder's sweep.manifest.json exists, its count is used without it")
       ->check(CLI::Range(1, 1000000));
+  sweep_cmd->add_flag("--restart", sweep.restart,
+                      "Move the output folder's earlier results (another sweep's, or rows that are not this "
+                      "sweep's) into DIR/replaced-<time>/ and start over; not in a batch task");
   sweep_cmd->add_option("--out", sweep_out,
-                        "Output folder: sweep.csv (sweep.shard-K-of-M.csv for a shard) and sweep.html "
-                        "[default: out/<sweep file name>]");
-  std::string merge_out;
+                        "Output folder: sweep.csv (sweep.shard-K-of-M.csv for a shard), sweep.html and "
+                        "sweep.manifest.json [default: out/<sweep file name>]");
+  seabed::MergeOptions merge;
+  std::string merge_out, merge_sweep;
   std::vector<std::string> merge_inputs;
   CLI::App* merge_cmd = sweep_cmd->add_subcommand(
-      "merge", "Join sweep CSVs (the shards of one sweep) into OUT.csv, by run index, and write OUT.html");
+      "merge", "Join sweep CSVs (the shards of one sweep) into OUT.csv, by run index, and write OUT.html. "
+               "Exit 0: every run of the sweep is there, 1: runs missing (listed; nothing written unless "
+               "--partial), 2: inputs of different sweeps or splits, conflicting rows, or OUT would lose runs");
   merge_cmd->add_option("out", merge_out, "The merged CSV")->required();
   merge_cmd->add_option("inputs", merge_inputs, "The CSVs to merge")->required();
+  merge_cmd->add_option("--sweep", merge_sweep,
+                        "The sweep file: its run count and values are checked (needed when no "
+                        "sweep.manifest.json is beside the inputs)");
+  merge_cmd->add_flag("--partial", merge.partial, "Write the result even when runs are missing (they are listed)");
+  std::string status_dir;
+  CLI::App* status_cmd = sweep_cmd->add_subcommand(
+      "status", "Done and missing runs per shard of a sweep's output folder. Exit 0: every run done, 1: runs "
+                "missing, 2: not a sweep's folder");
+  status_cmd->add_option("dir", status_dir, "The sweep's output folder (holds sweep.manifest.json)")->required();
   seabed::BenchOptions bench;
   CLI::App* bench_cmd = app.add_subcommand(
       "bench", "Performance figures of this machine (docs/performance.md): full loop and bare Bullet per "
@@ -204,9 +220,12 @@ int main(int argc, char** argv) {
     if (serve.selected()) return serve.run();
     if (*validate_cmd) return run_validate(validate);
     if (*merge_cmd) {
-      std::vector<std::filesystem::path> inputs(merge_inputs.begin(), merge_inputs.end());
-      return seabed::sweep_merge_command(merge_out, inputs);
+      merge.out = merge_out;
+      merge.inputs.assign(merge_inputs.begin(), merge_inputs.end());
+      merge.sweep = merge_sweep;
+      return seabed::sweep_merge_command(merge);
     }
+    if (*status_cmd) return seabed::sweep_status_command(status_dir);
     if (*sweep_cmd) {
       if (sweep_file.empty()) throw seabed::InputError("", "SWEEP", "expected a sweep file (seabed sweep --help)");
       sweep.sweep = sweep_file;

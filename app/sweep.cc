@@ -5,16 +5,22 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <optional>
+#include <regex>
 #include <set>
 #include <sstream>
 #include <thread>
 
 #include "app/interrupt.h"
+#include "app/output_file.h"
 #include "app/report.h"
 #include "app/run_command.h"
 #include "app/scenario_loader.h"
@@ -33,13 +39,37 @@ using nlohmann::ordered_json;
 
 constexpr std::size_t kMaxRuns = 1000000;
 
-std::string read_text(const fs::path& file) {
+// What is wrong with `file` as a file to read, or "" when it is a regular
+// file; never throws (a symlink loop or an over-long name is a reason too).
+std::string unreadable_because(const fs::path& file) {
   std::error_code error;
-  if (!fs::is_regular_file(file, error)) throw InputError(file.string(), "", "no such file");
+  const fs::file_status status = fs::status(file, error);
+  if (error) return error == std::errc::no_such_file_or_directory ? "no such file" : error.message();
+  switch (status.type()) {
+    case fs::file_type::regular: return "";
+    case fs::file_type::directory: return "is a folder, not a file";
+    case fs::file_type::fifo: return "is a FIFO, not a regular file";
+    case fs::file_type::character:
+    case fs::file_type::block: return "is a device, not a regular file";
+    case fs::file_type::socket: return "is a socket, not a regular file";
+    default: return "is not a regular file";
+  }
+}
+
+constexpr std::uintmax_t kMaxInputBytes = 256ull << 20;  // a sweep CSV of a million runs is ~200 MiB
+
+std::string read_text(const fs::path& file) {
+  const std::string problem = unreadable_because(file);
+  if (!problem.empty()) throw InputError(file.string(), "", problem);
+  std::error_code error;
+  const std::uintmax_t size = fs::file_size(file, error);
+  if (!error && size > kMaxInputBytes)
+    throw InputError(file.string(), "", "is " + std::to_string(size >> 20) + " MiB; the limit is " +
+                                            std::to_string(kMaxInputBytes >> 20) + " MiB");
   std::ifstream in(file, std::ios::binary);
   std::ostringstream text;
   text << in.rdbuf();
-  if (!in) throw InputError(file.string(), "", "cannot read the file");
+  if (!in) throw InputError(file.string(), "", std::string("cannot read the file: ") + std::strerror(errno));
   return text.str();
 }
 
@@ -63,18 +93,31 @@ std::string describe(const ordered_json& value) {
 // A path of the sweep file, beside it first, then in the project root.
 fs::path resolve(const fs::path& sweep_file, const std::string& name) {
   const fs::path path(name);
+  const auto fail = [&](const std::string& problem) {
+    throw InputError(sweep_file.string(), "/scenario", "scenario \"" + name + "\" " + problem);
+  };
   if (path.is_absolute()) {
-    if (!fs::is_regular_file(path))
-      throw InputError(sweep_file.string(), "/scenario", "scenario \"" + name + "\" not found");
+    const std::string problem = unreadable_because(path);
+    if (!problem.empty()) fail(problem);
     return path;
   }
   const fs::path beside = (sweep_file.parent_path() / path).lexically_normal();
   const fs::path root = (fs::path(SEABED_SOURCE_ROOT) / path).lexically_normal();
-  if (fs::is_regular_file(beside)) return fs::absolute(beside);
-  if (fs::is_regular_file(root)) return root;
-  throw InputError(sweep_file.string(), "/scenario",
-                   "scenario \"" + name + "\" not found: tried " + beside.string() +
-                       " (beside the sweep file) and " + root.string() + " (the project root)");
+  const std::string beside_problem = unreadable_because(beside);
+  if (beside_problem.empty()) {
+    std::error_code error;
+    const fs::path absolute = fs::absolute(beside, error);
+    return error ? beside : absolute;
+  }
+  // Something that exists beside the sweep file but cannot be read is that
+  // file's problem, not "not found".
+  if (beside_problem != "no such file") fail("(" + beside.string() + ") " + beside_problem);
+  const std::string root_problem = unreadable_because(root);
+  if (root_problem.empty()) return root;
+  if (root_problem != "no such file") fail("(" + root.string() + ") " + root_problem);
+  fail("not found: tried " + beside.string() + " (beside the sweep file) and " + root.string() +
+       " (the project root)");
+  return {};
 }
 
 bool is_integer(const ordered_json& v) {
@@ -272,6 +315,12 @@ CsvTable read_csv(const fs::path& file) {
     consumed += line.size() + 1;
     const bool complete = consumed <= text.size();  // the last line had its newline
     if (first) {
+      // A header cut short (a write that never finished) makes an empty table,
+      // as a 0-byte file does: nothing of it was a row.
+      if (!complete) {
+        table.clean = false;
+        break;
+      }
       table.header = parse_csv_line(line);
       first = false;
       continue;
@@ -288,17 +337,7 @@ CsvTable read_csv(const fs::path& file) {
   return table;
 }
 
-void write_text_file(const fs::path& path, const std::string& text) {
-  const fs::path temporary = path.string() + ".tmp";
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    out << text;
-    if (!out) throw InputError("", "--out", "cannot write " + temporary.string());
-  }
-  std::error_code error;
-  fs::rename(temporary, path, error);
-  if (error) throw InputError("", "--out", "cannot write " + path.string() + ": " + error.message());
-}
+void write_text_file(const fs::path& path, const std::string& text) { write_file_durably(path, text); }
 
 std::string table_text(const CsvTable& table) {
   std::string text = csv_line(table.header);
@@ -519,8 +558,7 @@ void check_sweep_runs(const SweepSpec& spec, const std::vector<std::size_t>& run
 }
 
 Shard select_shard(const std::string& shard_option, int shard_count,
-                   const std::function<const char*(const char*)>& getenv) {
-  Shard shard;
+                   const std::function<const char*(const char*)>& getenv, int manifest_count) {
   if (!shard_option.empty()) {
     const std::size_t slash = shard_option.find('/');
     const std::string problem = "expected K/M with 1 <= K <= M, e.g. 2/4, got \"" + shard_option + "\"";
@@ -528,42 +566,199 @@ Shard select_shard(const std::string& shard_option, int shard_count,
     const int k = parse_positive(shard_option.substr(0, slash), "--shard");
     const int m = parse_positive(shard_option.substr(slash + 1), "--shard");
     if (k < 1 || m < 1 || k > m) throw InputError("", "--shard", problem);
+    if (shard_count > 0 && shard_count != m)
+      throw InputError("", "--shard-count", std::to_string(shard_count) + " disagrees with --shard " + shard_option);
     return {k - 1, m};
   }
+  // A batch index is the shard's 0-based index, whatever the array's size:
+  // Slurm's SLURM_ARRAY_TASK_COUNT and _MIN describe the submission, which a
+  // retry of one task (--array=K) changes, so they are not read.
   const char* slurm_id = getenv("SLURM_ARRAY_TASK_ID");
-  const char* slurm_count = getenv("SLURM_ARRAY_TASK_COUNT");
-  if (slurm_id != nullptr && slurm_count != nullptr) {
-    const char* slurm_min = getenv("SLURM_ARRAY_TASK_MIN");
-    const int id = parse_positive(slurm_id, "SLURM_ARRAY_TASK_ID");
-    const int min = slurm_min != nullptr ? parse_positive(slurm_min, "SLURM_ARRAY_TASK_MIN") : 0;
-    shard.count = parse_positive(slurm_count, "SLURM_ARRAY_TASK_COUNT");
-    shard.index = id - min;
-    if (shard.count < 1 || shard.index < 0 || shard.index >= shard.count)
-      throw InputError("", "SLURM_ARRAY_TASK_ID", "task " + std::string(slurm_id) + " (min " +
-                                                      std::to_string(min) + ") is not one of " +
-                                                      std::string(slurm_count) + " contiguous tasks");
-    return shard;
-  }
   const char* completion_index = getenv("JOB_COMPLETION_INDEX");
-  if (completion_index != nullptr) {
-    if (shard_count < 1)
+  if (slurm_id != nullptr || completion_index != nullptr) {
+    const std::string variable = slurm_id != nullptr ? "SLURM_ARRAY_TASK_ID" : "JOB_COMPLETION_INDEX";
+    const std::string value = slurm_id != nullptr ? slurm_id : completion_index;
+    const int count = shard_count > 0 ? shard_count : manifest_count;
+    if (count < 1)
       throw InputError("", "--shard-count",
-                       "JOB_COMPLETION_INDEX is set: give the Job's completions as --shard-count M");
-    shard.index = parse_positive(completion_index, "JOB_COMPLETION_INDEX");
-    shard.count = shard_count;
-    if (shard.index >= shard.count)
-      throw InputError("", "JOB_COMPLETION_INDEX", std::string(completion_index) + " is not below --shard-count " +
-                                                       std::to_string(shard_count));
-    return shard;
+                       variable + " is set: give the number of shards as --shard-count M (the first task of "
+                                  "the sweep writes it into the output folder's sweep.manifest.json, which "
+                                  "later tasks and retries then follow)");
+    if (shard_count > 0 && manifest_count > 0 && shard_count != manifest_count)
+      throw InputError("", "--shard-count",
+                       std::to_string(shard_count) + " shards asked for, but the output folder's "
+                       "sweep.manifest.json splits this sweep " + std::to_string(manifest_count) +
+                       " ways; use the same count or another --out");
+    const int index = parse_positive(value, variable);
+    if (index >= count)
+      throw InputError("", variable,
+                       value + " is not a shard of " + std::to_string(count) + ": the index is the shard's, from 0 to " +
+                           std::to_string(count - 1) + " (an array numbered from 1 passes --shard \"$" + variable +
+                           "/" + std::to_string(count) + "\" instead)");
+    return {index, count};
   }
   if (shard_count > 0)
-    throw InputError("", "--shard-count", "needs JOB_COMPLETION_INDEX in the environment (or use --shard K/M)");
-  return shard;
+    throw InputError("", "--shard-count",
+                     "needs SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX in the environment (or use --shard K/M)");
+  return {0, 1};
 }
 
 std::string sweep_csv_name(const Shard& shard) {
   if (shard.count == 1) return "sweep.csv";
   return "sweep.shard-" + std::to_string(shard.index + 1) + "-of-" + std::to_string(shard.count) + ".csv";
+}
+
+// --- the manifest ------------------------------------------------------------------
+
+namespace {
+
+// FNV-1a, 64 bits: the same on every platform.
+std::uint64_t fnv1a(const std::string& text, std::uint64_t hash = 0xcbf29ce484222325ULL) {
+  for (const unsigned char c : text) {
+    hash ^= c;
+    hash *= 0x100000001b3ULL;
+  }
+  return hash;
+}
+
+constexpr const char* kManifestFormat = "seabed-sweep-manifest/1";
+
+SweepManifest manifest_of(const SweepSpec& spec, int shard_count) {
+  SweepManifest m;
+  m.sweep_id = sweep_id(spec);
+  m.runs = spec.values.size();
+  m.shard_count = shard_count;
+  m.sweep_file = spec.file.string();
+  m.parameters = spec.parameters;
+  return m;
+}
+
+std::string manifest_text(const SweepManifest& m) {
+  ordered_json j;
+  j["format"] = kManifestFormat;
+  j["sweep_id"] = m.sweep_id;
+  j["runs"] = m.runs;
+  j["shard_count"] = m.shard_count;
+  j["parameters"] = m.parameters;
+  j["sweep_file"] = m.sweep_file;
+  return j.dump(2) + "\n";
+}
+
+// The rows of `table` that are not this sweep's run (index past the end, or
+// swept values that differ) or not of `shard`; each with why.
+std::vector<std::string> foreign_rows(const CsvTable& table, const SweepSpec& spec, const Shard* shard) {
+  std::vector<std::string> problems;
+  for (const auto& [index, fields] : table.rows) {
+    if (index < 0 || static_cast<std::size_t>(index) >= spec.values.size()) {
+      problems.push_back("run " + std::to_string(index) + " is not a run of this sweep (" +
+                         std::to_string(spec.values.size()) + " runs)");
+      continue;
+    }
+    if (shard != nullptr && index % shard->count != shard->index) {
+      problems.push_back("run " + std::to_string(index) + " is not of shard " + std::to_string(shard->index + 1) +
+                         "/" + std::to_string(shard->count));
+      continue;
+    }
+    for (std::size_t p = 0; p < spec.parameters.size(); ++p) {
+      const std::string expected = value_text(spec.values[static_cast<std::size_t>(index)][p]);
+      if (fields[1 + p] != expected) {
+        problems.push_back("run " + std::to_string(index) + " has " + spec.parameters[p] + " = " +
+                           fields[1 + p].substr(0, 40) + ", the sweep " + expected.substr(0, 40));
+        break;
+      }
+    }
+  }
+  return problems;
+}
+
+std::string listed(const std::vector<std::string>& items, std::size_t limit = 6) {
+  std::string text;
+  for (std::size_t i = 0; i < items.size() && i < limit; ++i) text += (i ? "; " : "") + items[i];
+  if (items.size() > limit) text += "; and " + std::to_string(items.size() - limit) + " more";
+  return text;
+}
+
+// "0, 3-5, 9": run indices as ranges, at most `limit` ranges.
+std::string index_ranges(const std::vector<std::size_t>& indices, std::size_t limit = 20) {
+  std::string text;
+  std::size_t ranges = 0;
+  for (std::size_t i = 0; i < indices.size();) {
+    std::size_t j = i;
+    while (j + 1 < indices.size() && indices[j + 1] == indices[j] + 1) ++j;
+    if (ranges == limit) {
+      text += ", ...";
+      break;
+    }
+    text += (ranges ? ", " : "") + std::to_string(indices[i]) +
+            (j > i ? (j == i + 1 ? ", " : "-") + std::to_string(indices[j]) : "");
+    ++ranges;
+    i = j + 1;
+  }
+  return text;
+}
+
+bool batch_index_set() { return std::getenv("SLURM_ARRAY_TASK_ID") != nullptr || std::getenv("JOB_COMPLETION_INDEX") != nullptr; }
+
+// Moves the folder's sweep files (manifest, CSVs, summaries) into
+// DIR/replaced-<UTC time>/; returns that folder.
+fs::path move_aside(const fs::path& dir) {
+  const std::time_t now = std::time(nullptr);
+  char stamp[32];
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  std::strftime(stamp, sizeof stamp, "%Y%m%dT%H%M%SZ", &utc);
+  const fs::path aside = dir / (std::string("replaced-") + stamp);
+  std::error_code error;
+  fs::create_directories(aside, error);
+  if (error) throw OutputError(aside, error.message());
+  for (const fs::directory_entry& entry : fs::directory_iterator(dir, error)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("sweep", 0) != 0 || !entry.is_regular_file()) continue;
+    fs::rename(entry.path(), aside / name, error);
+    if (error) throw OutputError(aside / name, error.message());
+  }
+  if (error) throw OutputError(dir, error.message());
+  return aside;
+}
+
+}  // namespace
+
+std::string sweep_id(const SweepSpec& spec) {
+  std::string scenario_text;
+  try {
+    scenario_text = read_text(spec.scenario);
+  } catch (const InputError&) {
+    // load_sweep checked it; a file gone since changes the id, as it should
+  }
+  std::uint64_t h = fnv1a("seabed-sweep/1\n");
+  h = fnv1a(scenario_text + "\n", h);
+  for (const std::string& o : spec.overrides) h = fnv1a(o + "\n", h);
+  for (const std::string& p : spec.parameters) h = fnv1a(p + "\n", h);
+  for (const std::vector<json>& run : spec.values)
+    for (const json& v : run) h = fnv1a(v.dump() + "\n", h);
+  return printf_string("%016llx", static_cast<unsigned long long>(h));
+}
+
+std::optional<SweepManifest> read_sweep_manifest(const fs::path& dir) {
+  const fs::path file = dir / kSweepManifestName;
+  std::error_code error;
+  if (!fs::exists(fs::symlink_status(file, error))) return std::nullopt;
+  const ordered_json j = parse_json_file(file);
+  const std::string f = file.string();
+  if (!j.is_object() || j.value("format", "") != kManifestFormat)
+    throw InputError(f, "/format", std::string("expected \"") + kManifestFormat + "\": not a seabed sweep manifest");
+  SweepManifest m;
+  try {
+    m.sweep_id = j.at("sweep_id").get<std::string>();
+    m.runs = j.at("runs").get<std::size_t>();
+    m.shard_count = j.at("shard_count").get<int>();
+    m.parameters = j.at("parameters").get<std::vector<std::string>>();
+    m.sweep_file = j.at("sweep_file").get<std::string>();
+  } catch (const json::exception& e) {
+    throw InputError(f, "", std::string("a field is missing or of the wrong type: ") + e.what());
+  }
+  if (m.shard_count < 1 || m.runs < 1) throw InputError(f, "", "runs and shard_count must be >= 1");
+  return m;
 }
 
 // --- the commands -----------------------------------------------------------------
@@ -572,31 +767,84 @@ int sweep_command(const SweepOptions& options) {
   const InterruptGuard guard;
   if (options.jobs < 1) throw InputError("", "--jobs", "expected an integer >= 1");
   const SweepSpec spec = load_sweep(options.sweep);
-  const Shard shard = select_shard(options.shard, options.shard_count, [](const char* name) { return std::getenv(name); });
+  std::error_code error;
+  if (options.restart) {
+    if (batch_index_set())
+      throw InputError("", "--restart",
+                       "not in a batch task (SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX is set): every task "
+                       "would discard the others' rows; start over once, before submitting");
+    if (fs::is_directory(options.out_dir, error)) {
+      const fs::path aside = move_aside(options.out_dir);
+      std::printf("seabed sweep: --restart: the earlier results are in %s\n", aside.string().c_str());
+    }
+  }
+
+  // The manifest fixes the sweep and its split for the folder; the first task
+  // writes it, every later one (and every retry) checks against it.
+  const std::optional<SweepManifest> existing_manifest = read_sweep_manifest(options.out_dir);
+  const Shard shard = select_shard(options.shard, options.shard_count,
+                                   [](const char* name) { return std::getenv(name); },
+                                   existing_manifest ? existing_manifest->shard_count : 0);
+  const SweepManifest manifest = manifest_of(spec, shard.count);
+  const fs::path manifest_path = options.out_dir / kSweepManifestName;
+  const auto check_manifest = [&](const SweepManifest& recorded) {
+    if (recorded.sweep_id != manifest.sweep_id || recorded.runs != manifest.runs)
+      throw InputError(manifest_path.string(), "/sweep_id",
+                       "the folder holds results of another sweep (" + recorded.sweep_file + ", " +
+                           std::to_string(recorded.runs) + " runs, id " + recorded.sweep_id + "); this one (" +
+                           spec.file.string() + ", " + std::to_string(manifest.runs) + " runs, id " +
+                           manifest.sweep_id + ") differs in its scenario, overrides or values: use another --out, "
+                           "or --restart to move the old results aside and start over");
+    if (recorded.shard_count != shard.count)
+      throw InputError(manifest_path.string(), "/shard_count",
+                       "the folder's sweep is split " + std::to_string(recorded.shard_count) +
+                           " ways; this task is shard " + std::to_string(shard.index + 1) + "/" +
+                           std::to_string(shard.count) + ": use the same split, or another --out");
+  };
+  if (existing_manifest) check_manifest(*existing_manifest);
+
   std::vector<std::size_t> mine;
   for (std::size_t k = 0; k < spec.values.size(); ++k)
     if (static_cast<int>(k % static_cast<std::size_t>(shard.count)) == shard.index) mine.push_back(k);
   check_sweep_runs(spec, mine);
   const std::string scenario_name = load_scenario(spec.scenario, spec.overrides).name;
 
-  std::error_code error;
+  // Nothing is created before the input is known to be good.
   fs::create_directories(options.out_dir, error);
-  if (error || !fs::is_directory(options.out_dir))
-    throw InputError("", "--out", "cannot create the folder " + options.out_dir.string());
+  if (error || !fs::is_directory(options.out_dir, error))
+    throw OutputError(options.out_dir, error ? error.message() : "not a folder");
+  if (!existing_manifest && !create_file_exclusively(manifest_path, manifest_text(manifest))) {
+    const std::optional<SweepManifest> first = read_sweep_manifest(options.out_dir);  // another task was first
+    if (first) check_manifest(*first);
+  }
+
   const fs::path csv_path = options.out_dir / sweep_csv_name(shard);
   const std::vector<std::string> header = csv_header(spec);
   std::set<long> done;
-  if (fs::exists(csv_path)) {
-    CsvTable existing = read_csv(csv_path);
+  CsvTable existing;
+  existing.header = header;
+  if (fs::exists(fs::symlink_status(csv_path, error))) {
+    existing = read_csv(csv_path);
+    if (existing.header.empty()) {
+      existing.header = header;  // 0 bytes, or a header cut short: nothing recorded
+      existing.rows.clear();
+    }
     if (existing.header != header)
       throw InputError(csv_path.string(), "",
                        "its columns are not this sweep's (" + csv_line(existing.header).substr(0, 80) +
                            "...): it belongs to another sweep; use another --out");
+    const std::vector<std::string> foreign = foreign_rows(existing, spec, &shard);
+    if (!foreign.empty())
+      throw InputError(csv_path.string(), "",
+                       std::to_string(foreign.size()) + " row" + (foreign.size() == 1 ? " is" : "s are") +
+                           " not this sweep's: " + listed(foreign) +
+                           "; use another --out, or --restart to move the old results aside and start over");
     for (const auto& [index, fields] : existing.rows) done.insert(index);
-    if (!existing.clean) write_text_file(csv_path, table_text(existing));  // drop a partial last line
-  } else {
-    write_text_file(csv_path, csv_line(header));
   }
+  // Rewritten whole before anything runs: drops a partial last line, and a
+  // folder or file that cannot be written fails here, not after the runs.
+  write_text_file(csv_path, table_text(existing));
+
   std::vector<std::size_t> pending;
   for (const std::size_t k : mine)
     if (!done.count(static_cast<long>(k))) pending.push_back(k);
@@ -608,15 +856,17 @@ int sweep_command(const SweepOptions& options) {
               csv_path.string().c_str(), pending.size(), options.jobs, options.jobs == 1 ? "" : "s");
   std::fflush(stdout);
 
-  std::ofstream csv(csv_path, std::ios::binary | std::ios::app);
+  DurableAppender csv(csv_path);
   std::mutex csv_mutex;
   std::atomic<std::size_t> next{0};
   std::atomic<int> errors{0};
+  std::atomic<bool> write_failed{false};
+  std::optional<OutputError> write_error;
   Progress progress(pending.size(), ::isatty(STDOUT_FILENO) != 0);
   const auto worker = [&]() {
     for (;;) {
       const std::size_t slot = next++;
-      if (slot >= pending.size() || InterruptGuard::signal_received() != 0) return;
+      if (slot >= pending.size() || InterruptGuard::signal_received() != 0 || write_failed) return;
       const std::size_t run = pending[slot];
       std::vector<std::string> row;
       std::string verdict;
@@ -638,8 +888,14 @@ int sweep_command(const SweepOptions& options) {
       }
       {
         const std::lock_guard<std::mutex> lock(csv_mutex);
-        csv << csv_line(row);
-        csv.flush();
+        if (write_failed) return;
+        try {
+          csv.append(csv_line(row));  // on the disk before it is reported done
+        } catch (const OutputError& e) {
+          write_failed = true;
+          write_error = e;
+          return;
+        }
       }
       progress.done(run, verdict, wall_s);
     }
@@ -648,9 +904,15 @@ int sweep_command(const SweepOptions& options) {
   const int jobs = std::min<int>(options.jobs, std::max<int>(1, static_cast<int>(pending.size())));
   for (int j = 0; j < jobs; ++j) workers.emplace_back(worker);
   for (std::thread& w : workers) w.join();
-  csv.close();
 
   const CsvTable table = read_csv(csv_path);
+  if (write_failed) {
+    std::fprintf(stderr,
+                 "seabed sweep: stopped: %s; the %zu runs recorded before are kept in %s, and the same command "
+                 "runs the rest once the file can be written\n",
+                 write_error->what(), table.rows.size(), csv_path.string().c_str());
+    throw *write_error;
+  }
   if (InterruptGuard::signal_received() != 0) {
     std::printf("\nseabed sweep: interrupted; %zu of %zu runs in %s; run the same command again to resume\n",
                 table.rows.size(), mine.size(), csv_path.string().c_str());
@@ -672,10 +934,55 @@ int sweep_command(const SweepOptions& options) {
   return failed > 0 || errors > 0 ? 1 : 0;
 }
 
-int sweep_merge_command(const fs::path& out, const std::vector<fs::path>& inputs) {
+namespace {
+
+// "sweep.shard-K-of-M.csv" -> {K-1, M}; nullopt for any other name.
+std::optional<Shard> shard_of_name(const fs::path& file) {
+  static const std::regex pattern(R"(sweep\.shard-([0-9]{1,6})-of-([0-9]{1,6})\.csv)");
+  std::smatch match;
+  const std::string name = file.filename().string();
+  if (!std::regex_match(name, match, pattern)) return std::nullopt;
+  const int k = std::stoi(match[1].str()), m = std::stoi(match[2].str());
+  if (k < 1 || k > m) return std::nullopt;
+  return Shard{k - 1, m};
+}
+
+}  // namespace
+
+int sweep_merge_command(const MergeOptions& options) {
+  const std::vector<fs::path>& inputs = options.inputs;
+  const fs::path& out = options.out;
   if (inputs.empty()) throw InputError("", "IN.csv", "expected at least one CSV to merge");
+
+  // What the result must hold: the sweep file's runs, or the manifest beside the inputs.
+  std::optional<SweepSpec> spec;
+  if (!options.sweep.empty()) spec = load_sweep(options.sweep);
+  std::optional<SweepManifest> manifest;
+  fs::path manifest_dir;
+  for (const fs::path& in : inputs) {
+    const fs::path dir = in.parent_path().empty() ? fs::path(".") : in.parent_path();
+    const std::optional<SweepManifest> m = read_sweep_manifest(dir);
+    if (!m) continue;
+    if (!manifest) {
+      manifest = m;
+      manifest_dir = dir;
+    } else if (m->sweep_id != manifest->sweep_id || m->runs != manifest->runs) {
+      throw InputError(in.string(), "", "is of another sweep than the inputs in " + manifest_dir.string() +
+                                            " (sweep id " + m->sweep_id + " against " + manifest->sweep_id + ")");
+    } else if (m->shard_count != manifest->shard_count) {
+      throw InputError(in.string(), "", "is of a " + std::to_string(m->shard_count) + "-way split; the inputs in " +
+                                            manifest_dir.string() + " of a " +
+                                            std::to_string(manifest->shard_count) + "-way split of the same sweep");
+    }
+  }
+  if (spec && manifest && sweep_id(*spec) != manifest->sweep_id)
+    throw InputError(options.sweep.string(), "",
+                     "is not the sweep of " + (manifest_dir / kSweepManifestName).string() + " (its scenario, overrides "
+                     "or values differ)");
+
   CsvTable merged;
   std::map<long, fs::path> source;
+  std::optional<std::pair<int, fs::path>> split;  // the shard count of the shard files, and one of them
   for (const fs::path& in : inputs) {
     const CsvTable table = read_csv(in);
     if (table.header.empty() || table.header[0] != "run")
@@ -684,6 +991,25 @@ int sweep_merge_command(const fs::path& out, const std::vector<fs::path>& inputs
       merged.header = table.header;
     else if (table.header != merged.header)
       throw InputError(in.string(), "", "its columns differ from those of " + inputs.front().string());
+    if (const std::optional<Shard> shard = shard_of_name(in)) {
+      if (split && split->first != shard->count)
+        throw InputError(in.string(), "", "is a shard of a " + std::to_string(shard->count) + "-way split, " +
+                                              split->second.string() + " of a " + std::to_string(split->first) +
+                                              "-way split: shards of different splits do not merge");
+      if (manifest && manifest->shard_count != shard->count)
+        throw InputError(in.string(), "", "is a shard of a " + std::to_string(shard->count) +
+                                              "-way split; the sweep's manifest says " +
+                                              std::to_string(manifest->shard_count));
+      if (!split) split = {shard->count, in};
+      for (const auto& [index, fields] : table.rows)
+        if (index % shard->count != shard->index)
+          throw InputError(in.string(), "run " + std::to_string(index),
+                           "is not of shard " + std::to_string(shard->index + 1) + "/" + std::to_string(shard->count));
+    }
+    if (spec) {
+      const std::vector<std::string> foreign = foreign_rows(table, *spec, nullptr);
+      if (!foreign.empty()) throw InputError(in.string(), "", "rows that are not this sweep's: " + listed(foreign));
+    }
     for (const auto& [index, fields] : table.rows) {
       const auto it = merged.rows.find(index);
       if (it == merged.rows.end()) {
@@ -702,14 +1028,108 @@ int sweep_merge_command(const fs::path& out, const std::vector<fs::path>& inputs
   }
   if (merged.header.size() < 1 + std::size(kMetricColumns))
     throw InputError(inputs.front().string(), "", "not a sweep CSV (too few columns)");
-  if (!out.parent_path().empty()) fs::create_directories(out.parent_path());
+
+  // Completeness: every run of the sweep, and none that is not.
+  std::optional<std::size_t> runs;
+  if (spec) runs = spec->values.size();
+  if (manifest) runs = manifest->runs;
+  std::vector<std::size_t> missing;
+  if (runs) {
+    for (const auto& [index, fields] : merged.rows)
+      if (index < 0 || static_cast<std::size_t>(index) >= *runs)
+        throw InputError(source[index].string(), "run " + std::to_string(index),
+                         "is not a run of this sweep (" + std::to_string(*runs) + " runs)");
+    for (std::size_t k = 0; k < *runs; ++k)
+      if (!merged.rows.count(static_cast<long>(k))) missing.push_back(k);
+  } else if (!options.partial) {
+    throw InputError("", "--sweep",
+                     "no sweep.manifest.json beside the inputs, so the number of runs is unknown: give the sweep "
+                     "file as --sweep FILE, or --partial to merge what is there without the check");
+  }
+  if (!missing.empty() && !options.partial) {
+    std::fprintf(stderr,
+                 "seabed sweep merge: incomplete: %zu of %zu runs missing (runs %s); nothing written. Run the "
+                 "missing shards again (`seabed sweep status DIR` lists them), or give --partial to merge what "
+                 "is there\n",
+                 missing.size(), *runs, index_ranges(missing).c_str());
+    return 1;
+  }
+
+  // Never replace a result that holds runs this one does not.
+  std::error_code error;
+  if (fs::exists(fs::symlink_status(out, error))) {
+    const CsvTable previous = read_csv(out);
+    if (!previous.header.empty() && previous.header != merged.header)
+      throw InputError(out.string(), "", "holds another table (its columns differ); choose another OUT");
+    std::vector<std::size_t> lost;
+    for (const auto& [index, fields] : previous.rows)
+      if (!merged.rows.count(index)) lost.push_back(static_cast<std::size_t>(index));
+    if (!lost.empty())
+      throw InputError(out.string(), "",
+                       "holds runs the inputs do not (" + index_ranges(lost) +
+                           "): merging would lose them; list it among the inputs, or choose another OUT");
+  }
+  if (!out.parent_path().empty()) {
+    fs::create_directories(out.parent_path(), error);
+    if (error) throw OutputError(out.parent_path(), error.message());
+  }
   write_text_file(out, table_text(merged));
   fs::path html = out;
   html.replace_extension(".html");
   write_text_file(html, sweep_html(merged, out.stem().string()));
   std::printf("seabed sweep merge: %zu runs from %zu files into %s (and %s)\n", merged.rows.size(), inputs.size(),
               out.string().c_str(), html.string().c_str());
+  if (!missing.empty())
+    std::fprintf(stderr, "seabed sweep merge: --partial: %zu of %zu runs missing (runs %s)\n", missing.size(), *runs,
+                 index_ranges(missing).c_str());
+  else if (!runs)
+    std::fprintf(stderr, "seabed sweep merge: --partial: completeness not checked (no manifest, no --sweep)\n");
   return 0;
+}
+
+int sweep_status_command(const fs::path& dir) {
+  const std::optional<SweepManifest> manifest = read_sweep_manifest(dir);
+  if (!manifest)
+    throw InputError((dir / kSweepManifestName).string(), "",
+                     "no such file: not a sweep's output folder (the first `seabed sweep ... --out DIR` writes it)");
+  std::printf("%s: %s, %zu runs, %d shard%s, sweep id %s\n", dir.string().c_str(), manifest->sweep_file.c_str(),
+              manifest->runs, manifest->shard_count, manifest->shard_count == 1 ? "" : "s",
+              manifest->sweep_id.c_str());
+  std::set<long> all;
+  std::printf("%-28s %8s %8s  %s\n", "shard", "done", "of", "missing runs");
+  for (int k = 0; k < manifest->shard_count; ++k) {
+    const Shard shard{k, manifest->shard_count};
+    const fs::path csv = dir / sweep_csv_name(shard);
+    std::size_t expected = 0;
+    for (std::size_t r = static_cast<std::size_t>(k); r < manifest->runs; r += static_cast<std::size_t>(shard.count))
+      ++expected;
+    std::set<long> rows;
+    std::string note;
+    std::error_code error;
+    if (fs::exists(fs::symlink_status(csv, error))) {
+      try {
+        const CsvTable table = read_csv(csv);
+        for (const auto& [index, fields] : table.rows)
+          if (index >= 0 && static_cast<std::size_t>(index) < manifest->runs && index % shard.count == shard.index)
+            rows.insert(index);
+        if (!table.clean) note = " (a partial or malformed line, redone on resume)";
+      } catch (const InputError& e) {
+        note = std::string(" (unreadable: ") + e.problem() + ")";
+      }
+    } else {
+      note = " (not started)";
+    }
+    std::vector<std::size_t> missing;
+    for (std::size_t r = static_cast<std::size_t>(k); r < manifest->runs; r += static_cast<std::size_t>(shard.count))
+      if (!rows.count(static_cast<long>(r))) missing.push_back(r);
+    all.insert(rows.begin(), rows.end());
+    std::printf("%-28s %8zu %8zu  %s%s\n", csv.filename().string().c_str(), rows.size(), expected,
+                missing.empty() ? "-" : index_ranges(missing, 8).c_str(), note.c_str());
+  }
+  const std::size_t done = all.size();
+  std::printf("%s: %zu of %zu runs done%s\n", done == manifest->runs ? "complete" : "incomplete", done,
+              manifest->runs, done == manifest->runs ? "" : "; the same sweep command runs the rest");
+  return done == manifest->runs ? 0 : 1;
 }
 
 }  // namespace seabed

@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -65,6 +66,11 @@ CliResult run_seabed(const std::vector<std::string>& args, const CliOptions& opt
     ::dup2(out, STDOUT_FILENO);
     ::dup2(err, STDERR_FILENO);
     for (const auto& [name, value] : options.env) ::setenv(name.c_str(), value.c_str(), 1);
+    if (options.file_size_limit_bytes > 0) {
+      const rlimit limit{options.file_size_limit_bytes, options.file_size_limit_bytes};
+      ::signal(SIGXFSZ, SIG_IGN);  // ignored stays ignored across execv
+      if (::setrlimit(RLIMIT_FSIZE, &limit) != 0) ::_exit(126);
+    }
     ::execv(argv[0], argv.data());
     ::_exit(127);
   }

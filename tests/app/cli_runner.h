@@ -27,6 +27,9 @@ struct CliOptions {
   // Not empty: send SIGINT once this text is in the child's stdout. If the
   // child ends without printing it, no signal is sent (interrupted stays false).
   std::string interrupt_after_output;
+  // Not 0: the child's RLIMIT_FSIZE, with SIGXFSZ ignored, so that a write past
+  // this many bytes into any one file fails with EFBIG, as on a full disk.
+  unsigned long file_size_limit_bytes = 0;
 };
 
 CliResult run_seabed(const std::vector<std::string>& args, const CliOptions& options);

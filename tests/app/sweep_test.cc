@@ -5,6 +5,7 @@
 #include "app/sweep.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -68,25 +69,45 @@ TEST(SelectShard, TakesKOfMFromTheOptionAsAZeroBasedIndex) {
   EXPECT_EQ(all.count, 1);
 }
 
-TEST(SelectShard, ReadsASlurmArrayTaskRelativeToItsMinimum) {
-  const Shard s = select_shard("", 0, env({{"SLURM_ARRAY_TASK_ID", "3"}, {"SLURM_ARRAY_TASK_COUNT", "3"},
-                                           {"SLURM_ARRAY_TASK_MIN", "1"}}));
+// Issue 15: the task index is the shard's, whatever the submission. A retry
+// of task 2 alone (`sbatch --array=2`) has SLURM_ARRAY_TASK_COUNT=1 and
+// SLURM_ARRAY_TASK_MIN=2; it used to run shard 1/1, the whole sweep.
+TEST(SelectShard, ASlurmTaskIdIsTheShardIndexWhateverTheArraysCountAndMinimum) {
+  const auto retry = env({{"SLURM_ARRAY_TASK_ID", "2"}, {"SLURM_ARRAY_TASK_COUNT", "1"}, {"SLURM_ARRAY_TASK_MIN", "2"}});
+  Shard s = select_shard("", 4, retry);
   EXPECT_EQ(s.index, 2);
-  EXPECT_EQ(s.count, 3);
-  // The option wins over the environment.
-  EXPECT_EQ(select_shard("1/2", 0, env({{"SLURM_ARRAY_TASK_ID", "1"}, {"SLURM_ARRAY_TASK_COUNT", "2"}})).index, 0);
+  EXPECT_EQ(s.count, 4);
+  s = select_shard("", 0, retry, 4);  // the count from the output folder's manifest
+  EXPECT_EQ(s.index, 2);
+  EXPECT_EQ(s.count, 4);
+  // An array with a gap (--array=0,2,3): task 3 is shard 4/4, not 3/3.
+  s = select_shard("", 4, env({{"SLURM_ARRAY_TASK_ID", "3"}, {"SLURM_ARRAY_TASK_COUNT", "3"}}));
+  EXPECT_EQ(s.index, 3);
+  EXPECT_EQ(s.count, 4);
+  // The option wins over the environment: a 1-based array passes --shard "$SLURM_ARRAY_TASK_ID/M".
+  s = select_shard("4/4", 0, env({{"SLURM_ARRAY_TASK_ID", "4"}, {"SLURM_ARRAY_TASK_COUNT", "4"}}));
+  EXPECT_EQ(s.index, 3);
+  EXPECT_EQ(s.count, 4);
 }
 
-TEST(SelectShard, ReadsAKubernetesCompletionIndexWithTheGivenCount) {
-  const Shard s = select_shard("", 5, env({{"JOB_COMPLETION_INDEX", "4"}}));
+// A Kubernetes indexed Job retries a failed pod with the same index, so it
+// resumes the same shard; the count comes from --shard-count or the manifest.
+TEST(SelectShard, AKubernetesCompletionIndexIsTheShardIndexOfTheGivenOrRecordedCount) {
+  Shard s = select_shard("", 5, env({{"JOB_COMPLETION_INDEX", "4"}}));
   EXPECT_EQ(s.index, 4);
   EXPECT_EQ(s.count, 5);
+  s = select_shard("", 0, env({{"JOB_COMPLETION_INDEX", "4"}}), 5);
+  EXPECT_EQ(s.index, 4);
+  EXPECT_EQ(s.count, 5);
+  s = select_shard("", 5, env({{"JOB_COMPLETION_INDEX", "0"}}), 5);
+  EXPECT_EQ(s.index, 0);
 }
 
 TEST(SelectShard, RejectsMalformedShardsNamingTheOptionOrVariable) {
-  const auto field_of = [](const std::string& option, int count, std::map<std::string, std::string> vars) {
+  const auto field_of = [](const std::string& option, int count, std::map<std::string, std::string> vars,
+                           int recorded = 0) {
     try {
-      select_shard(option, count, env(std::move(vars)));
+      select_shard(option, count, env(std::move(vars)), recorded);
     } catch (const InputError& e) {
       return e.field();
     }
@@ -96,11 +117,15 @@ TEST(SelectShard, RejectsMalformedShardsNamingTheOptionOrVariable) {
   EXPECT_EQ(field_of("0/2", 0, {}), "--shard");
   EXPECT_EQ(field_of("2", 0, {}), "--shard");
   EXPECT_EQ(field_of("a/b", 0, {}), "--shard");
+  EXPECT_EQ(field_of("2/4", 3, {}), "--shard-count");
   EXPECT_EQ(field_of("", 0, {{"JOB_COMPLETION_INDEX", "1"}}), "--shard-count");
   EXPECT_EQ(field_of("", 2, {{"JOB_COMPLETION_INDEX", "2"}}), "JOB_COMPLETION_INDEX");
   EXPECT_EQ(field_of("", 2, {}), "--shard-count");
-  EXPECT_EQ(field_of("", 0, {{"SLURM_ARRAY_TASK_ID", "4"}, {"SLURM_ARRAY_TASK_COUNT", "4"}}),
-            "SLURM_ARRAY_TASK_ID");
+  // Slurm's own count is not the shard count: without --shard-count or a manifest, refused.
+  EXPECT_EQ(field_of("", 0, {{"SLURM_ARRAY_TASK_ID", "1"}, {"SLURM_ARRAY_TASK_COUNT", "4"}}), "--shard-count");
+  EXPECT_EQ(field_of("", 4, {{"SLURM_ARRAY_TASK_ID", "4"}, {"SLURM_ARRAY_TASK_COUNT", "5"}}), "SLURM_ARRAY_TASK_ID");
+  EXPECT_EQ(field_of("", 0, {{"SLURM_ARRAY_TASK_ID", "-1"}}, 4), "SLURM_ARRAY_TASK_ID");
+  EXPECT_EQ(field_of("", 3, {{"SLURM_ARRAY_TASK_ID", "1"}}, 4), "--shard-count");
 }
 
 TEST(LoadSweep, ExpandsAGridInTheFileOrderWithTheLastParameterFastest) {
@@ -136,11 +161,27 @@ class SweepCommand : public testing::TestFolder {
  protected:
   SweepCommand() : TestFolder("seabed_sweep_") {}
 
-  testing::CliResult seabed(const std::vector<std::string>& args, std::map<std::string, std::string> vars = {}) {
+  testing::CliResult seabed(const std::vector<std::string>& args, std::map<std::string, std::string> vars = {},
+                            unsigned long file_size_limit_bytes = 0) {
     testing::CliOptions options;
     options.cwd = dir_;
     options.env = std::move(vars);
+    options.file_size_limit_bytes = file_size_limit_bytes;
     return testing::run_seabed(args, options);
+  }
+
+  // The fixture's four runs in one job, once per test that compares against it.
+  std::string full_run() {
+    const testing::CliResult r = seabed({"sweep", kGrid.string(), "--jobs", "2", "--out", (dir_ / "full").string()});
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return testing::read_file(dir_ / "full/sweep.csv");
+  }
+
+  // Slurm's variables for task `id` of an array submitted as `count` tasks from `min`.
+  static std::map<std::string, std::string> slurm_task(int id, int count, int min) {
+    return {{"SLURM_ARRAY_TASK_ID", std::to_string(id)},
+            {"SLURM_ARRAY_TASK_COUNT", std::to_string(count)},
+            {"SLURM_ARRAY_TASK_MIN", std::to_string(min)}};
   }
 };
 
@@ -403,6 +444,243 @@ TEST_F(SweepCommand, TheIsoVerdictIsNoneWithoutPhantoms) {
       static_cast<std::size_t>(std::find(header.begin(), header.end(), "iso_verdict") - header.begin());
   ASSERT_LT(iso, header.size());
   for (std::size_t k = 1; k < rows.size(); ++k) EXPECT_EQ(csv_fields(rows[k])[iso], "none") << rows[k];
+}
+
+// --- issue 15: sweeps across machines that lose nothing ----------------------------
+
+// An array with a gap (--array=0,2,3 of a 4-shard sweep) used to run as a
+// 3-way split and lose runs 1 and (4k+1); a one-task retry ran the whole
+// sweep. Now each task runs its own shard, merge names what is missing, and
+// `sbatch --array=1` (Slurm: ID 1, COUNT 1, MIN 1) fills it in, without
+// --shard-count, from the manifest.
+TEST_F(SweepCommand, AGapArrayRunsEachTasksOwnShardAndAOneTaskRetryRunsTheMissingOne) {
+  const std::string full = full_run();
+  const std::string out = (dir_ / "o").string();
+  for (const int task : {0, 2, 3}) {
+    const testing::CliResult r = seabed({"sweep", kGrid.string(), "--shard-count", "4", "--out", out},
+                                        slurm_task(task, 3, 0));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("shard " + std::to_string(task + 1) + "/4: 1 runs"), std::string::npos) << r.out;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "o/sweep.shard-2-of-4.csv"));
+  const std::vector<std::string> merge = {"sweep", "merge", (dir_ / "o/sweep.csv").string(),
+                                          (dir_ / "o/sweep.shard-1-of-4.csv").string(),
+                                          (dir_ / "o/sweep.shard-3-of-4.csv").string(),
+                                          (dir_ / "o/sweep.shard-4-of-4.csv").string()};
+  testing::CliResult r = seabed(merge);
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  EXPECT_NE(r.err.find("1 of 4 runs missing (runs 1)"), std::string::npos) << r.err;
+  r = seabed({"sweep", "status", out});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.out.find("sweep.shard-2-of-4.csv              0        1  1 (not started)"), std::string::npos) << r.out;
+
+  r = seabed({"sweep", kGrid.string(), "--out", out}, slurm_task(1, 1, 1));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("shard 2/4: 1 runs"), std::string::npos) << r.out;
+  std::vector<std::string> all = merge;
+  all.push_back((dir_ / "o/sweep.shard-2-of-4.csv").string());
+  r = seabed(all);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(without_wall_time(testing::read_file(dir_ / "o/sweep.csv")), without_wall_time(full));
+  EXPECT_EQ(seabed({"sweep", "status", out}).exit_code, 0);
+  // A task past the last shard fails clearly, and so does an unsharded run into the sharded folder.
+  r = seabed({"sweep", kGrid.string(), "--out", out}, slurm_task(4, 5, 0));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("SLURM_ARRAY_TASK_ID: 4 is not a shard of 4"), std::string::npos) << r.err;
+  r = seabed({"sweep", kGrid.string(), "--out", out});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("sweep.manifest.json: /shard_count: the folder's sweep is split 4 ways"), std::string::npos)
+      << r.err;
+}
+
+// Shards of a 2-way and a 3-way split of the same sweep used to merge into
+// one result (exit 0).
+TEST_F(SweepCommand, MergeRefusesShardsOfDifferentSplits) {
+  ASSERT_EQ(seabed({"sweep", kGrid.string(), "--shard", "1/2", "--out", (dir_ / "two").string()}).exit_code, 0);
+  ASSERT_EQ(seabed({"sweep", kGrid.string(), "--shard", "2/3", "--out", (dir_ / "three").string()}).exit_code, 0);
+  ASSERT_EQ(seabed({"sweep", kGrid.string(), "--shard", "3/3", "--out", (dir_ / "three").string()}).exit_code, 0);
+  // One folder holds one split.
+  testing::CliResult r = seabed({"sweep", kGrid.string(), "--shard", "2/2", "--out", (dir_ / "three").string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("split 3 ways; this task is shard 2/2"), std::string::npos) << r.err;
+  r = seabed({"sweep", "merge", (dir_ / "m.csv").string(), (dir_ / "two/sweep.shard-1-of-2.csv").string(),
+              (dir_ / "three/sweep.shard-2-of-3.csv").string(), (dir_ / "three/sweep.shard-3-of-3.csv").string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("sweep.shard-2-of-3.csv: is of a 3-way split"), std::string::npos) << r.err;
+  // Without the manifests (the CSVs copied into one folder), the names tell the splits apart.
+  fs::create_directories(dir_ / "copied");
+  fs::copy_file(dir_ / "two/sweep.shard-1-of-2.csv", dir_ / "copied/sweep.shard-1-of-2.csv");
+  fs::copy_file(dir_ / "three/sweep.shard-2-of-3.csv", dir_ / "copied/sweep.shard-2-of-3.csv");
+  r = seabed({"sweep", "merge", (dir_ / "m.csv").string(), (dir_ / "copied/sweep.shard-1-of-2.csv").string(),
+              (dir_ / "copied/sweep.shard-2-of-3.csv").string(), "--partial"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("is a shard of a 3-way split"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "m.csv"));
+}
+
+// Merge used to write the rows it had and exit 0 with runs missing.
+TEST_F(SweepCommand, MergeOfAnIncompleteResultListsTheMissingRunsAndWritesNothingUnlessPartial) {
+  ASSERT_EQ(seabed({"sweep", kGrid.string(), "--shard", "1/2", "--out", (dir_ / "o").string()}).exit_code, 0);
+  const std::vector<std::string> merge = {"sweep", "merge", (dir_ / "m.csv").string(),
+                                          (dir_ / "o/sweep.shard-1-of-2.csv").string()};
+  testing::CliResult r = seabed(merge);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("incomplete: 2 of 4 runs missing (runs 1, 3); nothing written"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "m.csv"));
+  std::vector<std::string> partial = merge;
+  partial.push_back("--partial");
+  r = seabed(partial);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("--partial: 2 of 4 runs missing (runs 1, 3)"), std::string::npos) << r.err;
+  EXPECT_EQ(split_lines(testing::read_file(dir_ / "m.csv")).size(), 3u);
+  // Without a manifest the run count comes from --sweep; without either, merge does not guess.
+  fs::create_directories(dir_ / "bare");
+  fs::copy_file(dir_ / "o/sweep.shard-1-of-2.csv", dir_ / "bare/sweep.shard-1-of-2.csv");
+  r = seabed({"sweep", "merge", (dir_ / "m2.csv").string(), (dir_ / "bare/sweep.shard-1-of-2.csv").string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--sweep: no sweep.manifest.json beside the inputs"), std::string::npos) << r.err;
+  r = seabed({"sweep", "merge", (dir_ / "m2.csv").string(), (dir_ / "bare/sweep.shard-1-of-2.csv").string(),
+              "--sweep", kGrid.string()});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("(runs 1, 3)"), std::string::npos) << r.err;
+}
+
+// The documented merge used to overwrite a complete 12-row sweep.csv with the
+// 10 rows of the shards.
+TEST_F(SweepCommand, MergeNeverReplacesAResultThatHoldsRunsTheInputsDoNot) {
+  const std::string full = full_run();
+  ASSERT_EQ(seabed({"sweep", kGrid.string(), "--shard", "1/2", "--out", (dir_ / "o").string()}).exit_code, 0);
+  const fs::path result = dir_ / "result.csv";
+  fs::copy_file(dir_ / "full/sweep.csv", result);
+  testing::CliResult r = seabed({"sweep", "merge", result.string(),
+                                 (dir_ / "o/sweep.shard-1-of-2.csv").string(), "--partial"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("result.csv: holds runs the inputs do not (1, 3): merging would lose them"),
+            std::string::npos) << r.err;
+  EXPECT_EQ(testing::read_file(result), full);
+  // Listed among the inputs, it merges (its rows agree with the shard's).
+  r = seabed({"sweep", "merge", result.string(), result.string(), (dir_ / "o/sweep.shard-1-of-2.csv").string()});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(without_wall_time(testing::read_file(result)), without_wall_time(full));
+}
+
+// Issue 19 item 4: after the grid was edited, resume kept the old values of
+// the runs whose index was already in the CSV, and a foreign row 999.
+TEST_F(SweepCommand, ResumeRefusesRowsThatAreNotThisSweepsUntilToldToStartOver) {
+  const std::string out = (dir_ / "o").string();
+  ASSERT_EQ(seabed({"sweep", kGrid.string(), "--out", out}).exit_code, 0);
+  const std::string before = testing::read_file(dir_ / "o/sweep.csv");
+  const fs::path edited = dir_ / "edited.json";
+  std::ofstream(edited) << R"({"scenario": ")" << (kRoot / "tests/data/scenarios/pick_short.json").string()
+                        << R"(", "grid": {"control.contact_threshold_N": [5, 16], "control.controller": ["basic", "extended"]},
+                        "overrides": {"sensors.seed": 3}})";
+  testing::CliResult r = seabed({"sweep", edited.string(), "--out", out});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("sweep.manifest.json: /sweep_id: the folder holds results of another sweep"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(testing::read_file(dir_ / "o/sweep.csv"), before);
+  // A folder of an older seabed (no manifest): the rows' values are checked one by one.
+  fs::remove(dir_ / "o/sweep.manifest.json");
+  std::ofstream(dir_ / "o/sweep.csv", std::ios::app) << "999" << split_lines(before)[1].substr(1) << "\n";
+  r = seabed({"sweep", edited.string(), "--out", out});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("3 rows are not this sweep's: run 2 has control.contact_threshold_N = 15, the sweep 16; "
+                       "run 3 has control.contact_threshold_N = 15, the sweep 16; run 999 is not a run of this sweep"),
+            std::string::npos) << r.err;
+  r = seabed({"sweep", edited.string(), "--out", out, "--restart"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("--restart: the earlier results are in "), std::string::npos) << r.out;
+  const std::vector<std::string> rows = split_lines(testing::read_file(dir_ / "o/sweep.csv"));
+  ASSERT_EQ(rows.size(), 5u);
+  EXPECT_EQ(rows[3].rfind("2,16,basic,", 0), 0u) << rows[3];
+  // The old results are kept, moved aside.
+  std::size_t kept = 0;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir_ / "o"))
+    if (e.is_directory() && e.path().filename().string().rfind("replaced-", 0) == 0)
+      kept += fs::exists(e.path() / "sweep.csv") ? 1 : 0;
+  EXPECT_EQ(kept, 1u);
+  // --restart in a batch task would discard the other tasks' rows.
+  r = seabed({"sweep", edited.string(), "--out", out, "--restart", "--shard-count", "2"}, slurm_task(0, 2, 0));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--restart: not in a batch task"), std::string::npos) << r.err;
+}
+
+// Issue 19 item 3: a 0-byte CSV (a write cut off by a full disk) blocked
+// every resume ("its columns are not this sweep's ()").
+TEST_F(SweepCommand, AZeroByteOrCutHeaderCsvIsResumedAsAnEmptyOne) {
+  fs::create_directories(dir_ / "o");
+  std::ofstream(dir_ / "o/sweep.csv").close();
+  testing::CliResult r = seabed({"sweep", kGrid.string(), "--out", (dir_ / "o").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(split_lines(testing::read_file(dir_ / "o/sweep.csv")).size(), 5u);
+  fs::create_directories(dir_ / "p");
+  std::ofstream(dir_ / "p/sweep.csv") << "run,control.contact";
+  r = seabed({"sweep", kGrid.string(), "--out", (dir_ / "p").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(split_lines(testing::read_file(dir_ / "p/sweep.csv")).size(), 5u);
+}
+
+// Issue 19 item 3: on a full disk the sweep printed "pass" for every run,
+// wrote a 0-byte CSV and crashed. A file-size limit stands in for the full
+// disk (writes past it fail with EFBIG, as ENOSPC would): the sweep stops at
+// the first row it cannot write, exits 2 naming the file, keeps the rows
+// before, and the same command later runs only the rest.
+TEST_F(SweepCommand, AWriteFailureStopsTheSweepAtOnceAndKeepsTheRowsBefore) {
+  const std::string full = full_run();
+  const std::vector<std::string> lines = split_lines(full);
+  // Room for the header and two rows; the third row does not fit.
+  const unsigned long limit = lines[0].size() + lines[1].size() + lines[2].size() + 3 + 40;
+  ASSERT_LT(limit + 40, lines[0].size() + lines[1].size() + lines[2].size() + lines[3].size() + 4);
+  const std::vector<std::string> args = {"sweep", kGrid.string(), "--out", (dir_ / "o").string()};
+  testing::CliResult r = seabed(args, {}, limit);
+  EXPECT_EQ(r.signal, 0);
+  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find("cannot write " + (dir_ / "o/sweep.csv").string() + ": File too large"), std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("the 2 runs recorded before are kept"), std::string::npos) << r.err;
+  EXPECT_EQ(r.out.find("[3/4]"), std::string::npos) << r.out;  // not reported done
+  const std::vector<std::string> kept = split_lines(testing::read_file(dir_ / "o/sweep.csv"));
+  ASSERT_EQ(kept.size(), 3u);
+  EXPECT_EQ(without_wall_time(kept[2]), without_wall_time(lines[2]));
+  r = seabed(args);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("2 already in"), std::string::npos) << r.out;
+  EXPECT_EQ(without_wall_time(testing::read_file(dir_ / "o/sweep.csv")), without_wall_time(full));
+}
+
+// Issue 19 item 2: a symlink loop or an over-long name as the scenario, or a
+// symlink loop as the sweep CSV, aborted with an uncaught filesystem_error
+// (exit 134); a folder or a FIFO was "not found".
+TEST_F(SweepCommand, AScenarioOrCsvThatIsNotAReadableFileIsNamedWithItsReason) {
+  fs::create_symlink(dir_ / "loop_a.json", dir_ / "loop_b.json");
+  fs::create_symlink(dir_ / "loop_b.json", dir_ / "loop_a.json");
+  fs::create_directories(dir_ / "folder.json");
+  ASSERT_EQ(::mkfifo((dir_ / "fifo.json").c_str(), 0644), 0);
+  const struct {
+    std::string scenario, reason;
+  } cases[] = {{"loop_a.json", "Too many levels of symbolic links"},
+               {"folder.json", "is a folder, not a file"},
+               {"fifo.json", "is a FIFO, not a regular file"},
+               {std::string(5000, 'x') + ".json", "File name too long"}};
+  for (const auto& c : cases) {
+    const fs::path sweep = dir_ / "s.json";
+    std::ofstream(sweep, std::ios::trunc) << R"({"scenario": ")" << c.scenario << R"(", "grid": {"duration_s": [1]}})";
+    for (const char* command : {"validate", "sweep"}) {
+      std::vector<std::string> args = {command, sweep.string()};
+      if (std::string(command) == "sweep") args.insert(args.end(), {"--out", (dir_ / "o").string()});
+      const testing::CliResult r = seabed(args);
+      EXPECT_EQ(r.signal, 0) << command << " " << c.reason;
+      EXPECT_EQ(r.exit_code, 2) << command << " " << c.reason << ": " << r.err.substr(0, 300);
+      EXPECT_NE(r.err.find(sweep.string() + ": /scenario: "), std::string::npos) << r.err.substr(0, 300);
+      EXPECT_NE(r.err.find(c.reason), std::string::npos) << command << ": " << r.err.substr(0, 300);
+    }
+  }
+  fs::create_directories(dir_ / "c");
+  fs::create_symlink(dir_ / "c/sweep.csv", dir_ / "c/sweep.csv");
+  const testing::CliResult r = seabed({"sweep", kGrid.string(), "--out", (dir_ / "c").string()});
+  EXPECT_EQ(r.signal, 0);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("sweep.csv: Too many levels of symbolic links"), std::string::npos) << r.err;
 }
 
 }  // namespace
