@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Installs what a fresh Debian 12 machine lacks to build and test seabed:
-# Debian's packages (Chromium for the browser tests among them), then the
-# browser packages of web/package.json (uPlot, which the build inlines into the
-# HTML reports; three.js, urdf-loader and lil-gui, which seabed serve hands to
+# Debian's packages (Chromium for the browser tests and Slurm with munge for
+# the batch test among them), then the browser packages of web/package.json
+# (uPlot, which the build inlines into the HTML reports; three.js, urdf-loader and lil-gui, which seabed serve hands to
 # the viewer; playwright-core for the browser tests) with `npm ci` from the
 # committed package-lock.json. Idempotent: quick when everything is there.
 set -euo pipefail
@@ -13,6 +13,7 @@ packages=(
   libcpp-httplib-dev nlohmann-json3-dev libwebsocketpp-dev libasio-dev
   liborocos-kdl-dev libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libspdlog-dev
   libtinyxml-dev python3-jsonschema chromium
+  slurm-wlm munge  # the real batch test (scripts/slurm_local.sh)
 )
 
 # Node.js and npm only if there is no npm yet (a machine may have a newer

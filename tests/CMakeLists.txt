@@ -19,3 +19,12 @@ add_subdirectory(app)
 add_subdirectory(scenarios)
 add_subdirectory(web)
 add_subdirectory(browser)
+
+# The sharded sweep on a real one-node Slurm (scripts/slurm_local.sh: munged,
+# slurmctld and slurmd on localhost; a 4-task array, a cancel, a one-task
+# retry, the merges, and a local run to compare with). Once, in the release
+# build: the sanitizer build runs the same sweep code in app_tests.
+if(NOT SEABED_SANITIZE)
+  add_test(NAME batch.slurm_sweep COMMAND ${PROJECT_SOURCE_DIR}/scripts/slurm_local.sh $<TARGET_FILE:seabed>)
+  set_tests_properties(batch.slurm_sweep PROPERTIES TIMEOUT 300)
+endif()
