@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "app/output_file.h"
 #include "app/report.h"
 #include "description/input_error.h"
 
@@ -25,59 +26,21 @@ std::string shortest(double value) {
   return text;
 }
 
-void append_joint_names(std::string* out, const char* stem, const char* unit, int dof) {
-  for (int i = 1; i <= dof; ++i) {
-    *out += ',';
-    *out += stem;
-    *out += std::to_string(i);
-    *out += '_';
-    *out += unit;
-  }
+void add_joint_names(std::vector<std::string>* names, const char* stem, const char* unit, int dof) {
+  for (int i = 1; i <= dof; ++i) names->push_back(std::string(stem) + std::to_string(i) + "_" + unit);
 }
 
-void append_axis_names(std::string* out, const char* stem, const char* unit) {
-  for (const char* axis : {"x", "y", "z"}) {
-    *out += ',';
-    *out += stem;
-    *out += axis;
-    *out += '_';
-    *out += unit;
-  }
+void add_axis_names(std::vector<std::string>* names, const char* stem, const char* unit) {
+  for (const char* axis : {"x", "y", "z"}) names->push_back(std::string(stem) + axis + "_" + unit);
 }
 
 template <typename Vector>
-void append_values(std::string* out, const Vector& values) {
-  for (Eigen::Index i = 0; i < values.size(); ++i) {
-    *out += ',';
-    append_number(out, values(i));
-  }
-}
-
-void write_file(const fs::path& path, const std::string& text) {
-  const fs::path temporary = path.string() + ".tmp";
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out)
-      throw InputError("", "--out", "cannot write " + temporary.string() + ": " + std::strerror(errno));
-  }
-  std::error_code error;
-  fs::rename(temporary, path, error);
-  if (error) throw InputError("", "--out", "cannot write " + path.string() + ": " + error.message());
-}
-
-}  // namespace
-
-nlohmann::json metrics_document(const Metrics& metrics) {
-  nlohmann::json j = metrics.to_json();
-  j["incomplete"] = !metrics.complete;
-  return j;
+void visit_values(TimeseriesSink* sink, const Vector& values) {
+  for (Eigen::Index i = 0; i < values.size(); ++i) sink->number(values(i));
 }
 
 // One header cell, quoted when the name holds a comma, a quote or a line break.
 void append_cell_name(std::string* out, const std::string& name) {
-  *out += ',';
   if (name.find_first_of(",\"\r\n") == std::string::npos) {
     *out += name;
     return;
@@ -90,54 +53,115 @@ void append_cell_name(std::string* out, const std::string& name) {
   *out += '"';
 }
 
-void append_track_names(std::string* out, const SafetyRecorder& tracks) {
-  for (const PhantomTrack& p : tracks.phantoms()) {
-    const std::string stem = "phantom_" + p.name + "_";
-    for (const char* column : {"force_N", "speed_m_per_s", "x_m", "y_m", "z_m"}) append_cell_name(out, stem + column);
+// A row of timeseries.csv, value by value.
+class CsvRowSink : public TimeseriesSink {
+ public:
+  explicit CsvRowSink(std::string* row) : row_(row) {}
+  void number(double value) override {
+    separate();
+    append_number(row_, value);
   }
-  for (const ObjectTrack& o : tracks.objects()) {
-    const std::string stem = "object_" + o.name + "_";
-    for (const char* column : {"x_m", "y_m", "z_m", "qx", "qy", "qz", "qw", "grasped"})
-      append_cell_name(out, stem + column);
+  void text(const std::string& value) override {
+    separate();
+    *row_ += value;
   }
+
+ private:
+  void separate() {
+    if (!first_) *row_ += ',';
+    first_ = false;
+  }
+  std::string* row_;
+  bool first_ = true;
+};
+
+}  // namespace
+
+nlohmann::json metrics_document(const Metrics& metrics) {
+  nlohmann::json j = metrics.to_json();
+  j["incomplete"] = !metrics.complete;
+  return j;
 }
 
-// The tracks' values of period k (zeros past their end: a run stopped early).
-void append_track_values(std::string* out, const SafetyRecorder& tracks, std::size_t k) {
-  for (const PhantomTrack& p : tracks.phantoms()) {
-    const bool have = k < p.force_N.size();
-    *out += ',';
-    append_number(out, have ? p.force_N[k] : 0.0);
-    *out += ',';
-    append_number(out, have ? p.velocity_m_per_s[k].norm() : 0.0);
-    append_values(out, have ? p.position_m[k] : Eigen::Vector3d::Zero());
+std::vector<std::string> timeseries_column_names(int dof, const SafetyRecorder* tracks) {
+  std::vector<std::string> n = {"t_s"};
+  add_joint_names(&n, "q", "rad", dof);
+  add_joint_names(&n, "q_d", "rad", dof);
+  add_joint_names(&n, "theta_j", "rad", dof);
+  add_joint_names(&n, "tau_m", "Nm", dof);
+  add_joint_names(&n, "tau_c", "Nm", dof);
+  add_joint_names(&n, "tau_el_hat", "Nm", dof);
+  add_joint_names(&n, "tau_el_true", "Nm", dof);
+  add_joint_names(&n, "tau_ext_hat", "Nm", dof);
+  add_axis_names(&n, "f_ext_hat_", "N");
+  add_axis_names(&n, "f_contact_", "N");
+  add_axis_names(&n, "tool_", "m");
+  add_axis_names(&n, "tool_d_", "m");
+  for (const char* flag : {"contact_mode", "in_contact", "time_rate", "speed_allowed_m_per_s", "supervisor_mode",
+                           "disarm_reason", "f_ext_valid"})
+    n.push_back(flag);
+  if (tracks != nullptr) {
+    for (const PhantomTrack& p : tracks->phantoms())
+      for (const char* column : {"force_N", "speed_m_per_s", "x_m", "y_m", "z_m"})
+        n.push_back("phantom_" + p.name + "_" + column);
+    for (const ObjectTrack& o : tracks->objects())
+      for (const char* column : {"x_m", "y_m", "z_m", "qx", "qy", "qz", "qw", "grasped"})
+        n.push_back("object_" + o.name + "_" + column);
   }
-  for (const ObjectTrack& o : tracks.objects()) {
+  return n;
+}
+
+bool timeseries_column_is_text(const std::string& name) {
+  return name == "supervisor_mode" || name == "disarm_reason";
+}
+
+void visit_timeseries_row(const std::vector<Sample>& samples, std::size_t k, const SafetyRecorder* tracks,
+                          TimeseriesSink* sink) {
+  const Sample& s = samples[k];
+  sink->number(s.t_s);
+  visit_values(sink, s.q_rad);
+  visit_values(sink, s.q_d_rad);
+  visit_values(sink, s.theta_j_rad);
+  visit_values(sink, s.tau_m_Nm);
+  visit_values(sink, s.tau_c_Nm);
+  visit_values(sink, s.tau_el_hat_Nm);
+  visit_values(sink, s.tau_el_true_Nm);
+  visit_values(sink, s.tau_ext_hat_Nm);
+  visit_values(sink, s.f_ext_hat_N);
+  visit_values(sink, s.f_contact_true_N);
+  visit_values(sink, s.tool_m);
+  visit_values(sink, s.tool_d_m);
+  sink->number(s.contact_mode ? 1.0 : 0.0);
+  sink->number(s.in_contact ? 1.0 : 0.0);
+  sink->number(s.time_rate);
+  sink->number(s.speed_allowed_m_per_s);
+  sink->text(to_string(s.supervisor_mode));
+  sink->text(to_string(s.disarm_reason));
+  sink->number(s.f_ext_valid ? 1.0 : 0.0);
+  if (tracks == nullptr) return;
+  // The tracks' values of period k (zeros past their end: a run stopped early).
+  for (const PhantomTrack& p : tracks->phantoms()) {
+    const bool have = k < p.force_N.size();
+    sink->number(have ? p.force_N[k] : 0.0);
+    sink->number(have ? p.velocity_m_per_s[k].norm() : 0.0);
+    visit_values(sink, have ? p.position_m[k] : Eigen::Vector3d::Zero());
+  }
+  for (const ObjectTrack& o : tracks->objects()) {
     const bool have = k < o.pose.size();
     const Eigen::Isometry3d pose = have ? o.pose[k] : Eigen::Isometry3d::Identity();
     const Eigen::Quaterniond q(pose.rotation());
-    append_values(out, pose.translation());
-    append_values(out, Eigen::Vector4d(q.x(), q.y(), q.z(), q.w()));
-    *out += have && o.grasped[k] ? ",1" : ",0";
+    visit_values(sink, pose.translation());
+    visit_values(sink, Eigen::Vector4d(q.x(), q.y(), q.z(), q.w()));
+    sink->number(have && o.grasped[k] ? 1.0 : 0.0);
   }
 }
 
 std::string timeseries_csv_header(int dof, const SafetyRecorder* tracks) {
-  std::string h = "t_s";
-  append_joint_names(&h, "q", "rad", dof);
-  append_joint_names(&h, "q_d", "rad", dof);
-  append_joint_names(&h, "theta_j", "rad", dof);
-  append_joint_names(&h, "tau_m", "Nm", dof);
-  append_joint_names(&h, "tau_c", "Nm", dof);
-  append_joint_names(&h, "tau_el_hat", "Nm", dof);
-  append_joint_names(&h, "tau_el_true", "Nm", dof);
-  append_joint_names(&h, "tau_ext_hat", "Nm", dof);
-  append_axis_names(&h, "f_ext_hat_", "N");
-  append_axis_names(&h, "f_contact_", "N");
-  append_axis_names(&h, "tool_", "m");
-  append_axis_names(&h, "tool_d_", "m");
-  h += ",contact_mode,in_contact,time_rate,speed_allowed_m_per_s,supervisor_mode,disarm_reason,f_ext_valid";
-  if (tracks != nullptr) append_track_names(&h, *tracks);
+  std::string h;
+  for (const std::string& name : timeseries_column_names(dof, tracks)) {
+    if (!h.empty()) h += ',';
+    append_cell_name(&h, name);
+  }
   h += '\n';
   return h;
 }
@@ -147,32 +171,9 @@ void write_timeseries_csv(const std::vector<Sample>& samples, int dof, int every
   *out << timeseries_csv_header(dof, tracks);
   std::string row;
   for (std::size_t k = 0; k < samples.size(); k += static_cast<std::size_t>(every)) {
-    const Sample& s = samples[k];
     row.clear();
-    append_number(&row, s.t_s);
-    append_values(&row, s.q_rad);
-    append_values(&row, s.q_d_rad);
-    append_values(&row, s.theta_j_rad);
-    append_values(&row, s.tau_m_Nm);
-    append_values(&row, s.tau_c_Nm);
-    append_values(&row, s.tau_el_hat_Nm);
-    append_values(&row, s.tau_el_true_Nm);
-    append_values(&row, s.tau_ext_hat_Nm);
-    append_values(&row, s.f_ext_hat_N);
-    append_values(&row, s.f_contact_true_N);
-    append_values(&row, s.tool_m);
-    append_values(&row, s.tool_d_m);
-    row += s.contact_mode ? ",1" : ",0";
-    row += s.in_contact ? ",1," : ",0,";
-    append_number(&row, s.time_rate);
-    row += ',';
-    append_number(&row, s.speed_allowed_m_per_s);
-    row += ',';
-    row += to_string(s.supervisor_mode);
-    row += ',';
-    row += to_string(s.disarm_reason);
-    row += s.f_ext_valid ? ",1" : ",0";
-    if (tracks != nullptr) append_track_values(&row, *tracks, k);
+    CsvRowSink sink(&row);
+    visit_timeseries_row(samples, k, tracks, &sink);
     row += '\n';
     *out << row;
   }
@@ -256,15 +257,15 @@ void write_run_files(const RunRecord& record, const fs::path& dir, int csv_every
   if (error || !fs::is_directory(dir))
     throw InputError("", "--out", "cannot create the folder " + dir.string() +
                                       (error ? ": " + error.message() : ""));
-  write_file(dir / "metrics.json", metrics_document(*record.metrics).dump(2) + "\n");
+  write_file_durably(dir / "metrics.json", metrics_document(*record.metrics).dump(2) + "\n");
   std::ostringstream csv;
   // The joint count from the scenario, so that a run stopped before its first
   // period still gets the full header.
   const int dof = static_cast<int>(record.scenario->trajectory.start_q_rad.size());
   write_timeseries_csv(*record.samples, dof, csv_every, &csv, record.tracks);
-  write_file(dir / "timeseries.csv", csv.str());
-  write_file(dir / "junit.xml", junit_xml(record));
-  write_file(dir / "report.html", report_html(record));
+  write_file_durably(dir / "timeseries.csv", csv.str());
+  write_file_durably(dir / "junit.xml", junit_xml(record));
+  write_file_durably(dir / "report.html", report_html(record));
 }
 
 }  // namespace seabed

@@ -45,6 +45,23 @@ nlohmann::json metrics_document(const Metrics& metrics);
 // body its pose and whether it is held (object_<name>_x_m ... _qw, _grasped);
 // a name that needs it is quoted as CSV quotes (RFC 4180).
 std::string timeseries_csv_header(int dof, const SafetyRecorder* tracks = nullptr);
+
+// The same time series value by value, for readers that want numbers rather
+// than text (the Python module): timeseries_column_names() are the header's
+// names unquoted, and visit_timeseries_row() hands period k's values to the
+// sink in that order, the CSV's one definition of its columns. Flags come as
+// numbers 0 and 1; timeseries_column_is_text() names the columns that come as
+// text (supervisor_mode, disarm_reason).
+class TimeseriesSink {
+ public:
+  virtual ~TimeseriesSink() = default;
+  virtual void number(double value) = 0;
+  virtual void text(const std::string& value) = 0;
+};
+std::vector<std::string> timeseries_column_names(int dof, const SafetyRecorder* tracks = nullptr);
+bool timeseries_column_is_text(const std::string& name);
+void visit_timeseries_row(const std::vector<Sample>& samples, std::size_t k, const SafetyRecorder* tracks,
+                          TimeseriesSink* sink);
 void write_timeseries_csv(const std::vector<Sample>& samples, int dof, int every, std::ostream* out,
                           const SafetyRecorder* tracks = nullptr);
 
