@@ -24,6 +24,27 @@ if(SEABED_WERROR)
   target_compile_options(seabed_warnings INTERFACE -Werror)
 endif()
 
+# The Python module (python/): on by default when pybind11 and Python's
+# headers are there. Not in the sanitizer build: the interpreter is not
+# instrumented. Its static libraries then need position-independent code.
+# Debian's interpreter, whose packages (python3-numpy, python3-pytest) the
+# bootstrap installs and whose dist-packages the .deb fills, over another one
+# earlier on PATH (pyenv, a venv); -DPython3_EXECUTABLE=... picks another.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 COMPONENTS Interpreter Development.Module)
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 CONFIG QUIET)
+set(seabed_python_default OFF)
+if(pybind11_FOUND AND Python3_Development.Module_FOUND AND NOT SEABED_SANITIZE)
+  set(seabed_python_default ON)
+endif()
+option(SEABED_PYTHON "Build the Python module (needs pybind11-dev and python3-dev)" ${seabed_python_default})
+if(SEABED_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
+
 if(SEABED_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -51,6 +72,9 @@ add_subdirectory(safety)
 add_subdirectory(web)
 add_subdirectory(app)
 add_subdirectory(tools)
+if(SEABED_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(SEABED_BUILD_TESTS)
   enable_testing()

@@ -19,6 +19,9 @@ add_subdirectory(app)
 add_subdirectory(scenarios)
 add_subdirectory(web)
 add_subdirectory(browser)
+if(SEABED_PYTHON)
+  add_subdirectory(python)
+endif()
 
 # The sharded sweep on a real one-node Slurm (scripts/slurm_local.sh: munged,
 # slurmctld and slurmd on localhost; a 4-task array, a cancel, a one-task
