@@ -120,7 +120,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   HoldOptions hold;
   CLI::App* hold_cmd = app.add_subcommand("hold", "Step the arm headless holding its start torque and print a summary");
-  hold_cmd->add_option("--robot", hold.robot, "URDF of the robot (drive data beside it)")->check(CLI::ExistingFile);
+  hold_cmd->add_option("--robot", hold.robot, "URDF of the robot (drive data beside it)");
   hold_cmd->add_option("--duration", hold.duration_s, "Simulated time [s]")->check(CLI::Range(0.0, 3600.0));
   hold_cmd->add_option("--substeps", hold.substeps, "Physics steps per 1 ms control period")->check(CLI::Range(1, 64));
   hold_cmd->add_option("--q-deg", hold.q_deg, "Start pose, one angle per joint [deg]")->expected(1, 8);

@@ -21,6 +21,7 @@
 #include "description/input_error.h"
 #include "description/json_input.h"
 #include "description/robot_description.h"
+#include "description/user_file.h"
 #include "engine/mesh_loader.h"
 #include "safety/body_regions.h"
 
@@ -615,24 +616,30 @@ Json parse_document(const Context& context, const std::string& text) {
   }
 }
 
-// Relative paths: beside the scenario first, then the project root.
+// Relative paths: beside the scenario first, then the project root. Something
+// there that cannot be read (a folder, a FIFO, a symlink loop, a name too
+// long) is reported as what it is, not as missing (description/user_file.h).
 fs::path resolve_path(const Node& node, const std::string& path, const std::string& what) {
   if (path.empty()) node.fail("expected the path of " + what + ", got an empty string");
   const fs::path given(path);
-  const auto usable = [](const fs::path& p) {
-    std::error_code ignored;
-    return fs::is_regular_file(p, ignored);
+  const auto normal = [](const fs::path& p) {
+    std::error_code error;
+    const fs::path absolute = fs::absolute(p, error);
+    return (error ? p : absolute).lexically_normal();
   };
-  const auto normal = [](const fs::path& p) { return fs::absolute(p).lexically_normal(); };
+  const auto unusable = [&](const fs::path& p) { node.fail(what + " " + p.string() + " " + user_file_problem(p)); };
   if (given.is_absolute()) {
-    if (!usable(given)) node.fail(what + " not found: " + given.string());
+    if (user_file_missing(given)) node.fail(what + " not found: " + given.string());
+    if (!user_file_problem(given).empty()) unusable(given);
     return given.lexically_normal();
   }
   const fs::path folder = node.context().file().parent_path();
   const fs::path beside = normal((folder.empty() ? fs::path(".") : folder) / given);
   const fs::path in_root = normal(fs::path(SEABED_SOURCE_ROOT) / given);
-  if (usable(beside)) return beside;
-  if (usable(in_root)) return in_root;
+  if (user_file_problem(beside).empty()) return beside;
+  if (user_file_problem(in_root).empty()) return in_root;
+  if (!user_file_missing(beside)) unusable(beside);
+  if (!user_file_missing(in_root)) unusable(in_root);
   node.fail(what + " \"" + path + "\" not found: tried " + beside.string() +
             " (beside the scenario) and " + in_root.string() + " (the project root)");
 }
@@ -1294,14 +1301,7 @@ Scenario parse_scenario(const std::string& text, const fs::path& file,
 }
 
 Scenario load_scenario(const fs::path& file, const std::vector<std::string>& overrides) {
-  std::error_code error;
-  if (!fs::exists(file, error)) throw InputError(file.string(), "", "no such file");
-  if (!fs::is_regular_file(file, error)) throw InputError(file.string(), "", "not a regular file");
-  std::ifstream in(file, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (!in) throw InputError(file.string(), "", "cannot read the file");
-  return parse_scenario(text.str(), file, overrides);
+  return parse_scenario(read_user_text_file(file), file, overrides);
 }
 
 }  // namespace seabed

@@ -5,6 +5,7 @@ add_library(seabed_description
   input_error.cc
   json_input.cc
   robot_description.cc
+  user_file.cc
   sea_transmission.cc)
 target_include_directories(seabed_description PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seabed_description

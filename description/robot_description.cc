@@ -13,19 +13,12 @@
 
 #include "description/input_error.h"
 #include "description/json_input.h"
+#include "description/user_file.h"
 
 namespace seabed {
 namespace {
 
 using nlohmann::json;
-
-std::string read_text(const std::filesystem::path& path, const std::string& what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string(), "", "cannot open the " + what + " file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 Eigen::Isometry3d to_isometry(const urdf::Pose& pose) {
   Eigen::Isometry3d iso = Eigen::Isometry3d::Identity();
@@ -83,8 +76,9 @@ class UrdfReader {
           fail(element + "/mesh", "filename '" + name +
                                       "' must be a path relative to the URDF's folder");
         out.mesh_path = path_.parent_path() / name;
-        if (!std::filesystem::exists(out.mesh_path))
-          fail(element + "/mesh", "mesh file '" + out.mesh_path.string() + "' does not exist");
+        if (const std::string problem = user_file_problem(out.mesh_path); !problem.empty())
+          fail(element + "/mesh", "mesh file '" + out.mesh_path.string() + "' " +
+                                      (user_file_missing(out.mesh_path) ? "does not exist" : problem));
         out.mesh_scale = Eigen::Vector3d(mesh.scale.x, mesh.scale.y, mesh.scale.z);
         if ((out.mesh_scale.array() <= 0.0).any())
           fail(element + "/mesh", "scale must be positive");
@@ -157,7 +151,7 @@ class DrivesReader {
   }
 
   json parse() const {
-    const std::string text = read_text(path_, "drive data");
+    const std::string text = read_user_text_file(path_, "drive data");
     try {
       return parse_json_input<json>(text);
     } catch (const JsonInputError& error) {
@@ -317,11 +311,13 @@ std::filesystem::path drives_path_for(const std::filesystem::path& urdf_path) {
 
 RobotDescription load_robot_description(const std::filesystem::path& urdf_path) {
   RobotDescription robot;
-  robot.urdf_path = std::filesystem::absolute(urdf_path).lexically_normal();
+  std::error_code error;  // no working folder: the path as given
+  const std::filesystem::path absolute = std::filesystem::absolute(urdf_path, error);
+  robot.urdf_path = (error ? urdf_path : absolute).lexically_normal();
   robot.drives_path = drives_path_for(robot.urdf_path);
   UrdfReader reader(robot.urdf_path);
 
-  const std::string text = read_text(robot.urdf_path, "URDF");
+  const std::string text = read_user_text_file(robot.urdf_path, "URDF");
   urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(text);
   if (!model)
     reader.fail("<robot>", "urdfdom could not parse the URDF (malformed XML, a missing "

@@ -9,6 +9,7 @@
 #include <system_error>
 
 #include "description/input_error.h"
+#include "description/user_file.h"
 
 namespace seabed {
 namespace {
@@ -65,9 +66,8 @@ double TriangleMesh::volume_m3() const {
 
 TriangleMesh load_triangle_mesh(const std::filesystem::path& path, const Eigen::Vector3d& scale) {
   const std::string file = path.string();
-  std::error_code error;
-  if (!std::filesystem::is_regular_file(path, error))
-    throw InputError(file, "", "mesh file not found");
+  if (const std::string problem = user_file_problem(path); !problem.empty())
+    throw InputError(file, "", user_file_missing(path) ? "mesh file not found" : "mesh file " + problem);
 
   Assimp::Importer importer;
   // Normals, texture coordinates and colours are dropped before vertices are

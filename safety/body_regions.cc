@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "description/input_error.h"
+#include "description/user_file.h"
 #include "description/json_input.h"
 
 namespace seabed {
@@ -152,11 +153,7 @@ BodyRegionTable parse_body_region_table(const std::string& text,
 }
 
 BodyRegionTable load_body_region_table(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file.string(), "", "cannot open the body-region table");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_body_region_table(text.str(), file);
+  return parse_body_region_table(read_user_text_file(file, "body-region table"), file);
 }
 
 const std::filesystem::path& iso_ts_15066_path() {

@@ -1,0 +1,35 @@
+#pragma once
+// Files named by a user: the scenario, the robot's URDF and drive data, meshes,
+// the body-region table. Every check goes through open(2) and fstat(2) and
+// turns what the system says into an InputError naming the path and the
+// reason, so that something that exists is never reported as "not found":
+//   "no such file", "is a directory", "is not a regular file (a FIFO)",
+//   "is not a regular file (a character device)", "too many levels of symbolic
+//   links", "file name too long", "permission denied", ...
+// A file is read whole, but never more than kMaxUserFileBytes: an endless or
+// huge input (a /proc file, a mistaken disk image) stops with an error instead
+// of filling the memory.
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+namespace seabed {
+
+inline constexpr std::size_t kMaxUserFileBytes = std::size_t{64} << 20;  // 64 MiB
+
+// Why `path` cannot be read as a regular file ("" when it can). The reasons
+// are the texts listed above; a missing file is "no such file".
+std::string user_file_problem(const std::filesystem::path& path);
+
+// True when the path names nothing at all (ENOENT or ENOTDIR), as opposed to
+// something that exists but is unusable.
+bool user_file_missing(const std::filesystem::path& path);
+
+// The whole text of the regular file `path`. Throws InputError(path, "",
+// PROBLEM): PROBLEM is the reason alone when `what` is empty, otherwise
+// "cannot read the WHAT file: REASON".
+std::string read_user_text_file(const std::filesystem::path& path, const std::string& what = "");
+
+}  // namespace seabed
