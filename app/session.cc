@@ -159,6 +159,10 @@ bool Session::step() {
   controller_->to_motor_command(supervision.tau_m_Nm, &command_);
   plant_->step(command_);
   ++periods_done_;
+  // The period that diverged is not recorded: its state is non-finite or
+  // beyond the divergence limit and would poison the metrics and the time
+  // series. What was recorded before it stays, and the metrics cover it.
+  if (plant_->status().diverged) return false;
   record(control, supervision, reference);
   if (!open_ended_) safety_->record(*plant_);
   return !over();
@@ -244,7 +248,9 @@ const Metrics& Session::finish() {
     m.diverged = plant_->status().reason;
     m.complete = false;
   }
-  m.sim_time_s = plant_->time_s();
+  // Diverged: the time of the last recorded period, which the metrics cover
+  // (the diverging one is not recorded; metrics.diverged says when it was).
+  m.sim_time_s = plant_->status().diverged ? last_sample_.t_s : plant_->time_s();
   m.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
   m.real_time_factor = m.wall_time_s > 0.0 ? m.sim_time_s / m.wall_time_s : 0.0;
