@@ -1,13 +1,10 @@
 #include "app/recorder.h"
 
-#include <cerrno>
 #include <charconv>
-#include <cstring>
-#include <fstream>
 #include <sstream>
 
+#include "app/output_file.h"
 #include "app/report.h"
-#include "description/input_error.h"
 
 namespace seabed {
 namespace fs = std::filesystem;
@@ -51,20 +48,6 @@ void append_values(std::string* out, const Vector& values) {
     *out += ',';
     append_number(out, values(i));
   }
-}
-
-void write_file(const fs::path& path, const std::string& text) {
-  const fs::path temporary = path.string() + ".tmp";
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out)
-      throw InputError("", "--out", "cannot write " + temporary.string() + ": " + std::strerror(errno));
-  }
-  std::error_code error;
-  fs::rename(temporary, path, error);
-  if (error) throw InputError("", "--out", "cannot write " + path.string() + ": " + error.message());
 }
 
 }  // namespace
@@ -252,19 +235,35 @@ std::string junit_xml(const RunRecord& record) {
 
 void write_run_files(const RunRecord& record, const fs::path& dir, int csv_every) {
   std::error_code error;
+  const bool folder_existed = fs::exists(dir, error) || error;  // unsure: never remove it
+  error.clear();
   fs::create_directories(dir, error);
-  if (error || !fs::is_directory(dir))
-    throw InputError("", "--out", "cannot create the folder " + dir.string() +
-                                      (error ? ": " + error.message() : ""));
-  write_file(dir / "metrics.json", metrics_document(*record.metrics).dump(2) + "\n");
-  std::ostringstream csv;
-  // The joint count from the scenario, so that a run stopped before its first
-  // period still gets the full header.
-  const int dof = static_cast<int>(record.scenario->trajectory.start_q_rad.size());
-  write_timeseries_csv(*record.samples, dof, csv_every, &csv, record.tracks);
-  write_file(dir / "timeseries.csv", csv.str());
-  write_file(dir / "junit.xml", junit_xml(record));
-  write_file(dir / "report.html", report_html(record));
+  if (error) throw OutputError(dir, "cannot create the folder: " + error.message());
+  if (!fs::is_directory(dir, error)) throw OutputError(dir, "not a folder");
+  // What this call wrote, to remove again if a later file fails: a run's
+  // files are all there or none of them (write_file_durably leaves no
+  // temporary behind itself).
+  std::vector<fs::path> written;
+  const auto write = [&](const char* name, const std::string& text) {
+    write_file_durably(dir / name, text);
+    written.push_back(dir / name);
+  };
+  try {
+    write("metrics.json", metrics_document(*record.metrics).dump(2) + "\n");
+    std::ostringstream csv;
+    // The joint count from the scenario, so that a run stopped before its first
+    // period still gets the full header.
+    const int dof = static_cast<int>(record.scenario->trajectory.start_q_rad.size());
+    write_timeseries_csv(*record.samples, dof, csv_every, &csv, record.tracks);
+    write("timeseries.csv", csv.str());
+    write("junit.xml", junit_xml(record));
+    write("report.html", report_html(record));
+  } catch (const OutputError&) {
+    std::error_code ignored;
+    for (const fs::path& file : written) fs::remove(file, ignored);
+    if (!folder_existed) fs::remove(dir, ignored);  // only when empty: nothing of anyone else's
+    throw;
+  }
 }
 
 }  // namespace seabed

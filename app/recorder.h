@@ -54,9 +54,11 @@ void write_timeseries_csv(const std::vector<Sample>& samples, int dof, int every
 // failing with "measured X, expected OP Y".
 std::string junit_xml(const RunRecord& record);
 
-// Writes the four files into `dir` (created if needed), each through a
-// temporary file renamed into place. Throws InputError naming --out when the
-// folder or a file cannot be written.
+// Writes the four files into `dir` (created if needed), each with
+// write_file_durably (app/output_file.h). All four or none: when one cannot be
+// written, the ones this call already wrote are removed (and `dir`, if this
+// call created it and it is empty), and OutputError names the file and the
+// reason (the CLI exits 2).
 void write_run_files(const RunRecord& record, const std::filesystem::path& dir, int csv_every);
 
 // Text for XML and HTML: & < > " ' escaped, and characters XML 1.0 cannot

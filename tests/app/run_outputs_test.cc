@@ -7,10 +7,12 @@
 #include <sys/mount.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -101,6 +103,59 @@ TEST_F(RunOutputs, ADivergingPeriodLeavesNoNanAndTheMetricsCoverTheTimeBeforeIt)
   // The metrics say over what time they were computed: up to the last recorded period.
   EXPECT_DOUBLE_EQ(m["sim_time_s"].get<double>(), last_row_t_s);
   for (const auto& e : m["joint_error_rms_rad"]) EXPECT_TRUE(e.is_number()) << m["joint_error_rms_rad"];
+}
+
+// The last file cannot be renamed into place (report.html is a folder there):
+// the three files this run wrote before it are removed, no temporary is left,
+// and the run exits 2 naming the file and the reason.
+TEST_F(RunOutputs, ARunThatCannotWriteItsLastFileRemovesTheOnesItWrote) {
+  const fs::path out = dir_ / "o";
+  fs::create_directories(out / "report.html");
+  const testing::CliResult r = run(out);
+  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find("cannot write " + (out / "report.html").string() + ": Is a directory"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.out.find("wrote"), std::string::npos) << r.out;
+  // Only the folder that was there before.
+  EXPECT_EQ(names_in(out), std::vector<std::string>{"report.html"});
+  EXPECT_TRUE(fs::is_directory(out / "report.html"));
+}
+
+// A full disk: a 64 KiB tmpfs holds metrics.json but not the time series. Needs
+// the right to mount (root, or a user namespace); skipped otherwise.
+TEST_F(RunOutputs, ARunOnAFullDiskRemovesWhatItWroteAndExitsTwo) {
+  const fs::path disk = dir_ / "disk";
+  fs::create_directories(disk);
+  if (::mount("tmpfs", disk.c_str(), "tmpfs", 0, "size=64k") != 0)
+    GTEST_SKIP() << "cannot mount a tmpfs here: " << std::strerror(errno);
+  const fs::path out = disk / "o";
+  const testing::CliResult r = run(out);
+  const std::vector<std::string> left = names_in(disk);
+  const std::vector<std::string> left_in_out = names_in(out);
+  ::umount(disk.c_str());
+  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find("cannot write " + (out / "timeseries.csv").string() + ": No space left on device"),
+            std::string::npos)
+      << r.err;
+  // The folder this run made is gone too, with the metrics.json it held.
+  EXPECT_TRUE(left.empty()) << left.size() << " entries left, e.g. " << (left.empty() ? "" : left.front());
+  EXPECT_TRUE(left_in_out.empty()) << (left_in_out.empty() ? "" : left_in_out.front());
+}
+
+// A folder that was there before the run stays, with files of other runs.
+TEST_F(RunOutputs, AFailedWriteLeavesOtherFilesInTheFolderAlone) {
+  const fs::path out = dir_ / "o";
+  fs::create_directories(out / "report.html");
+  testing::CliResult r;
+  {
+    std::ofstream(out / "notes.txt") << "mine\n";
+  }
+  r = run(out);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  std::vector<std::string> names = names_in(out);
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"notes.txt", "report.html"}));
+  EXPECT_EQ(testing::read_file(out / "notes.txt"), "mine\n");
 }
 
 }  // namespace
