@@ -21,6 +21,7 @@
 #include "app/run_command.h"
 #include "app/scenario_loader.h"
 #include "app/sweep.h"
+#include "app/text_format.h"
 #include "description/input_error.h"
 #include "engine/plant.h"
 #include "web/serve_command.h"
@@ -59,6 +60,11 @@ int run_hold(const HoldOptions& options) {
   MotorCommand command;
   command.motor_torque_Nm = plant.truth().tau_el_Nm.cwiseQuotient(robot.reduction());
   const Eigen::Vector3d tool_start = plant.truth().tool_pose.translation();
+  // Zero periods would print a summary of nothing.
+  if (!(options.duration_s >= config.control_period_s))
+    throw InputError("", "--duration",
+                     printf_string("expected at least one control period (%g s), got %g s", config.control_period_s,
+                                   options.duration_s));
   const int periods = static_cast<int>(options.duration_s / config.control_period_s + 0.5);
   const auto wall_start = std::chrono::steady_clock::now();
   double max_contact_N = 0.0;

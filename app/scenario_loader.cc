@@ -216,22 +216,40 @@ struct Range {
   bool hi_open = false;
   std::string what;  // "a duration"
   std::string unit;  // "s"
+  bool or_zero = false;  // 0 is allowed too (it means "off", "fixed", "rigid")
 
   bool contains(double x) const {
+    if (or_zero && x == 0.0) return true;
     return std::isfinite(x) && (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
   }
   std::string expected() const {
-    return what + " in " + (lo_open ? "(" : "[") + format_number(lo) + ", " + format_number(hi) +
-           (hi_open ? ")" : "]") + (unit.empty() ? "" : " " + unit);
+    return (or_zero ? "0 or " : "") + what + " in " + (lo_open ? "(" : "[") + format_number(lo) + ", " +
+           format_number(hi) + (hi_open ? ")" : "]") + (unit.empty() ? "" : " " + unit);
   }
 };
 
 Range closed(double lo, double hi, std::string what, std::string unit) {
   return {lo, hi, false, false, std::move(what), std::move(unit)};
 }
-Range left_open(double lo, double hi, std::string what, std::string unit) {
-  return {lo, hi, true, false, std::move(what), std::move(unit)};
+// Positive quantities take a physical lower bound, not just "> 0": a value
+// that passes "> 0" but is no physical size (1e-300 kg) made the plant diverge
+// in its first period or divided to infinity. Each use says why its bound.
+Range at_least(double lo, double hi, std::string what, std::string unit) {
+  return closed(lo, hi, std::move(what), std::move(unit));
 }
+// 0 (off, fixed, rigid) or within [lo, hi].
+Range zero_or(double lo, double hi, std::string what, std::string unit) {
+  Range r = closed(lo, hi, std::move(what), std::move(unit));
+  r.or_zero = true;
+  return r;
+}
+
+// Lower bounds of lengths, in m: 0.1 mm, far below any obstacle, phantom or
+// tolerance of a table-top arm, and far above Bullet's collision margin noise.
+constexpr double kMinLength_m = 1e-4;
+// A body lighter than 1 g next to links of about 1 kg makes the contact
+// problem stiff beyond what the solver converges on at the substep.
+constexpr double kMinMass_kg = 1e-3;
 
 // What the loader knows while it works: the file (for messages and relative
 // paths) and what the overrides set (for messages, and the per-joint elements
@@ -698,16 +716,16 @@ ObstacleSpec obstacle(const Node& node) {
       node[key].fail(std::string("\"") + key + "\" is not a key of a " + shape + " obstacle (a " +
                      shape + " takes " + join(own, ", ") + ")");
   }
-  const Range size = left_open(0.0, 100.0, "a length", "m");
+  const Range size = at_least(kMinLength_m, 100.0, "a length", "m");
   switch (o.shape) {
     case ObstacleSpec::Shape::kBox:
-      o.box_size_m = node["size_m"].vector3(left_open(0.0, 100.0, "an edge length", "m"));
+      o.box_size_m = node["size_m"].vector3(at_least(kMinLength_m, 100.0, "an edge length", "m"));
       break;
     case ObstacleSpec::Shape::kSphere:
-      o.radius_m = node["radius_m"].number(left_open(0.0, 100.0, "a radius", "m"));
+      o.radius_m = node["radius_m"].number(at_least(kMinLength_m, 100.0, "a radius", "m"));
       break;
     case ObstacleSpec::Shape::kCylinder:
-      o.radius_m = node["radius_m"].number(left_open(0.0, 100.0, "a radius", "m"));
+      o.radius_m = node["radius_m"].number(at_least(kMinLength_m, 100.0, "a radius", "m"));
       o.length_m = node["length_m"].number(size);
       break;
     case ObstacleSpec::Shape::kMesh: {
@@ -715,7 +733,8 @@ ObstacleSpec obstacle(const Node& node) {
       o.mesh_path = resolve_path(
           mesh, mesh.nonempty_string("the path of a mesh file (OBJ, STL, ...)"), "mesh file");
       o.mesh_scale = node["scale"].vector3_or(Eigen::Vector3d::Ones(),
-                                              left_open(0.0, 1000.0, "a scale factor", ""));
+                                              // 1/1000: a metre mesh down to a millimetre one
+                                              at_least(1e-3, 1000.0, "a scale factor", ""));
       try {
         load_triangle_mesh(o.mesh_path, o.mesh_scale);
       } catch (const InputError& error) {
@@ -737,7 +756,7 @@ ObstacleSpec obstacle(const Node& node) {
                      Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
                         .toRotationMatrix();
   o.mass_kg =
-      node["mass_kg"].number_or(0.0, closed(0.0, 1000.0, "a mass (0: fixed in the world)", "kg"));
+      node["mass_kg"].number_or(0.0, zero_or(kMinMass_kg, 1000.0, "a mass (0: fixed in the world)", "kg"));
   const Node material = node["material"];
   material.expect_object(
       "an object with friction, restitution, stiffness_N_per_m, damping_Ns_per_m");
@@ -747,7 +766,8 @@ ObstacleSpec obstacle(const Node& node) {
   o.material.restitution = material["restitution"].number_or(
       d.restitution, closed(0.0, 1.0, "a restitution coefficient", ""));
   o.material.stiffness_N_per_m = material["stiffness_N_per_m"].number_or(
-      d.stiffness_N_per_m, closed(0.0, 1e9, "a contact stiffness (0: rigid)", "N/m"));
+      // 1 N/m: softer is no contact at all (a 1 kg body sinks 10 m under gravity).
+      d.stiffness_N_per_m, zero_or(1.0, 1e9, "a contact stiffness (0: rigid)", "N/m"));
   o.material.damping_Ns_per_m = material["damping_Ns_per_m"].number_or(
       d.damping_Ns_per_m, closed(0.0, 1e7, "a contact damping", "Ns/m"));
   return o;
@@ -772,12 +792,14 @@ PhantomSpec phantom(const Node& node, ObstacleSpec* obstacle) {
   if (m != "free" && m != "clamped") mode.fail_expected("\"free\" or \"clamped\"");
   p.clamped = m == "clamped";
   p.contact_area_cm2 =
-      node["contact_area_cm2"].number(left_open(0.0, 1e4, "a contact area", "cm^2"));
+      // 0.01 cm^2 (1 mm^2): ISO/TS 15066 pressures are measured over areas of
+      // about 1 cm^2; a smaller area makes the pressure a division by nothing.
+      node["contact_area_cm2"].number(at_least(0.01, 1e4, "a contact area", "cm^2"));
   p.stiffness_N_per_m = p.region.spring_constant_N_per_m;
 
   obstacle->name = p.name;
   obstacle->shape = ObstacleSpec::Shape::kSphere;
-  obstacle->radius_m = node["radius_m"].number(left_open(0.0, 1.0, "a radius", "m"));
+  obstacle->radius_m = node["radius_m"].number(at_least(kMinLength_m, 1.0, "a radius", "m"));
   obstacle->pose = Eigen::Isometry3d::Identity();
   obstacle->pose.translation() =
       node["position_m"].vector3(closed(-100.0, 100.0, "a coordinate", "m"));
@@ -954,11 +976,14 @@ void read_safety(const Node& node, Scenario* s) {
       "an object with enabled, margin, distance_m, deceleration_m_per_s2, tool_radius_m, phantoms, zones");
   SpeedLimitParams& p = s->speed_limit;
   p.enabled = limit["enabled"].boolean_or(p.enabled);
-  p.margin = limit["margin"].number_or(p.margin, left_open(0.0, 1.0, "a fraction of the permissible speed", ""));
+  p.margin = limit["margin"].number_or(p.margin, 
+      // 1 %: a smaller margin stops the arm near any zone (the speed allowed is ~0).
+      at_least(0.01, 1.0, "a fraction of the permissible speed", ""));
   p.distance_m = limit["distance_m"].number_or(
       p.distance_m, closed(0.0, 10.0, "the distance within which a zone counts", "m"));
   p.deceleration_m_per_s2 = limit["deceleration_m_per_s2"].number_or(
-      p.deceleration_m_per_s2, left_open(0.0, 100.0, "a braking deceleration", "m/s^2"));
+      // 0.01 m/s^2: the stopping distance v^2 / 2a of 0.25 m/s is 3 m then; below it, a division by nothing.
+      p.deceleration_m_per_s2, at_least(0.01, 100.0, "a braking deceleration", "m/s^2"));
   p.tool_radius_m = limit["tool_radius_m"].number_or(
       p.tool_radius_m, closed(0.0, 1.0, "the radius about the tool point that may strike", "m"));
   if (limit["phantoms"].boolean_or(true))
@@ -985,7 +1010,7 @@ void read_safety(const Node& node, Scenario* s) {
     const Eigen::Vector3d centre = zone["position_m"].vector3(closed(-100.0, 100.0, "a coordinate", "m"));
     const double radius = zone["radius_m"].number(closed(0.0, 10.0, "a radius", "m"));
     const double area = zone["contact_area_cm2"].number_or(
-        0.0, closed(0.0, 1e4, "a contact area (0: the force limit only)", "cm^2"));
+        0.0, zero_or(0.01, 1e4, "a contact area (0: the force limit only)", "cm^2"));  // as a phantom's
     p.zones.push_back(speed_limit_zone(name, *found, m == "clamped", centre, radius, area));
   }
   if (p.enabled && p.zones.empty())
@@ -998,7 +1023,9 @@ Waypoint waypoint(const Node& node, const RobotDescription& robot) {
   Waypoint w;
   w.name = node["name"].string_or("", "a waypoint name");
   w.duration_s =
-      node["duration_s"].number_or(w.duration_s, left_open(0.0, 3600.0, "a duration", "s"));
+      // 1 ms, the default control period: a shorter segment is over before the
+      // controller has seen it, and its planned velocity divides by nothing.
+      node["duration_s"].number_or(w.duration_s, at_least(1e-3, 3600.0, "a duration", "s"));
   const bool joint = node["q_deg"].present();
   const bool cartesian = node["position_m"].present();
   if (joint && cartesian)
@@ -1022,7 +1049,8 @@ Waypoint waypoint(const Node& node, const RobotDescription& robot) {
   }
   w.stop = node["stop"].boolean_or(w.stop);
   w.tolerance_m =
-      node["tolerance_m"].number_or(w.tolerance_m, left_open(0.0, 1.0, "a tolerance", "m"));
+      // 1 um: below it no gate opens (the encoders resolve about 0.1 mrad, ~50 um at the tool).
+      node["tolerance_m"].number_or(w.tolerance_m, at_least(1e-6, 1.0, "a tolerance", "m"));
   w.dwell_s = node["dwell_s"].number_or(w.dwell_s, closed(0.0, 3600.0, "a dwell time", "s"));
   return w;
 }
@@ -1132,7 +1160,8 @@ void read_control(const Node& node, int dof, Scenario* s) {
     *x = gains[key].number_or(*x, range);
   };
   const Range filter = closed(0.0, 10.0, "a filter time constant", "s");
-  const Range rate = left_open(0.0, 1e4, "an observer gain", "1/s");
+  // 0.01/s: a 100 s time constant, longer than any run; below it the observer is off in all but name.
+  const Range rate = at_least(0.01, 1e4, "an observer gain", "1/s");
   scalar("integral_zone_m", &g.integral_zone_m, closed(0.0, 1.0, "a distance", "m"));
   scalar("integral_limit_Nm", &g.integral_limit_Nm, closed(0.0, 1000.0, "a torque", "Nm"));
   scalar("velocity_filter_s", &g.velocity_filter_s, filter);
@@ -1142,7 +1171,8 @@ void read_control(const Node& node, int dof, Scenario* s) {
   scalar("friction_observer_L_per_s", &g.friction_observer_L_per_s, rate);
   scalar("momentum_observer_gain_per_s", &g.momentum_observer_gain_per_s, rate);
   scalar("friction_ff_velocity_rad_per_s", &g.friction_ff_velocity_rad_per_s,
-         left_open(0.0, 10.0, "a smoothing velocity", "rad/s"));
+         // 1e-4 rad/s: below the velocity the filters resolve; tanh(v / tiny) is a sign flipping at noise.
+         at_least(1e-4, 10.0, "a smoothing velocity", "rad/s"));
 }
 
 void read_model_errors(const Node& node, int dof, Scenario* s) {
@@ -1150,7 +1180,11 @@ void read_model_errors(const Node& node, int dof, Scenario* s) {
   ModelErrors& m = s->controller.model_errors;
   m.motor_offset_deg = node["motor_offset_deg"].per_joint(
       m.motor_offset_deg, closed(-180.0, 180.0, "an offset", "deg"), dof, /*keep_single=*/true);
-  const Range scale = left_open(0.0, 10.0, "a scale factor", "");
+  // [0.1, 10]: a model 10 times off either way is well past the paper's
+  // robustness study (0.5 to 2, docs/safety.md) and any identification error;
+  // a scale of 1e-300 is no model of this robot (its reduction or stiffness
+  // ~0: the first command is infinite).
+  const Range scale = at_least(0.1, 10.0, "a scale factor", "");
   m.gravity_scale = node["gravity_scale"].number_or(m.gravity_scale, scale);
   m.stiffness_scale = node["stiffness_scale"].number_or(m.stiffness_scale, scale);
   m.transmission_scale = node["transmission_scale"].number_or(m.transmission_scale, scale);
@@ -1260,7 +1294,8 @@ Scenario convert(const Context& context, const Json& document) {
     robot_node.fail(std::string("cannot load the robot description: ") + error.what());
   }
   const int dof = robot.dof();
-  s.duration_s = root["duration_s"].number(left_open(0.0, 3600.0, "a duration", "s"));
+  // The lower bound is one control period, checked below once the period is known.
+  s.duration_s = root["duration_s"].number(at_least(1e-4, 3600.0, "a duration", "s"));
 
   const Node physics = root["physics"];
   physics.expect_object("an object with control_period_s, substeps, gravity_m_per_s2");
@@ -1272,6 +1307,10 @@ Scenario convert(const Context& context, const Json& document) {
       s.gravity_m_per_s2, closed(-100.0, 100.0, "an acceleration", "m/s^2"));
   s.spring_stiffness_scale = physics["spring_stiffness_scale"].number_or(
       s.spring_stiffness_scale, closed(0.01, 1000.0, "a scale factor of the pulley springs", ""));
+  // A run shorter than one period runs none and would report on nothing.
+  if (s.duration_s < s.control_period_s)
+    root["duration_s"].fail("expected a run of at least one control period (" + format_number(s.control_period_s) +
+                            " s, physics.control_period_s), got " + format_number(s.duration_s) + " s");
 
   read_world(root["world"], robot, &s);
   read_trajectory(root["trajectory"], robot, &s);

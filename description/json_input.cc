@@ -1,6 +1,8 @@
 #include "description/json_input.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <set>
 #include <utility>
 #include <vector>
@@ -54,6 +56,7 @@ struct Stop {
   JsonInputError::Kind kind;
   std::string pointer;
   std::string key;
+  double value = 0.0;  // kSubnormal: the number
 };
 
 // Tracks where the parser is (a JSON pointer) to name a repeated key or the
@@ -83,6 +86,11 @@ class Checks {
         element_done();
         break;
       case Event::value:
+        // A subnormal double (below 2.2e-308 in magnitude, not 0) is no
+        // physical quantity; as a mass, a scale or an area it passed "> 0"
+        // checks and then diverged or divided to infinity.
+        if (parsed.is_number_float() && std::fpclassify(parsed.template get<double>()) == FP_SUBNORMAL)
+          throw Stop{JsonInputError::Kind::kSubnormal, pointer(), {}, parsed.template get<double>()};
         element_done();
         break;
     }
@@ -136,6 +144,13 @@ Json parse_json_input(const std::string& text, bool comments) {
   try {
     return Json::parse(text, Checks<Json>(), /*allow_exceptions=*/true, comments);
   } catch (const Stop& stop) {
+    if (stop.kind == Kind::kSubnormal) {
+      char number[32];
+      std::snprintf(number, sizeof number, "%g", stop.value);
+      throw JsonInputError(stop.kind, shorten(stop.pointer),
+                           std::string("expected 0 or a number of magnitude at least 2.2e-308, got the subnormal ") +
+                               number + " (no physical quantity is that small: a typo for 0, or a wrong unit?)");
+    }
     if (stop.kind == Kind::kDuplicateKey)
       throw JsonInputError(stop.kind, shorten(stop.pointer),
                            "duplicate key \"" + stop.key.substr(0, 80) + "\" (each key may appear once)");

@@ -7,7 +7,9 @@
 //    recursive copies and walks of the parsed tree), and stops at once, so a
 //    10-million-level text costs no more than a 64-level one;
 //  - a key that appears twice in one object (nlohmann keeps the last one
-//    without a word, so the first would be silently ignored).
+//    without a word, so the first would be silently ignored);
+//  - a subnormal number (1e-320: not 0, yet below the smallest normal
+//    double), which no physical quantity is and which passed "> 0" checks.
 // Both are found during the parse (nlohmann's callback), which keeps a JSON
 // pointer of where it is to name the place.
 
@@ -23,11 +25,12 @@ namespace seabed {
 // Scenario files nest 5 deep; 64 leaves room for any hand-written input.
 inline constexpr int kMaxJsonDepth = 64;
 
-// What was wrong and where: `field` is a JSON pointer (depth, duplicate key)
+// What was wrong and where: `field` is a JSON pointer (depth, duplicate key,
+// subnormal number)
 // or "line L, column C" (syntax, number overflow); `problem` says what.
 class JsonInputError : public std::runtime_error {
  public:
-  enum class Kind { kSyntax, kTooDeep, kDuplicateKey, kNumberOverflow };
+  enum class Kind { kSyntax, kTooDeep, kDuplicateKey, kNumberOverflow, kSubnormal };
   JsonInputError(Kind kind, std::string field, std::string problem);
 
   Kind kind() const { return kind_; }

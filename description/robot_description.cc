@@ -20,6 +20,19 @@ namespace {
 
 using nlohmann::json;
 
+// Physical lower bounds of the description's positive quantities, not just
+// "> 0": a link of 1e-300 kg validated and then diverged in the first period.
+// 1 g next to links of about 1 kg; 1e-9 kg m^2, a 1 g bead of 1 mm radius;
+// 0.1 mm for a collision shape; 1e-3 rad/s for a velocity limit (0.06 deg/s).
+constexpr double kMinLinkMass_kg = 1e-3;
+constexpr double kMinPrincipalInertia_kgm2 = 1e-9;
+constexpr double kMinShapeLength_m = 1e-4;
+constexpr double kMinVelocityLimit_rad_per_s = 1e-3;
+constexpr double kMinSpringConstant_N_per_m = 1.0;
+
+// Finite and not subnormal (1e-320 is a typo or a unit error, never a value).
+bool normal_or_zero(double x) { return std::isfinite(x) && std::fpclassify(x) != FP_SUBNORMAL; }
+
 Eigen::Isometry3d to_isometry(const urdf::Pose& pose) {
   Eigen::Isometry3d iso = Eigen::Isometry3d::Identity();
   iso.translation() = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
@@ -38,6 +51,13 @@ class UrdfReader {
     throw InputError(path_.string(), element, problem);
   }
 
+  void check_pose(const urdf::Pose& pose, const std::string& element) const {
+    const double values[] = {pose.position.x, pose.position.y, pose.position.z,
+                             pose.rotation.x, pose.rotation.y, pose.rotation.z, pose.rotation.w};
+    for (const double v : values)
+      if (!normal_or_zero(v)) fail(element + "/origin", "expected finite numbers, 0 or at least 2.2e-308 in magnitude");
+  }
+
   Geometry geometry(const urdf::GeometrySharedPtr& geometry, const urdf::Pose& origin,
                     const std::string& element) const {
     if (!geometry) fail(element, "has no <geometry>");
@@ -48,8 +68,8 @@ class UrdfReader {
         const auto& box = dynamic_cast<const urdf::Box&>(*geometry);
         out.kind = Geometry::Kind::kBox;
         out.box_size_m = Eigen::Vector3d(box.dim.x, box.dim.y, box.dim.z);
-        if ((out.box_size_m.array() <= 0.0).any() || !out.box_size_m.allFinite())
-          fail(element + "/box", "size must be three positive numbers");
+        if ((out.box_size_m.array() < kMinShapeLength_m).any() || !out.box_size_m.allFinite())
+          fail(element + "/box", "size must be three lengths of at least 0.0001 m");
         break;
       }
       case urdf::Geometry::CYLINDER: {
@@ -57,15 +77,17 @@ class UrdfReader {
         out.kind = Geometry::Kind::kCylinder;
         out.radius_m = cylinder.radius;
         out.length_m = cylinder.length;
-        if (!(out.radius_m > 0.0) || !(out.length_m > 0.0))
-          fail(element + "/cylinder", "radius and length must be positive");
+        if (!(out.radius_m >= kMinShapeLength_m) || !(out.length_m >= kMinShapeLength_m) ||
+            !std::isfinite(out.radius_m + out.length_m))
+          fail(element + "/cylinder", "radius and length must be at least 0.0001 m");
         break;
       }
       case urdf::Geometry::SPHERE: {
         const auto& sphere = dynamic_cast<const urdf::Sphere&>(*geometry);
         out.kind = Geometry::Kind::kSphere;
         out.radius_m = sphere.radius;
-        if (!(out.radius_m > 0.0)) fail(element + "/sphere", "radius must be positive");
+        if (!(out.radius_m >= kMinShapeLength_m) || !std::isfinite(out.radius_m))
+          fail(element + "/sphere", "radius must be at least 0.0001 m");
         break;
       }
       case urdf::Geometry::MESH: {
@@ -80,8 +102,8 @@ class UrdfReader {
           fail(element + "/mesh", "mesh file '" + out.mesh_path.string() + "' " +
                                       (user_file_missing(out.mesh_path) ? "does not exist" : problem));
         out.mesh_scale = Eigen::Vector3d(mesh.scale.x, mesh.scale.y, mesh.scale.z);
-        if ((out.mesh_scale.array() <= 0.0).any())
-          fail(element + "/mesh", "scale must be positive");
+        if ((out.mesh_scale.array() < 1e-3).any() || !out.mesh_scale.allFinite())
+          fail(element + "/mesh", "scale must be at least 0.001 (a metre mesh down to a millimetre one)");
         break;
       }
       default:
@@ -97,20 +119,24 @@ class UrdfReader {
     if (link.inertial) {
       const urdf::Inertial& inertial = *link.inertial;
       out.mass_kg = inertial.mass;
-      if (!std::isfinite(out.mass_kg) || out.mass_kg <= 0.0)
-        fail(element + "/inertial/mass",
-             "mass must be a positive number of kg, got " + std::to_string(out.mass_kg));
+      if (!std::isfinite(out.mass_kg) || out.mass_kg < kMinLinkMass_kg) {
+        std::ostringstream got;
+        got << out.mass_kg;
+        fail(element + "/inertial/mass", "mass must be at least 0.001 kg, got " + got.str() + " kg");
+      }
+      check_pose(inertial.origin, element + "/inertial");
       const Eigen::Isometry3d origin = to_isometry(inertial.origin);
       Eigen::Matrix3d inertia;
       inertia << inertial.ixx, inertial.ixy, inertial.ixz, inertial.ixy, inertial.iyy,
           inertial.iyz, inertial.ixz, inertial.iyz, inertial.izz;
-      if (!inertia.allFinite()) fail(element + "/inertial/inertia", "values must be finite");
+      if (!inertia.unaryExpr([](double v) { return normal_or_zero(v) ? 0.0 : 1.0; }).isZero())
+        fail(element + "/inertial/inertia", "values must be finite, 0 or at least 2.2e-308 in magnitude (not subnormal)");
       const Eigen::Vector3d principal =
           Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(inertia, Eigen::EigenvaluesOnly)
               .eigenvalues();
-      if (principal.minCoeff() <= 0.0)
+      if (principal.minCoeff() < kMinPrincipalInertia_kgm2)
         fail(element + "/inertial/inertia",
-             "inertia must be positive definite (principal moments " +
+             "inertia must be positive definite with principal moments of at least 1e-9 kg m^2 (principal moments " +
                  std::to_string(principal(0)) + ", " + std::to_string(principal(1)) + ", " +
                  std::to_string(principal(2)) + " kg m^2)");
       // Any real body satisfies the triangle inequality on its principal moments.
@@ -217,9 +243,10 @@ DriveDescription read_drive(const DrivesReader& reader, const json& entry,
     reader.fail(pointer + "/spring_stiffness_N_per_m", "expected [k1, k2] in N/m");
   drive.spring_k1_N_per_m = springs[0].get<double>();
   drive.spring_k2_N_per_m = springs[1].get<double>();
-  if (!(drive.spring_k1_N_per_m > 0.0) || !(drive.spring_k2_N_per_m > 0.0) ||
+  if (!(drive.spring_k1_N_per_m >= kMinSpringConstant_N_per_m) ||
+      !(drive.spring_k2_N_per_m >= kMinSpringConstant_N_per_m) ||
       !std::isfinite(drive.spring_k1_N_per_m + drive.spring_k2_N_per_m))
-    reader.fail(pointer + "/spring_stiffness_N_per_m", "spring constants must be positive");
+    reader.fail(pointer + "/spring_stiffness_N_per_m", "spring constants must be at least 1 N/m");
   drive.spring_radius_m = reader.number(entry, pointer, "spring_radius_m", 1e-4, 1.0);
   drive.stiffness_Nm_per_rad = drive.spring_radius_m * drive.spring_radius_m *
                                (drive.spring_k1_N_per_m + drive.spring_k2_N_per_m);
@@ -358,15 +385,20 @@ RobotDescription load_robot_description(const std::filesystem::path& urdf_path) 
       out.upper_rad = joint.limits->upper;
       if (!(out.lower_rad < out.upper_rad))
         reader.fail(element + "/limit", "lower must be below upper");
+      if (!normal_or_zero(out.lower_rad) || !normal_or_zero(out.upper_rad) || !normal_or_zero(joint.limits->effort))
+        reader.fail(element + "/limit", "lower, upper and effort must be finite, 0 or at least 2.2e-308 in magnitude");
       out.velocity_limit_rad_per_s = joint.limits->velocity;
-      if (!(out.velocity_limit_rad_per_s > 0.0))
-        reader.fail(element + "/limit", "velocity must be positive");
+      if (!(out.velocity_limit_rad_per_s >= kMinVelocityLimit_rad_per_s) ||
+          !std::isfinite(out.velocity_limit_rad_per_s))
+        reader.fail(element + "/limit", "velocity must be at least 0.001 rad/s");
+      reader.check_pose(joint.parent_to_joint_origin_transform, element);
       robot.joints.push_back(out);
       robot.links.push_back(reader.link(*child, true));
       pending = Eigen::Isometry3d::Identity();
       if (static_cast<int>(robot.joints.size()) > kMaxDof)
         reader.fail(element, "more than " + std::to_string(kMaxDof) + " joints");
     } else if (joint.type == urdf::Joint::FIXED) {
+      reader.check_pose(joint.parent_to_joint_origin_transform, element);
       if (child->inertial && child->inertial->mass > 0.0)
         reader.fail(element, "a fixed joint may only lead to a massless frame (merge link '" +
                                  child->name + "' into its parent)");

@@ -94,33 +94,37 @@ std::string SupervisorParams::validate(int dof) const {
   if (joint_contact_threshold_Nm.size() == 0 || joint_collision_threshold_Nm.size() == 0)
     return completed(*this, dof).validate(dof);
   std::ostringstream why;
+  // Physical lower bounds, not just "> 0" (a threshold of 1e-300 N is a
+  // contact at every period's noise): 0.01 Nm and 0.1 N are below the
+  // estimates' noise on the BioRob (docs/safety.md) yet no denormal passes;
+  // 0.1 mm and 1 mm are below any release or retreat that moves the arm.
   const auto positive_levels = [dof](const JointVector& v) {
     if (v.size() != dof) return false;
     for (int i = 0; i < dof; ++i)
-      if (!std::isfinite(v(i)) || v(i) <= 0.0 || v(i) > 1000.0) return false;
+      if (!std::isfinite(v(i)) || v(i) < 0.01 || v(i) > 1000.0) return false;
     return true;
   };
-  if (!std::isfinite(contact_threshold_N) || contact_threshold_N <= 0.0 ||
+  if (!std::isfinite(contact_threshold_N) || contact_threshold_N < 0.1 ||
       contact_threshold_N > 1000.0)
-    why << "contact_threshold_N: expected a force in (0, 1000] N, got " << contact_threshold_N;
+    why << "contact_threshold_N: expected a force in [0.1, 1000] N, got " << contact_threshold_N;
   else if (!std::isfinite(hysteresis_N) || hysteresis_N < 0.0 ||
            hysteresis_N >= contact_threshold_N)
     why << "contact_hysteresis_N: expected a force in [0, contact_threshold_N), got "
         << hysteresis_N;
   else if (!std::isfinite(min_dwell_s) || min_dwell_s < 0.0 || min_dwell_s > 60.0)
     why << "contact_min_dwell_s: expected a time in [0, 60] s, got " << min_dwell_s;
-  else if (!std::isfinite(release_distance_m) || release_distance_m <= 0.0 ||
+  else if (!std::isfinite(release_distance_m) || release_distance_m < 1e-4 ||
            release_distance_m > 1.0)
-    why << "contact_release_distance_m: expected a distance in (0, 1] m, got "
+    why << "contact_release_distance_m: expected a distance in [0.0001, 1] m, got "
         << release_distance_m;
   else if (!std::isfinite(release_blend_s) || release_blend_s < 0.0 || release_blend_s > 10.0)
     why << "contact_release_blend_s: expected a time in [0, 10] s, got " << release_blend_s;
   else if (!positive_levels(joint_contact_threshold_Nm))
     why << "detector.joint_contact_threshold_Nm: expected " << dof
-        << " torques in (0, 1000] Nm, one per joint";
+        << " torques in [0.01, 1000] Nm, one per joint";
   else if (!positive_levels(joint_collision_threshold_Nm))
     why << "detector.joint_collision_threshold_Nm: expected " << dof
-        << " torques in (0, 1000] Nm, one per joint";
+        << " torques in [0.01, 1000] Nm, one per joint";
   else if ((joint_collision_threshold_Nm - joint_contact_threshold_Nm).minCoeff() < 0.0)
     why << "detector.joint_collision_threshold_Nm: expected each at least the joint's contact level";
   else if (!std::isfinite(highpass_time_constant_s) || highpass_time_constant_s < 0.01 ||
@@ -137,9 +141,9 @@ std::string SupervisorParams::validate(int dof) const {
     why << "detector.rearm_timeout_s: expected a time in [0.01, 60] s, got " << rearm_timeout_s;
   else if (!std::isfinite(tare_settle_s) || tare_settle_s < 0.0 || tare_settle_s > 60.0)
     why << "detector.tare_settle_s: expected a time in [0, 60] s, got " << tare_settle_s;
-  else if (!std::isfinite(retreat_distance_m) || retreat_distance_m <= 0.0 ||
+  else if (!std::isfinite(retreat_distance_m) || retreat_distance_m < 1e-3 ||
            retreat_distance_m > 0.3)
-    why << "reaction.retreat_distance_m: expected a distance in (0, 0.3] m, got "
+    why << "reaction.retreat_distance_m: expected a distance in [0.001, 0.3] m, got "
         << retreat_distance_m;
   else if (!std::isfinite(retreat_time_s) || retreat_time_s < 0.01 || retreat_time_s > 10.0)
     why << "reaction.retreat_time_s: expected a time in [0.01, 10] s, got " << retreat_time_s;

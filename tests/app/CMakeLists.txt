@@ -4,7 +4,7 @@
 pkg_check_modules(TINYXML REQUIRED IMPORTED_TARGET tinyxml)
 seabed_test(app_tests
   SOURCES scenario_loader_test.cc json_input_test.cc recorder_test.cc run_test.cc sweep_test.cc bench_test.cc cli_runner.cc
-    metrics_test.cc safety_recorder_test.cc session_test.cc output_file_test.cc input_paths_test.cc run_outputs_test.cc
+    metrics_test.cc safety_recorder_test.cc session_test.cc output_file_test.cc input_paths_test.cc run_outputs_test.cc physical_bounds_test.cc
     ${PROJECT_SOURCE_DIR}/tests/support/allocation_counter.cc
   LIBS seabed_app PkgConfig::TINYXML)
 target_include_directories(app_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)

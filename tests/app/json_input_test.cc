@@ -45,6 +45,18 @@ std::string load_error(const std::string& text, const std::vector<std::string>& 
 }
 
 // The deepest text still accepted: kMaxJsonDepth containers, the outer object one of them.
+TEST(JsonInput, RefusesASubnormalNumberNamingItsPointerAndKeepsZeroAndTheSmallestNormal) {
+  try {
+    parse_json_input<nlohmann::json>(R"({"a": [1, {"b": 1e-320}]})");
+    FAIL() << "parsed a subnormal number";
+  } catch (const JsonInputError& error) {
+    EXPECT_EQ(error.kind(), JsonInputError::Kind::kSubnormal);
+    EXPECT_EQ(error.field(), "/a/1/b");
+    EXPECT_NE(error.problem().find("subnormal"), std::string::npos) << error.problem();
+  }
+  EXPECT_NO_THROW(parse_json_input<nlohmann::json>(R"([0, 0.0, -0.0, 2.2250738585072014e-308, -1e-300])"));
+}
+
 TEST(ScenarioLoader, AcceptsSixtyFourLevelsOfNestingAndRefusesSixtyFiveNamingThePointer) {
   const std::string at_limit = load_error(minimal_named(nested(kMaxJsonDepth - 1)));
   EXPECT_EQ(at_limit.find("nested deeper"), std::string::npos) << at_limit;

@@ -651,7 +651,7 @@ TEST(ValidateCommand, RejectsBadOverridesWithExitCodeTwo) {
       {"control.treshold_N=5",
        "--set control.treshold_N=5: unknown key \"treshold_N\" in /control"},
       {"control.contact_threshold_N=0",
-       "/control/contact_threshold_N: expected a force in (0, 1000] N, got 0 "
+       "/control/contact_threshold_N: expected a force in [0.1, 1000] N, got 0 "
        "(set by --set control.contact_threshold_N=0)"},
       {"duration_s", "--set duration_s: expected path=value"},
   };
