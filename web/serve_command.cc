@@ -50,8 +50,10 @@ int ServeCommand::run() {
   options_.replay_dir = replay_;
   if (!replay_.empty() && !scenario_.empty())
     throw InputError("", "--replay", "serves a recorded run: give no SCENARIO with it");
-  if (!root_.empty() && !std::filesystem::is_directory(root_))
-    throw InputError(root_, "--root", "expected the project folder (with web/ and assets/)");
+  std::error_code error;  // a symlink loop or a name too long: said, not thrown
+  if (!root_.empty() && !std::filesystem::is_directory(root_, error))
+    throw InputError(root_, "--root",
+                     "expected the project folder (with web/ and assets/)" + (error ? ": " + error.message() : ""));
   options_.scenario = scenario_;
   InterruptGuard guard;
   Server server(options_);

@@ -161,5 +161,14 @@ TEST_F(InputPaths, HoldNamesARobotThatIsAFifo) {
       << r.err;
 }
 
+TEST_F(InputPaths, ServeNamesARootThatIsASymlinkLoop) {
+  fs::create_symlink(dir_ / "b", dir_ / "a");
+  fs::create_symlink(dir_ / "a", dir_ / "b");
+  const testing::CliResult r = seabed({"serve", "--root", (dir_ / "a").string(), "--port", "0"});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find((dir_ / "a").string() + ": --root: expected the project folder"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("Too many levels of symbolic links"), std::string::npos) << r.err;
+}
+
 }  // namespace
 }  // namespace seabed
