@@ -27,6 +27,7 @@
 #include "app/session.h"
 #include "app/text_format.h"
 #include "description/input_error.h"
+#include "description/user_file.h"
 #include "description/json_input.h"
 #include "web/web_assets.h"
 
@@ -40,22 +41,12 @@ using nlohmann::ordered_json;
 constexpr std::size_t kMaxRuns = 1000000;
 
 // What is wrong with `file` as a file to read, or "" when it is a regular
-// file; never throws (a symlink loop or an over-long name is a reason too).
-std::string unreadable_because(const fs::path& file) {
-  std::error_code error;
-  const fs::file_status status = fs::status(file, error);
-  if (error) return error == std::errc::no_such_file_or_directory ? "no such file" : error.message();
-  switch (status.type()) {
-    case fs::file_type::regular: return "";
-    case fs::file_type::directory: return "is a folder, not a file";
-    case fs::file_type::fifo: return "is a FIFO, not a regular file";
-    case fs::file_type::character:
-    case fs::file_type::block: return "is a device, not a regular file";
-    case fs::file_type::socket: return "is a socket, not a regular file";
-    default: return "is not a regular file";
-  }
-}
+// file (description/user_file.h: "no such file", "is a directory", "too many
+// levels of symbolic links", ...); never throws.
+std::string unreadable_because(const fs::path& file) { return user_file_problem(file); }
 
+// Sweep CSVs may be larger than the 64 MiB of an input file (a million runs
+// is about 200 MiB), so they are read here with a cap of their own.
 constexpr std::uintmax_t kMaxInputBytes = 256ull << 20;  // a sweep CSV of a million runs is ~200 MiB
 
 std::string read_text(const fs::path& file) {
@@ -111,10 +102,10 @@ fs::path resolve(const fs::path& sweep_file, const std::string& name) {
   }
   // Something that exists beside the sweep file but cannot be read is that
   // file's problem, not "not found".
-  if (beside_problem != "no such file") fail("(" + beside.string() + ") " + beside_problem);
+  if (!user_file_missing(beside)) fail("(" + beside.string() + ") " + beside_problem);
   const std::string root_problem = unreadable_because(root);
   if (root_problem.empty()) return root;
-  if (root_problem != "no such file") fail("(" + root.string() + ") " + root_problem);
+  if (!user_file_missing(root)) fail("(" + root.string() + ") " + root_problem);
   fail("not found: tried " + beside.string() + " (beside the sweep file) and " + root.string() +
        " (the project root)");
   return {};

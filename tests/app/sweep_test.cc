@@ -658,10 +658,10 @@ TEST_F(SweepCommand, AScenarioOrCsvThatIsNotAReadableFileIsNamedWithItsReason) {
   ASSERT_EQ(::mkfifo((dir_ / "fifo.json").c_str(), 0644), 0);
   const struct {
     std::string scenario, reason;
-  } cases[] = {{"loop_a.json", "Too many levels of symbolic links"},
-               {"folder.json", "is a folder, not a file"},
-               {"fifo.json", "is a FIFO, not a regular file"},
-               {std::string(5000, 'x') + ".json", "File name too long"}};
+  } cases[] = {{"loop_a.json", "too many levels of symbolic links"},
+               {"folder.json", "is a directory"},
+               {"fifo.json", "is not a regular file (a FIFO)"},
+               {std::string(5000, 'x') + ".json", "file name too long"}};
   for (const auto& c : cases) {
     const fs::path sweep = dir_ / "s.json";
     std::ofstream(sweep, std::ios::trunc) << R"({"scenario": ")" << c.scenario << R"(", "grid": {"duration_s": [1]}})";
@@ -680,7 +680,7 @@ TEST_F(SweepCommand, AScenarioOrCsvThatIsNotAReadableFileIsNamedWithItsReason) {
   const testing::CliResult r = seabed({"sweep", kGrid.string(), "--out", (dir_ / "c").string()});
   EXPECT_EQ(r.signal, 0);
   EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_NE(r.err.find("sweep.csv: Too many levels of symbolic links"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("sweep.csv: too many levels of symbolic links"), std::string::npos) << r.err;
 }
 
 }  // namespace
