@@ -83,3 +83,6 @@ endif()
 if(SEABED_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# Install rules and the Debian package (cpack -G DEB; docs/install.md).
+include(cmake/packaging.cmake)

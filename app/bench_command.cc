@@ -10,6 +10,7 @@
 #include "app/session.h"
 #include "app/text_format.h"
 #include "description/input_error.h"
+#include "description/resources.h"
 
 namespace seabed {
 namespace {
@@ -119,7 +120,7 @@ BenchFigures measure_bench(const BenchOptions& options) {
   if (options.repeats < 1) throw InputError("", "--repeats", "expected at least 1");
   if (options.sweep_runs < 0) throw InputError("", "--sweep-runs", "expected 0 or more");
   const std::filesystem::path file =
-      options.scenario.empty() ? std::filesystem::path(SEABED_SOURCE_ROOT) / "assets/scenarios/table_contact.json"
+      options.scenario.empty() ? resource_root() / "assets/scenarios/table_contact.json"
                                : options.scenario;
   const Scenario scenario = load_scenario(file, options.overrides);
 

@@ -23,13 +23,14 @@
 #include "app/sweep.h"
 #include "app/text_format.h"
 #include "description/input_error.h"
+#include "description/resources.h"
 #include "engine/plant.h"
 #include "web/serve_command.h"
 
 namespace {
 
 struct HoldOptions {
-  std::string robot = std::string(SEABED_SOURCE_ROOT) + "/assets/robots/biorob_x5/biorob_x5.urdf";
+  std::string robot = (seabed::resource_root() / "assets/robots/biorob_x5/biorob_x5.urdf").string();
   double duration_s = 5.0;
   int substeps = seabed::PlantConfig{}.substeps;
   std::vector<double> q_deg = {0.0, 45.0, 60.0, 30.0};
@@ -124,6 +125,15 @@ int run_validate(const ValidateOptions& options) {
 int main(int argc, char** argv) {
   CLI::App app{"seabed: a series-elastic arm testbed (Bullet, BioRob X5)"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", [] {
+    std::string data;
+    try {
+      data = seabed::resource_root().string();
+    } catch (const seabed::InputError& error) {
+      data = error.what();
+    }
+    return std::string("seabed ") + seabed::seabed_version() + " (data folder: " + data + ")";
+  });
   HoldOptions hold;
   CLI::App* hold_cmd = app.add_subcommand("hold", "Step the arm headless holding its start torque and print a summary");
   hold_cmd->add_option("--robot", hold.robot, "URDF of the robot (drive data beside it)");

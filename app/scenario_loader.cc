@@ -19,6 +19,7 @@
 #include "control/robot_model.h"
 #include "control/trajectory.h"
 #include "description/input_error.h"
+#include "description/resources.h"
 #include "description/json_input.h"
 #include "description/robot_description.h"
 #include "description/user_file.h"
@@ -653,7 +654,7 @@ fs::path resolve_path(const Node& node, const std::string& path, const std::stri
   }
   const fs::path folder = node.context().file().parent_path();
   const fs::path beside = normal((folder.empty() ? fs::path(".") : folder) / given);
-  const fs::path in_root = normal(fs::path(SEABED_SOURCE_ROOT) / given);
+  const fs::path in_root = normal(resource_root() / given);
   if (user_file_problem(beside).empty()) return beside;
   if (user_file_problem(in_root).empty()) return in_root;
   if (!user_file_missing(beside)) unusable(beside);

@@ -27,6 +27,7 @@
 #include "app/session.h"
 #include "app/text_format.h"
 #include "description/input_error.h"
+#include "description/resources.h"
 #include "description/user_file.h"
 #include "description/json_input.h"
 #include "web/web_assets.h"
@@ -93,7 +94,7 @@ fs::path resolve(const fs::path& sweep_file, const std::string& name) {
     return path;
   }
   const fs::path beside = (sweep_file.parent_path() / path).lexically_normal();
-  const fs::path root = (fs::path(SEABED_SOURCE_ROOT) / path).lexically_normal();
+  const fs::path root = (resource_root() / path).lexically_normal();
   const std::string beside_problem = unreadable_because(beside);
   if (beside_problem.empty()) {
     std::error_code error;

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "description/input_error.h"
+#include "description/resources.h"
 #include "description/user_file.h"
 #include "description/json_input.h"
 
@@ -158,7 +159,7 @@ BodyRegionTable load_body_region_table(const std::filesystem::path& file) {
 
 const std::filesystem::path& iso_ts_15066_path() {
   static const std::filesystem::path path =
-      std::filesystem::path(SEABED_SOURCE_ROOT) / "assets/safety/iso_ts_15066.json";
+      resource_root() / "assets/safety/iso_ts_15066.json";
   return path;
 }
 

@@ -14,6 +14,7 @@ packages=(
   liborocos-kdl-dev libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libspdlog-dev
   libtinyxml-dev python3-jsonschema chromium
   slurm-wlm munge  # the real batch test (scripts/slurm_local.sh)
+  python3-dev pybind11-dev python3-numpy python3-pytest  # the Python module and its tests
 )
 
 # Node.js and npm only if there is no npm yet (a machine may have a newer

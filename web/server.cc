@@ -23,6 +23,7 @@
 
 #include "app/scenario_loader.h"
 #include "description/input_error.h"
+#include "description/resources.h"
 #include "description/json_input.h"
 #include "web/browser_text.h"
 #include "web/messages.h"
@@ -218,7 +219,7 @@ struct Server::Impl {
 
   explicit Impl(ServeOptions o)
       : options(std::move(o)),
-        root(options.root.empty() ? fs::path(SEABED_SOURCE_ROOT) : options.root),
+        root(options.root.empty() ? resource_root() : options.root),
         files(root) {}
 
   Clock::time_point rate_now() const { return options.rate_clock ? options.rate_clock() : Clock::now(); }
@@ -340,7 +341,7 @@ struct Server::Impl {
 
   Json info(const std::string& host) const {
     Json i = {{"name", "seabed"},
-              {"version", "0.1.0"},
+              {"version", seabed_version()},
               {"mode", replay ? "replay" : "live"},
               {"websocket_url", "ws://" + host + ":" + std::to_string(ws_port) + "/"},
               {"websocket_port", ws_port},
