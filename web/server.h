@@ -37,6 +37,9 @@ struct ServeOptions {
   std::filesystem::path replay_dir;      // non-empty: replay mode
   int max_clients = 64;
   int rate_limit_per_s = 200;            // per WebSocket client and per HTTP address
+  // An HTTP request's line and headers must all arrive within this many
+  // milliseconds of its first byte (else 408 and the connection is closed).
+  int http_header_timeout_ms = 5000;
   // The rate limiter's clock (called from the I/O threads at once, so it must
   // be thread-safe); empty: std::chrono::steady_clock::now. Tests pass their
   // own to count refills exactly instead of racing the wall clock.
