@@ -68,7 +68,37 @@ std::vector<std::string>& server_folders() {
 
 void set_server_folders(std::vector<std::string> folders) { server_folders() = std::move(folders); }
 
-std::string for_clients(std::string_view text) { return strip_paths(text, server_folders()); }
+std::string clip_echo(std::string_view text, std::size_t max) {
+  if (text.size() <= max) return std::string(text);
+  std::size_t cut = max;
+  // Not inside a UTF-8 character: back to the byte that starts it.
+  while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;
+  return std::string(text.substr(0, cut)) + "...";
+}
+
+std::string bound_echoes(std::string_view text) {
+  constexpr std::size_t kRun = 80, kWhole = 1000;
+  std::string out;
+  out.reserve(std::min(text.size(), kWhole + 3));
+  std::size_t i = 0;
+  while (i < text.size() && out.size() < kWhole) {
+    if (std::isspace(static_cast<unsigned char>(text[i]))) {
+      out += text[i++];
+      continue;
+    }
+    std::size_t j = i;
+    while (j < text.size() && !std::isspace(static_cast<unsigned char>(text[j]))) ++j;
+    out += clip_echo(text.substr(i, j - i), kRun);
+    i = j;
+  }
+  if (i < text.size() || out.size() > kWhole) {
+    out = clip_echo(out, kWhole);
+    if (!out.ends_with("...")) out += "...";
+  }
+  return out;
+}
+
+std::string for_clients(std::string_view text) { return bound_echoes(strip_paths(text, server_folders())); }
 
 std::string strip_paths(std::string_view input, const std::vector<std::string>& folders) {
   const std::string text = drop_folders(std::string(input), folders);

@@ -8,6 +8,7 @@
 // home folder) are dropped wherever they appear, also when no file name
 // follows them.
 
+#include <cstddef>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -28,7 +29,18 @@ std::string strip_paths(std::string_view text, const std::vector<std::string>& f
 // and clients exist, and only read after that.
 void set_server_folders(std::vector<std::string> folders);
 
-// An error text as a client may see it: strip_paths with the server's folders.
+// What a client sent, as an error text or a log line may repeat it: at
+// most `max` bytes, cut between UTF-8 characters, then "..." when cut.
+std::string clip_echo(std::string_view text, std::size_t max = 80);
+
+// A text bounded for a client or a log: each run of more than 80
+// non-blank bytes (an echoed value, path or name) cut by clip_echo, and
+// the whole at most 1000 bytes. The scenario loader's messages repeat a
+// --set value in full; a client can send 64 KiB of one.
+std::string bound_echoes(std::string_view text);
+
+// An error text as a client may see it: strip_paths with the server's
+// folders, then bound_echoes.
 std::string for_clients(std::string_view text);
 
 }  // namespace seabed::web

@@ -52,11 +52,14 @@ using Reply = std::function<void(const Json&)>;
 
 Json refused(const std::string& message) { return {{"ok", false}, {"message", message}}; }
 
-std::string describe(const Json& value) {
-  std::string text = value.dump();
-  if (text.size() > 80) text = text.substr(0, 77) + "...";
-  return text;
-}
+// A client's value as an error text repeats it: at most 80 bytes (cut
+// between UTF-8 characters) and "...".
+std::string describe(const Json& value) { return clip_echo(value.dump(-1, ' ', false, Json::error_handler_t::replace)); }
+
+// Every text a client gets: invalid UTF-8 (a URL's %FF, decoded) becomes
+// U+FFFD instead of an exception.
+std::string to_text(const Json& message) { return message.dump(-1, ' ', false, Json::error_handler_t::replace); }
+
 
 bool finite_vector3(const Json& v, Eigen::Vector3d* out) {
   if (!v.is_array() || v.size() != 3) return false;
@@ -358,7 +361,7 @@ struct Server::Impl {
     }
     outbox_cv.notify_all();
   }
-  void broadcast(const Json& message) { post({0, message.dump(), false}); }
+  void broadcast(const Json& message) { post({0, to_text(message), false}); }
 
   // ---- the control worker ----
 
@@ -385,7 +388,7 @@ struct Server::Impl {
       } catch (const std::exception& e) {
         // A bug of ours, not bad input (that is answered inside the job):
         // keep serving, say what happened.
-        std::fprintf(stderr, "seabed serve: internal error in the control worker: %s\n", e.what());
+        std::fprintf(stderr, "seabed serve: internal error in the control worker: %s\n", bound_echoes(e.what()).c_str());
       }
     }
   }
@@ -416,12 +419,12 @@ struct Server::Impl {
     for (const auto& [path, value] : changes.items()) {
       if (path.empty() || path.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.") !=
                               std::string::npos)
-        return reply(refused("\"" + path + "\": expected a dotted parameter path, e.g. control.contact_threshold_N"));
+        return reply(refused("\"" + clip_echo(path) + "\": expected a dotted parameter path, e.g. control.contact_threshold_N"));
       const ParamKind kind = param_kind(path);
       if (kind == ParamKind::kServer) {
         const bool scale = path == "server.time_scale";
         if (!scale && path != "server.stream_hz")
-          return reply(refused(path + ": unknown server parameter: expected server.time_scale or server.stream_hz"));
+          return reply(refused(clip_echo(path) + ": unknown server parameter: expected server.time_scale or server.stream_hz"));
         const double lo = scale ? kMinTimeScale : kMinStreamHz, hi = scale ? kMaxTimeScale : kMaxStreamHz;
         if (!value.is_number() || !(value.get<double>() >= lo && value.get<double>() <= hi)) {
           std::ostringstream why;
@@ -616,7 +619,7 @@ struct Server::Impl {
     } else if (name == "record_stop") {
       c.kind = K::kRecordStop;
     } else {
-      return reply(refused("unknown command \"" + name + "\": expected one of " + kCommandNames));
+      return reply(refused("unknown command \"" + clip_echo(name) + "\": expected one of " + kCommandNames));
     }
     runner->submit(std::move(c));
   }
@@ -642,7 +645,7 @@ struct Server::Impl {
     clients.erase(id);
   }
 
-  void send_to(ClientId id, const Json& message) { post({id, message.dump(), false}); }
+  void send_to(ClientId id, const Json& message) { post({id, to_text(message), false}); }
 
   void on_message(ClientId client, const std::string& text) {
     {
@@ -720,7 +723,7 @@ struct Server::Impl {
       });
       return;
     }
-    send_to(client, error_message(id, "\"type\": unknown message type \"" + type +
+    send_to(client, error_message(id, "\"type\": unknown message type \"" + clip_echo(type) +
                                           "\": expected \"set\" or \"command\""));
   }
 
@@ -758,7 +761,7 @@ struct Server::Impl {
       for (ClientId id : targets) {
         // A hello is refused like any frame when the client's buffer is full
         // (the bound holds for everything); that client then has stale scene data.
-        if (ws->send(id, hello(id).dump()) == WsEndpoint::SendResult::kDropped) ++drops;
+        if (ws->send(id, to_text(hello(id))) == WsEndpoint::SendResult::kDropped) ++drops;
         std::lock_guard lock(clients_mutex);
         const auto it = clients.find(id);
         if (it != clients.end()) it->second.greeted = true;
@@ -855,7 +858,7 @@ struct Server::Impl {
 
   static void json_response(httplib::Response& res, int status, const Json& body) {
     res.status = status;
-    res.set_content(body.dump(), "application/json");
+    res.set_content(to_text(body), "application/json");
   }
   static void error_response(httplib::Response& res, int status, const std::string& message) {
     json_response(res, status, {{"error", for_clients(message)}});
@@ -980,19 +983,23 @@ struct Server::Impl {
         res.set_header("Set-Cookie", "seabed_token=" + options.token + "; Path=/; HttpOnly; SameSite=Strict");
       return httplib::Server::HandlerResponse::Unhandled;
     });
-    http.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {
-      std::string what = "internal error";
+    http.set_exception_handler([](const httplib::Request& req, httplib::Response& res, std::exception_ptr ep) {
+      // A bug of ours: the client is told no more than that (the text may
+      // name our files or repeat its input); the log says what it was.
+      std::string what = "unknown exception";
       try {
         std::rethrow_exception(ep);
       } catch (const std::exception& e) {
         what = e.what();
       } catch (...) {
       }
-      error_response(res, 500, what);
+      std::fprintf(stderr, "seabed serve: internal error answering %s %s: %s\n", req.method.c_str(),
+                   clip_echo(req.path).c_str(), bound_echoes(what).c_str());
+      error_response(res, 500, "internal error answering " + req.method + " " + clip_echo(req.path));
     });
     http.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
       if (!res.body.empty()) return;
-      if (res.status == 404) error_response(res, 404, "not found: " + req.path);
+      if (res.status == 404) error_response(res, 404, "not found: " + clip_echo(req.path));
       else if (res.status == 413) error_response(res, 413, "request body larger than 64 KiB");
       else error_response(res, res.status, "request refused");
     });
@@ -1059,13 +1066,13 @@ struct Server::Impl {
       res.status = 404;
       res.set_content(
           "<!doctype html><meta charset=utf-8><title>seabed serve</title>"
-          "<p>The viewer is not installed here (no web/viewer/index.html under " +
-              root.string() + "). The API is up: <a href=/api/info>/api/info</a>.</p>",
+          "<p>The viewer is not installed here (no web/viewer/index.html under the server's --root). "
+          "The API is up: <a href=/api/info>/api/info</a>.</p>",
           "text/html; charset=utf-8");
     });
     http.Get(R"(/(viewer|vendor|robots)/.*)", [this](const httplib::Request& req, httplib::Response& res) {
       const std::optional<fs::path> f = files.resolve(req.path);
-      if (!f) return error_response(res, 404, "not found: " + req.path);
+      if (!f) return error_response(res, 404, "not found: " + clip_echo(req.path));
       serve_file(*f, res);
     });
   }

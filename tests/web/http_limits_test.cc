@@ -212,7 +212,11 @@ TEST(HttpLimits, AnIdleHalfRequestIsAnsweredWith408AndClosedAfterTheHeaderTimeou
 TEST(HttpLimits, RefusesA1MBUrlWith414AndA1MBHeaderWith431AtOnceKeepingNothing) {
   LiveServer live;
   const int port = live.server->http_port();
+  // Built once, before the first figure: the client's own allocations of
+  // 1 MB strings in 8 threads would otherwise be most of the growth.
   const std::string big(1 << 20, 'a');
+  const std::string url_request = get_request("/api/info?x=" + big, port);
+  const std::string header_request = get_request("/api/info", port, "X-Big: " + big + "\r\n");
   // Warm up the workers and the allocator before the first figure.
   for (int i = 0; i < 8; ++i) round_trip(port, get_request("/healthz", port));
   const long before = rss_kib();
@@ -224,8 +228,7 @@ TEST(HttpLimits, RefusesA1MBUrlWith414AndA1MBHeaderWith431AtOnceKeepingNothing) 
     senders.emplace_back([&, t] {
       for (int i = 0; i < 5; ++i) {
         const bool url = (i + t) % 2 == 0;
-        const std::string request =
-            url ? get_request("/api/info?x=" + big, port) : get_request("/api/info", port, "X-Big: " + big + "\r\n");
+        const std::string& request = url ? url_request : header_request;
         const auto start = SteadyClock::now();
         const std::string answer = round_trip(port, request, 5000);
         const double took = ms_since(start);
@@ -304,7 +307,15 @@ TEST(HttpLimits, EchoesAtMost80CharactersOfWhatAClientSentInAnError) {
   const std::string long_text(20000, 'x');
   std::string accented;
   for (int i = 0; i < 5000; ++i) accented += "\xc3\xa9";  // é
-  const auto bounded = [](const std::string& text) { return text.size() < 400; };
+  // At most 80 bytes and "..." of any one echo, 1000 and "..." in all.
+  const auto bounded = [](const std::string& text) {
+    std::size_t run = 0;
+    for (const char c : text) {
+      run = c == ' ' ? 0 : run + 1;
+      if (run > 83) return false;
+    }
+    return text.size() <= 1003;
+  };
 
   const std::string answer = round_trip(port, get_request("/" + std::string(6000, 'y'), port));
   EXPECT_EQ(status_of(answer), 404);
