@@ -49,6 +49,7 @@ target_link_libraries(seabed_ws PRIVATE PkgConfig::HTTPLIB Threads::Threads seab
 
 add_library(seabed_server STATIC
   browser_text.cc
+  http_guard.cc
   messages.cc
   origin_policy.cc
   params.cc

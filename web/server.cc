@@ -33,7 +33,8 @@
 #include "web/ws_endpoint.h"
 
 // Last: <resolv.h>, which httplib brings, defines a macro _res that breaks Eigen.
-#include <httplib.h>
+#include "web/http_guard.h"
+
 
 namespace seabed::web {
 namespace fs = std::filesystem;
@@ -60,6 +61,13 @@ std::string describe(const Json& value) { return clip_echo(value.dump(-1, ' ', f
 // U+FFFD instead of an exception.
 std::string to_text(const Json& message) { return message.dump(-1, ' ', false, Json::error_handler_t::replace); }
 
+HttpGuardConfig guard_config(const ServeOptions& o) {
+  HttpGuardConfig c;
+  c.header_timeout = std::chrono::milliseconds(o.http_header_timeout_ms);
+  c.body_timeout = std::chrono::milliseconds(2 * o.http_header_timeout_ms);
+  c.max_body_bytes = kMaxBodyBytes;
+  return c;
+}
 
 bool finite_vector3(const Json& v, Eigen::Vector3d* out) {
   if (!v.is_array() || v.size() != 3) return false;
@@ -183,7 +191,7 @@ struct Server::Impl {
 
   std::unique_ptr<SimRunner> runner;
   std::unique_ptr<WsEndpoint> ws;
-  httplib::Server http;
+  GuardedHttpServer http{guard_config(options)};
   std::thread http_thread, stream_thread, worker_thread;
   int http_port = 0, ws_port = 0;
   bool started = false;
@@ -924,6 +932,7 @@ struct Server::Impl {
 
   void setup_http() {
     http.set_payload_max_length(kMaxBodyBytes);
+    http.set_keep_alive_max_count(100);
     http.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
       {
         std::lock_guard lock(http_rate_mutex);
@@ -1182,6 +1191,7 @@ void Server::start() {
                                " (in use? try --port 0 for any free port)");
     m.http_port = m.options.port;
   }
+  m.http.widen_backlog();
   m.origin_policy.set_ports(m.http_port, ws_config.port);  // a fixed port is known before
   m.ws_port = m.ws->start();
   m.origin_policy.set_ports(m.http_port, m.ws_port);
