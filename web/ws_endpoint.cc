@@ -12,6 +12,9 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdio>
+#include <ostream>
+#include <streambuf>
 #include <condition_variable>
 #include <deque>
 #include <future>
@@ -49,9 +52,43 @@ std::string cookie_token(const std::string& header) {
   return "";
 }
 
+// websocketpp's error log, a line at a time. A failed write
+// (handle_write_frame) means the client has gone, reset or dropped: no
+// error of the server's (websocketpp logs it as fatal), so it is not
+// logged. Other lines go to stderr as "seabed serve: websocket: ...",
+// at most 300 bytes.
+class ErrorLogFilter : public std::streambuf {
+ protected:
+  int overflow(int c) override {
+    if (c == traits_type::eof()) return 0;
+    if (c == '\n') {
+      emit();
+    } else if (line_.size() < 1024) {
+      line_ += static_cast<char>(c);
+    }
+    return c;
+  }
+  std::streamsize xsputn(const char* s, std::streamsize n) override {
+    for (std::streamsize i = 0; i < n; ++i) overflow(static_cast<unsigned char>(s[i]));
+    return n;
+  }
+
+ private:
+  void emit() {
+    if (line_.find("handle_write_frame") == std::string::npos) {
+      if (line_.size() > 300) line_ = line_.substr(0, 300) + "...";
+      std::fprintf(stderr, "seabed serve: websocket: %s\n", line_.c_str());
+    }
+    line_.clear();
+  }
+  std::string line_;
+};
+
 }  // namespace
 
 struct WsEndpoint::Impl {
+  ErrorLogFilter log_filter;
+  std::ostream log_stream{&log_filter};
   WsEndpointConfig config;
   WsHandlers handlers;
   WsServer server;
@@ -155,6 +192,7 @@ std::uint16_t WsEndpoint::start() {
   s.clear_access_channels(websocketpp::log::alevel::all);
   s.clear_error_channels(websocketpp::log::elevel::all);
   s.set_error_channels(websocketpp::log::elevel::fatal);
+  s.get_elog().set_ostream(&m.log_stream);
   s.init_asio();
   s.set_reuse_addr(true);
   s.set_max_message_size(m.config.max_message_bytes);
