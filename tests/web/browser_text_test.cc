@@ -40,5 +40,25 @@ TEST(BrowserText, DropsTheServersOwnFoldersAlsoWithoutAFileName) {
   EXPECT_EQ(strip_paths("/srv/seabedx is elsewhere", folders), "/srv/seabedx is elsewhere");
 }
 
+TEST(BrowserText, ClipsAnEchoAt80BytesBetweenUtf8Characters) {
+  EXPECT_EQ(clip_echo("short"), "short");
+  EXPECT_EQ(clip_echo(std::string(80, 'a')), std::string(80, 'a'));
+  EXPECT_EQ(clip_echo(std::string(81, 'a')), std::string(80, 'a') + "...");
+  // 79 ASCII bytes then a two-byte character across the cut: the character goes whole.
+  EXPECT_EQ(clip_echo(std::string(79, 'a') + "\xc3\xa9" + "b"), std::string(79, 'a') + "...");
+}
+
+TEST(BrowserText, BoundsEveryLongRunAndTheWholeText) {
+  const std::string value(5000, 'x');
+  const std::string bounded = bound_echoes("pick.json: --set a.b=\"" + value + "\": expected a number");
+  EXPECT_EQ(bounded, "pick.json: --set " + std::string("a.b=\"") + std::string(75, 'x') + "... expected a number");
+  std::string many;
+  for (int i = 0; i < 500; ++i) many += "word ";
+  const std::string whole = bound_echoes(many);
+  EXPECT_LE(whole.size(), 1003u);
+  EXPECT_TRUE(whole.ends_with("...")) << whole;
+  EXPECT_EQ(bound_echoes("expected a force in (0, 1000] N, got -6"), "expected a force in (0, 1000] N, got -6");
+}
+
 }  // namespace
 }  // namespace seabed::web
