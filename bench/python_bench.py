@@ -1,7 +1,7 @@
 """The cost of stepping seabed from Python, against the C++ loop, and the
 scaling of Python threads running sessions (docs/python.md, Performance).
 
-    PYTHONPATH=build/python /usr/bin/python3 python/bench_python.py [--scenario FILE] [--repeat 3]
+    PYTHONPATH=build/python /usr/bin/python3 bench/python_bench.py [--scenario FILE] [--repeat 3]
 
 Figures, not pass/fail: per control period, the session run to its end in
 C++ (Session.run(): the loop with the GIL released), stepped 1000 periods
@@ -15,7 +15,7 @@ import time
 
 import seabed
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
+ROOT = pathlib.Path(__file__).resolve().parents[1]  # the project root
 
 
 def per_period_us(scenario, chunk, overrides):
