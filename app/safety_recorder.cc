@@ -1,12 +1,12 @@
 #include "app/safety_recorder.h"
 
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 #include <limits>
 
 #include "app/session.h"
 #include "safety/collision_metrics.h"
+#include "description/check.h"
 
 namespace seabed {
 
@@ -19,7 +19,7 @@ SafetyRecorder::SafetyRecorder(const Scenario& scenario, const World& world, int
     PhantomTrack track;
     track.body = world.find_body(p.name);
     track.name = p.name;
-    assert(track.body >= 0);
+    SEABED_CHECK(track.body >= 0);
     track.force_N.reserve(capacity);
     track.velocity_m_per_s.reserve(capacity);
     track.position_m.reserve(capacity);
@@ -36,7 +36,7 @@ SafetyRecorder::SafetyRecorder(const Scenario& scenario, const World& world, int
     ObjectTrack object;
     object.name = e.body;
     object.body = world.find_body(e.body);
-    assert(object.body >= 0);
+    SEABED_CHECK(object.body >= 0);
     object.pose.reserve(capacity);
     object.grasped.reserve(capacity);
     objects_.push_back(std::move(object));

@@ -4,7 +4,6 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -25,6 +24,7 @@
 #include "description/user_file.h"
 #include "engine/mesh_loader.h"
 #include "safety/body_regions.h"
+#include "description/check.h"
 
 namespace seabed {
 namespace {
@@ -311,7 +311,7 @@ class Node {
 
   bool present() const { return value_ != nullptr; }
   const Json& value() const {
-    assert(value_ != nullptr);
+    SEABED_CHECK(value_ != nullptr);
     return *value_;
   }
   const std::string& pointer() const { return pointer_; }
@@ -991,7 +991,7 @@ void read_safety(const Node& node, Scenario* s) {
     for (const PhantomSpec& ph : s->phantoms) {
       const auto it = std::find_if(s->obstacles.begin(), s->obstacles.end(),
                                    [&](const ObstacleSpec& o) { return o.name == ph.name; });
-      assert(it != s->obstacles.end());
+      SEABED_CHECK(it != s->obstacles.end());
       p.zones.push_back(speed_limit_zone(ph.name, ph.region, ph.clamped, it->pose.translation(),
                                          it->radius_m, ph.contact_area_cm2));
     }

@@ -1,10 +1,10 @@
 #include "control/controller.h"
 
-#include <cassert>
 #include <cmath>
 
 #include "control/force_estimate.h"
 #include "description/sea_transmission.h"
+#include "description/check.h"
 
 namespace seabed {
 namespace {
@@ -42,7 +42,7 @@ Controller::Controller(const RobotDescription& description, const ControllerConf
       model_(description, model_params(config.model_errors)),
       n_(description.dof()) {
   const ModelErrors& e = config_.model_errors;
-  assert(e.motor_offset_deg.size() == 1 || e.motor_offset_deg.size() == n_);
+  SEABED_CHECK(e.motor_offset_deg.size() == 1 || e.motor_offset_deg.size() == n_);
   k_hat_.resize(n_);
   reduction_hat_.resize(n_);
   offset_rad_.resize(n_);
@@ -169,7 +169,7 @@ void Controller::run_momentum_observer() {
 }
 
 const ControlOutput& Controller::estimate(const SensorReadings& readings) {
-  assert(initialised_ && !estimated_);
+  SEABED_CHECK(initialised_ && !estimated_);
   run_estimators(readings);
   estimated_ = true;
   estimated_at_s_ = readings.time_s;
@@ -178,12 +178,12 @@ const ControlOutput& Controller::estimate(const SensorReadings& readings) {
 
 const ControlOutput& Controller::update(const SensorReadings& readings,
                                         const Reference& reference) {
-  assert(initialised_);
+  SEABED_CHECK(initialised_);
   const double dt = config_.period_s;
   const ControllerGains& gains = config_.gains;
   const bool extended = config_.kind == ControllerKind::kExtended;
   if (estimated_) {
-    assert(readings.time_s == estimated_at_s_);
+    SEABED_CHECK(readings.time_s == estimated_at_s_);
     estimated_ = false;
   } else {
     run_estimators(readings);

@@ -1,12 +1,12 @@
 #include "control/model_errors.h"
+#include "description/check.h"
 
-#include <cassert>
 #include <numbers>
 
 namespace seabed {
 
 double ModelErrors::motor_offset_rad(int joint) const {
-  assert(motor_offset_deg.size() >= 1);
+  SEABED_CHECK(motor_offset_deg.size() >= 1);
   const double deg = motor_offset_deg.size() == 1 ? motor_offset_deg(0) : motor_offset_deg(joint);
   return deg * std::numbers::pi / 180.0;
 }

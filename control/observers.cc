@@ -1,6 +1,6 @@
 #include "control/observers.h"
+#include "description/check.h"
 
-#include <cassert>
 
 namespace seabed {
 
@@ -16,7 +16,7 @@ void FrictionObserver::reset(const JointVector& theta_dot_rad_per_s) {
 }
 
 void FrictionObserver::reset(const JointVector& theta_dot_rad_per_s, const JointVector& tau_f_hat_Nm) {
-  assert(gain_ > 0.0 && tau_f_hat_Nm.size() == inertia_.size());
+  SEABED_CHECK(gain_ > 0.0 && tau_f_hat_Nm.size() == inertia_.size());
   // tau_f_hat = L I (v_hat - theta_dot): the state that gives that estimate.
   tau_f_hat_ = tau_f_hat_Nm;
   velocity_hat_ = theta_dot_rad_per_s + tau_f_hat_Nm.cwiseQuotient(gain_ * inertia_);
@@ -25,7 +25,7 @@ void FrictionObserver::reset(const JointVector& theta_dot_rad_per_s, const Joint
 const JointVector& FrictionObserver::update(double dt_s, const JointVector& tau_m_Nm,
                                             const JointVector& tau_el_Nm,
                                             const JointVector& theta_dot_rad_per_s) {
-  assert(dt_s > 0.0 && gain_ > 0.0);
+  SEABED_CHECK(dt_s > 0.0 && gain_ > 0.0);
   for (Eigen::Index i = 0; i < inertia_.size(); ++i) {
     velocity_hat_(i) += dt_s / inertia_(i) * (tau_m_Nm(i) - tau_el_Nm(i) - tau_f_hat_(i));
     tau_f_hat_(i) = gain_ * inertia_(i) * (velocity_hat_(i) - theta_dot_rad_per_s(i));
@@ -48,7 +48,7 @@ void MomentumObserver::reset(const JointVector& p0) {
 const JointVector& MomentumObserver::update(double dt_s, const JointVector& momentum,
                                             const JointVector& tau_Nm,
                                             const JointVector& beta_Nm) {
-  assert(dt_s > 0.0 && gain_ > 0.0);
+  SEABED_CHECK(dt_s > 0.0 && gain_ > 0.0);
   integral_ += dt_s * (tau_Nm - beta_Nm + residual_);
   residual_ = gain_ * (momentum - integral_ - p0_);
   return residual_;

@@ -1,6 +1,6 @@
 #include "control/robot_model.h"
+#include "description/check.h"
 
-#include <cassert>
 #include <limits>
 #include <utility>
 #include <vector>
@@ -101,11 +101,11 @@ struct RobotModel::Kdl {
 
 RobotModel::RobotModel(const RobotDescription& description, const RobotModelParams& params)
     : dof_(description.dof()), params_(params) {
-  assert(dof_ >= 1 && dof_ <= kMaxDof);
-  assert(static_cast<int>(description.links.size()) == dof_);
+  SEABED_CHECK(dof_ >= 1 && dof_ <= kMaxDof);
+  SEABED_CHECK(static_cast<int>(description.links.size()) == dof_);
   kdl_ = std::make_unique<Kdl>(build_chain(description), params_.gravity_m_per_s2,
                                static_cast<unsigned int>(dof_));
-  assert(static_cast<int>(kdl_->chain.getNrOfJoints()) == dof_);
+  SEABED_CHECK(static_cast<int>(kdl_->chain.getNrOfJoints()) == dof_);
 }
 
 RobotModel::~RobotModel() = default;
@@ -113,56 +113,56 @@ RobotModel::RobotModel(RobotModel&&) noexcept = default;
 RobotModel& RobotModel::operator=(RobotModel&&) noexcept = default;
 
 void RobotModel::gravity(const JointVector& q, JointVector* g) const {
-  assert(g != nullptr && q.size() == dof_);
+  SEABED_CHECK(g != nullptr && q.size() == dof_);
   kdl_->q.data = q;
-  [[maybe_unused]] const int error = kdl_->dynamics.JntToGravity(kdl_->q, kdl_->torque);
-  assert(error == KDL::SolverI::E_NOERROR);
+  const int error = kdl_->dynamics.JntToGravity(kdl_->q, kdl_->torque);
+  SEABED_CHECK(error == KDL::SolverI::E_NOERROR);
   *g = kdl_->torque.data;
 }
 
 void RobotModel::mass_matrix(const JointVector& q, JointMatrix* m) const {
-  assert(m != nullptr && q.size() == dof_);
+  SEABED_CHECK(m != nullptr && q.size() == dof_);
   kdl_->q.data = q;
-  [[maybe_unused]] const int error = kdl_->dynamics.JntToMass(kdl_->q, kdl_->mass);
-  assert(error == KDL::SolverI::E_NOERROR);
+  const int error = kdl_->dynamics.JntToMass(kdl_->q, kdl_->mass);
+  SEABED_CHECK(error == KDL::SolverI::E_NOERROR);
   *m = kdl_->mass.data;
 }
 
 void RobotModel::coriolis(const JointVector& q, const JointVector& q_dot, JointVector* c) const {
-  assert(c != nullptr && q.size() == dof_ && q_dot.size() == dof_);
+  SEABED_CHECK(c != nullptr && q.size() == dof_ && q_dot.size() == dof_);
   kdl_->q.data = q;
   kdl_->q_dot.data = q_dot;
-  [[maybe_unused]] const int error =
+  const int error =
       kdl_->dynamics.JntToCoriolis(kdl_->q, kdl_->q_dot, kdl_->torque);
-  assert(error == KDL::SolverI::E_NOERROR);
+  SEABED_CHECK(error == KDL::SolverI::E_NOERROR);
   *c = kdl_->torque.data;
 }
 
 void RobotModel::bias_torque(const JointVector& q, const JointVector& q_dot, JointVector* n) const {
-  assert(n != nullptr && q.size() == dof_ && q_dot.size() == dof_);
+  SEABED_CHECK(n != nullptr && q.size() == dof_ && q_dot.size() == dof_);
   kdl_->q.data = q;
   kdl_->q_dot.data = q_dot;
-  [[maybe_unused]] const int error = kdl_->inverse_dynamics.CartToJnt(
+  const int error = kdl_->inverse_dynamics.CartToJnt(
       kdl_->q, kdl_->q_dot, kdl_->zero, kdl_->no_wrenches, kdl_->torque);
-  assert(error == KDL::SolverI::E_NOERROR);
+  SEABED_CHECK(error == KDL::SolverI::E_NOERROR);
   *n = kdl_->torque.data;
 }
 
 void RobotModel::coriolis_transpose_times_velocity(const JointVector& q, const JointVector& q_dot,
                                                    JointVector* out) const {
-  assert(out != nullptr && q.size() == dof_ && q_dot.size() == dof_);
+  SEABED_CHECK(out != nullptr && q.size() == dof_ && q_dot.size() == dof_);
   const double speed = q_dot.norm();
   if (speed == 0.0) {
     out->setZero(dof_);  // C(q, 0) = 0
     return;
   }
   const double h = kMassDerivativeStep_rad;
-  [[maybe_unused]] int error = 0;
+  int error = 0;
   kdl_->q.data = q + (h / speed) * q_dot;
   error |= kdl_->dynamics.JntToMass(kdl_->q, kdl_->mass);
   kdl_->q.data = q - (h / speed) * q_dot;
   error |= kdl_->dynamics.JntToMass(kdl_->q, kdl_->mass_minus);
-  assert(error == KDL::SolverI::E_NOERROR);
+  SEABED_CHECK(error == KDL::SolverI::E_NOERROR);
   // In place, so that Eigen makes no temporary matrix: mass becomes 2 h Mdot / |q_dot|.
   kdl_->mass.data -= kdl_->mass_minus.data;
   JointVector mdot_q_dot(dof_);
@@ -174,29 +174,29 @@ void RobotModel::coriolis_transpose_times_velocity(const JointVector& q, const J
 }
 
 Eigen::Isometry3d RobotModel::tool_pose(const JointVector& q) const {
-  assert(q.size() == dof_);
+  SEABED_CHECK(q.size() == dof_);
   kdl_->q.data = q;
-  [[maybe_unused]] const int error = kdl_->fk_solver.JntToCart(kdl_->q, kdl_->frame);
-  assert(error == KDL::SolverI::E_NOERROR);
+  const int error = kdl_->fk_solver.JntToCart(kdl_->q, kdl_->frame);
+  SEABED_CHECK(error == KDL::SolverI::E_NOERROR);
   return to_eigen(kdl_->frame);
 }
 
 void RobotModel::tool_jacobian(const JointVector& q, ToolJacobian* jacobian) const {
-  assert(jacobian != nullptr && q.size() == dof_);
+  SEABED_CHECK(jacobian != nullptr && q.size() == dof_);
   kdl_->q.data = q;
   // KDL's reference point is the tip of the last segment (the tool frame), its
   // axes the base frame's, its rows linear then angular: exactly ours.
-  [[maybe_unused]] const int error = kdl_->jacobian_solver.JntToJac(kdl_->q, kdl_->jacobian);
-  assert(error == KDL::SolverI::E_NOERROR);
+  const int error = kdl_->jacobian_solver.JntToJac(kdl_->q, kdl_->jacobian);
+  SEABED_CHECK(error == KDL::SolverI::E_NOERROR);
   *jacobian = kdl_->jacobian.data;
 }
 
 void RobotModel::tool_kinematics(const JointVector& q, Eigen::Isometry3d* pose,
                                  ToolJacobian* jacobian) const {
-  assert(pose != nullptr && jacobian != nullptr && q.size() == dof_);
+  SEABED_CHECK(pose != nullptr && jacobian != nullptr && q.size() == dof_);
   kdl_->q.data = q;
-  [[maybe_unused]] const int error = kdl_->fk_solver.JntToCart(kdl_->q, kdl_->frames);
-  assert(error == KDL::SolverI::E_NOERROR);
+  const int error = kdl_->fk_solver.JntToCart(kdl_->q, kdl_->frames);
+  SEABED_CHECK(error == KDL::SolverI::E_NOERROR);
   // One segment per joint, then the fixed tool segment (build_chain).
   const KDL::Vector tool = kdl_->frames[dof_].p;
   jacobian->resize(6, dof_);
@@ -216,32 +216,32 @@ void RobotModel::tool_kinematics(const JointVector& q, Eigen::Isometry3d* pose,
 }
 
 Eigen::Isometry3d RobotModel::link_pose(const JointVector& q, int link_index) const {
-  assert(q.size() == dof_ && link_index >= 0 && link_index < dof_);
+  SEABED_CHECK(q.size() == dof_ && link_index >= 0 && link_index < dof_);
   kdl_->q.data = q;
   // Segment k is moved by joint k (there is no fixed segment before the tool),
   // so the tip of segment link_index is reached after link_index + 1 segments.
-  [[maybe_unused]] const int error =
+  const int error =
       kdl_->fk_solver.JntToCart(kdl_->q, kdl_->frame, link_index + 1);
-  assert(error == KDL::SolverI::E_NOERROR);
+  SEABED_CHECK(error == KDL::SolverI::E_NOERROR);
   return to_eigen(kdl_->frame);
 }
 
 void RobotModel::point_jacobian(const JointVector& q, int link_index, const Eigen::Vector3d& point_m,
                                 PointJacobian* jacobian) const {
-  assert(jacobian != nullptr && q.size() == dof_ && link_index >= 0 && link_index < dof_);
+  SEABED_CHECK(jacobian != nullptr && q.size() == dof_ && link_index >= 0 && link_index < dof_);
   kdl_->q.data = q;
   // Up to the tip of segment link_index (the link frame), as in link_pose;
   // the columns of the joints beyond stay zero.
-  [[maybe_unused]] int error = kdl_->jacobian_solver.JntToJac(kdl_->q, kdl_->jacobian, link_index + 1);
+  int error = kdl_->jacobian_solver.JntToJac(kdl_->q, kdl_->jacobian, link_index + 1);
   error |= kdl_->fk_solver.JntToCart(kdl_->q, kdl_->frame, link_index + 1);
-  assert(error == KDL::SolverI::E_NOERROR);
+  SEABED_CHECK(error == KDL::SolverI::E_NOERROR);
   kdl_->jacobian.changeRefPoint(to_kdl(point_m) - kdl_->frame.p);
   *jacobian = kdl_->jacobian.data.topRows(3);
 }
 
 double effective_mass_kg(const JointMatrix& mass, const PointJacobian& jacobian,
                          const Eigen::Vector3d& direction) {
-  assert(mass.rows() == jacobian.cols() && mass.cols() == jacobian.cols());
+  SEABED_CHECK(mass.rows() == jacobian.cols() && mass.cols() == jacobian.cols());
   const JointVector jt_u = jacobian.transpose() * direction;
   const double inverse = jt_u.dot(mass.llt().solve(jt_u));
   return inverse > 0.0 ? 1.0 / inverse : std::numeric_limits<double>::infinity();

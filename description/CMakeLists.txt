@@ -2,6 +2,7 @@
 # beside it, parsed and validated. Shared by the plant (engine) and by the
 # controller's own model (control); links no physics engine.
 add_library(seabed_description
+  check.cc
   input_error.cc
   json_input.cc
   resources.cc

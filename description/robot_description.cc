@@ -148,6 +148,16 @@ class UrdfReader {
       out.com_m = origin.translation();
       const Eigen::Matrix3d rotation = origin.linear();
       out.inertia_kgm2 = rotation * inertia * rotation.transpose();
+      // Bullet's multibody takes a link's inertia as three moments about the
+      // link's own axes (engine/world.cc), so the tensor must be diagonal in
+      // them; taking only the diagonal of another would be another body.
+      const Eigen::Matrix3d& in_link = out.inertia_kgm2;
+      const double off_diagonal = (in_link - Eigen::Matrix3d(in_link.diagonal().asDiagonal())).norm();
+      if (off_diagonal > 1e-9 * in_link.norm())
+        fail(element + "/inertial/inertia",
+             "the inertia in the link's axes (after the inertial origin's rpy) must be diagonal: the plant "
+             "takes principal moments about the link frame; off-diagonal part " +
+                 std::to_string(off_diagonal) + " kg m^2. Give ixy = ixz = iyz = 0 with axes along the link's");
     } else if (needs_mass) {
       fail(element, "a link moved by a joint needs an <inertial> with a positive mass");
     }

@@ -1,14 +1,14 @@
 #include "description/sea_transmission.h"
+#include "description/check.h"
 
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 #include <numbers>
 
 namespace seabed {
 
 double deflection_for_torque(double stiffness_Nm_per_rad, double tau_el_Nm) {
-  assert(stiffness_Nm_per_rad > 0.0);
+  SEABED_CHECK(stiffness_Nm_per_rad > 0.0);
   const double ratio = std::clamp(tau_el_Nm / stiffness_Nm_per_rad, -1.0, 1.0);
   return -std::asin(ratio);
 }
@@ -16,7 +16,7 @@ double deflection_for_torque(double stiffness_Nm_per_rad, double tau_el_Nm) {
 void joint_side_motor_position(const JointVector& reduction, const JointMatrix& coupling,
                                const JointVector& theta_motor, const JointVector& q,
                                JointVector* theta_j) {
-  assert(theta_j != nullptr);
+  SEABED_CHECK(theta_j != nullptr);
   const Eigen::Index n = q.size();
   theta_j->resize(n);
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -29,7 +29,7 @@ void joint_side_motor_position(const JointVector& reduction, const JointMatrix& 
 void motor_position_for(const JointVector& reduction, const JointMatrix& coupling,
                         const JointVector& theta_j, const JointVector& q,
                         JointVector* theta_motor) {
-  assert(theta_motor != nullptr);
+  SEABED_CHECK(theta_motor != nullptr);
   const Eigen::Index n = q.size();
   theta_motor->resize(n);
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -41,7 +41,7 @@ void motor_position_for(const JointVector& reduction, const JointMatrix& couplin
 
 void spring_torques_for(const JointMatrix& coupling, const JointVector& tau_joint,
                         JointVector* tau_el) {
-  assert(tau_el != nullptr);
+  SEABED_CHECK(tau_el != nullptr);
   *tau_el = coupling.transpose().triangularView<Eigen::Upper>().solve(tau_joint);
 }
 

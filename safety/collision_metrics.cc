@@ -1,7 +1,7 @@
 #include "safety/collision_metrics.h"
+#include "description/check.h"
 
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -111,8 +111,8 @@ std::string number(double x) {
 }  // namespace
 
 PhantomContact evaluate_phantom_contact(const PhantomContactInput& in) {
-  assert(in.region != nullptr);
-  assert(in.t_s.size() == in.force_N.size());
+  SEABED_CHECK(in.region != nullptr);
+  SEABED_CHECK(in.t_s.size() == in.force_N.size());
   const BodyRegion& region = *in.region;
   PhantomContact c;
   c.name = in.name;
@@ -165,7 +165,7 @@ PhantomContact evaluate_phantom_contact(const PhantomContactInput& in) {
   std::vector<ContactEvent> judged;
   for (std::size_t e = 0; e < events.size(); ++e) {
     const ContactEventInput& ev = events[e];
-    assert(ev.start < in.force_N.size() && (e == 0 || ev.start > events[e - 1].start));
+    SEABED_CHECK(ev.start < in.force_N.size() && (e == 0 || ev.start > events[e - 1].start));
     const std::size_t end = e + 1 < events.size() ? events[e + 1].start : in.force_N.size();
     ContactEvent j;
     j.start_s = in.t_s[ev.start];

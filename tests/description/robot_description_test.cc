@@ -128,6 +128,24 @@ TEST_F(BrokenDescription, NonPositiveDefiniteInertiaIsRefused) {
   EXPECT_NE(error.find("positive definite"), std::string::npos) << error;
 }
 
+// Issue 17: the plant took only the diagonal of a non-diagonal inertia in the
+// release build (an assert, compiled out). Refused at load now, from an ixy
+// and from a rotated inertial frame alike.
+TEST_F(BrokenDescription, AnInertiaThatIsNotDiagonalInTheLinkAxesIsRefused) {
+  const std::string original = urdf_;
+  urdf_ = replaced(original, "ixx=\"0.0084127\" iyy=\"0.0081242\" izz=\"0.0005188\" ixy=\"0\"",
+                   "ixx=\"0.0084127\" iyy=\"0.0081242\" izz=\"0.0005188\" ixy=\"0.0001\"");
+  std::string error = load_error();
+  EXPECT_NE(error.find("link 'link3'/inertial/inertia"), std::string::npos) << error;
+  EXPECT_NE(error.find("must be diagonal"), std::string::npos) << error;
+  urdf_ = original;
+  const std::size_t at = urdf_.find("<origin", urdf_.find("<link name=\"link3\">"));  // its inertial origin
+  ASSERT_NE(at, std::string::npos);
+  urdf_.insert(urdf_.find("/>", at), " rpy=\"0.3 0 0\"");
+  error = load_error();
+  EXPECT_NE(error.find("must be diagonal"), std::string::npos) << error;
+}
+
 TEST_F(BrokenDescription, InertiaNoRigidBodyCanHaveIsRefused) {
   urdf_ = replaced(urdf_, "izz=\"0.0018456\"", "izz=\"0.05\"");
   const std::string error = load_error();
