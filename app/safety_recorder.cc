@@ -5,8 +5,8 @@
 #include <limits>
 
 #include "app/session.h"
-#include "safety/collision_metrics.h"
 #include "description/check.h"
+#include "safety/collision_metrics.h"
 
 namespace seabed {
 

@@ -17,14 +17,14 @@
 
 #include "control/robot_model.h"
 #include "control/trajectory.h"
+#include "description/check.h"
 #include "description/input_error.h"
-#include "description/resources.h"
 #include "description/json_input.h"
+#include "description/resources.h"
 #include "description/robot_description.h"
 #include "description/user_file.h"
 #include "engine/mesh_loader.h"
 #include "safety/body_regions.h"
-#include "description/check.h"
 
 namespace seabed {
 namespace {

@@ -3,8 +3,8 @@
 #include <cmath>
 
 #include "control/force_estimate.h"
-#include "description/sea_transmission.h"
 #include "description/check.h"
+#include "description/sea_transmission.h"
 
 namespace seabed {
 namespace {

@@ -1,7 +1,8 @@
 #include "control/model_errors.h"
-#include "description/check.h"
 
 #include <numbers>
+
+#include "description/check.h"
 
 namespace seabed {
 

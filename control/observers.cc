@@ -1,6 +1,6 @@
 #include "control/observers.h"
-#include "description/check.h"
 
+#include "description/check.h"
 
 namespace seabed {
 

@@ -1,5 +1,4 @@
 #include "control/robot_model.h"
-#include "description/check.h"
 
 #include <limits>
 #include <utility>
@@ -16,6 +15,8 @@
 #include <kdl/jacobian.hpp>
 #include <kdl/jntarray.hpp>
 #include <kdl/jntspaceinertiamatrix.hpp>
+
+#include "description/check.h"
 
 namespace seabed {
 namespace {

@@ -1,9 +1,10 @@
 #include "description/sea_transmission.h"
-#include "description/check.h"
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+
+#include "description/check.h"
 
 namespace seabed {
 

@@ -1,11 +1,12 @@
 #include "safety/collision_metrics.h"
-#include "description/check.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <sstream>
+
+#include "description/check.h"
 
 namespace seabed {
 
