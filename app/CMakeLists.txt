@@ -12,6 +12,10 @@ add_library(seabed_app STATIC
   report.cc
   run_command.cc
   sweep.cc
+  sweep_csv.cc
+  sweep_report.cc
+  sweep_shard.cc
+  sweep_spec.cc
   text_format.cc)
 target_include_directories(seabed_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seabed_app

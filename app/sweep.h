@@ -15,6 +15,7 @@
 // `seabed sweep` runs the runs of its shard in worker threads, one Session
 // each (sessions share no mutable state: each builds its own plant, Bullet
 // world, controller and KDL model), and appends one CSV row per finished run.
+// The implementation is split by job (app/sweep_internal.h lists the files).
 
 #include <filesystem>
 #include <functional>
