@@ -129,8 +129,44 @@ std::string Session::apply_live_params(const SupervisorParams& supervision,
   return "";
 }
 
+void Session::set_times(StepTimes* times) {
+  times_ = times;
+  plant_->set_times(times != nullptr ? &times->plant : nullptr);
+}
+
+namespace {
+
+// Adds the time since the last lap to a part of StepTimes (nothing when off).
+class Laps {
+ public:
+  using Clock = std::chrono::steady_clock;
+  explicit Laps(StepTimes* times) : times_(times), start_(times ? Clock::now() : Clock::time_point()), last_(start_) {}
+  void lap(double StepTimes::*part) {
+    if (times_ == nullptr) return;
+    const Clock::time_point now = Clock::now();
+    times_->*part += std::chrono::duration<double>(now - last_).count();
+    last_ = now;
+  }
+  // The time from here to the next lap is the plant's own (timed inside it).
+  void skip() {
+    if (times_ != nullptr) last_ = Clock::now();
+  }
+  void end() {
+    if (times_ == nullptr) return;
+    times_->step_s += std::chrono::duration<double>(Clock::now() - start_).count();
+    ++times_->periods;
+  }
+
+ private:
+  StepTimes* times_;
+  Clock::time_point start_, last_;
+};
+
+}  // namespace
+
 bool Session::step() {
   if (over()) return false;
+  Laps laps(times_);
   const double t = plant_->time_s();
   // World events and the scripted pushes due now.
   fire_due_events(t);
@@ -141,6 +177,8 @@ bool Session::step() {
   }
   if (user_push_body_ >= 0) plant_->add_push(user_push_body_, user_push_force_N_, user_push_point_m_);
 
+  laps.skip();  // events and pushes: the rest of the period (step_s less the parts)
+
   const SensorReadings& readings = plant_->readings();
   const ControlOutput& estimates = controller_->estimate(readings);
   if (speed_limiter_) {
@@ -150,21 +188,33 @@ bool Session::step() {
   }
   // A stop or retreat reaction replaces the trajectory's reference while it runs.
   override_reference_ = trajectory_->update(t, estimates.tool_position_m);
+  laps.lap(&StepTimes::controller_s);
   // An event bound to a stop point fires in the period its gate opened, before the plant steps.
   fire_due_events(t);
+  laps.skip();
   supervisor_->override_reference(t, &override_reference_);
+  laps.lap(&StepTimes::supervisor_s);
   const Reference& reference = override_reference_;
   const ControlOutput& control = controller_->update(readings, reference);
+  laps.lap(&StepTimes::controller_s);
   const SupervisorState& supervision = supervisor_->apply(t, control, reference);
+  laps.lap(&StepTimes::supervisor_s);
   controller_->to_motor_command(supervision.tau_m_Nm, &command_);
-  plant_->step(command_);
+  laps.lap(&StepTimes::controller_s);
+  plant_->step(command_);  // timed inside (StepTimes::plant)
+  laps.skip();
   ++periods_done_;
   // The period that diverged is not recorded: its state is non-finite or
   // beyond the divergence limit and would poison the metrics and the time
   // series. What was recorded before it stays, and the metrics cover it.
-  if (plant_->status().diverged) return false;
+  if (plant_->status().diverged) {
+    laps.end();
+    return false;
+  }
   record(control, supervision, reference);
   if (!open_ended_) safety_->record(*plant_);
+  laps.lap(&StepTimes::recorder_s);
+  laps.end();
   return !over();
 }
 

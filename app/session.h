@@ -57,6 +57,18 @@ struct Sample {
   bool trajectory_finished = false;   // past the trajectory's last waypoint
 };
 
+// Wall time of Session::step by part, summed over the periods while attached
+// (Session::set_times; `seabed bench` reads it). The plant's part is split
+// further in `plant` (Bullet's step against the drives, sensors and checks).
+struct StepTimes {
+  double step_s = 0.0;        // the whole of Session::step
+  double controller_s = 0.0;  // estimate, speed limit, trajectory, controller update, motor command
+  double supervisor_s = 0.0;  // the reaction's reference and ContactSupervisor::apply
+  double recorder_s = 0.0;    // the sample and the safety record
+  PlantTimes plant;           // Plant::step (step_s) and Bullet's part of it (bullet_s)
+  long periods = 0;
+};
+
 class Session {
  public:
   explicit Session(const Scenario& scenario);
@@ -81,6 +93,10 @@ class Session {
   // The newest recorded period (all zero before the first step).
   const Sample& last_sample() const { return last_sample_; }
   long periods_done() const { return periods_done_; }
+
+  // Adds the wall time of each following period, by part, to *times (null:
+  // none, the default). Reads the steady clock only; no result depends on it.
+  void set_times(StepTimes* times);
 
   // A force [N, world frame] at a point of a body [m, in the body's frame],
   // on top of the scripted disturbances, until cleared. False (and nothing
@@ -136,6 +152,7 @@ class Session {
   BodyId user_push_body_ = -1;
   Eigen::Vector3d user_push_force_N_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d user_push_point_m_ = Eigen::Vector3d::Zero();
+  StepTimes* times_ = nullptr;
 };
 
 }  // namespace seabed

@@ -50,6 +50,9 @@ void Plant::initialise() {
 
 bool Plant::step(const MotorCommand& command) {
   if (status_.diverged) return false;
+  using Clock = std::chrono::steady_clock;
+  const bool timed = times_ != nullptr;
+  const Clock::time_point step_start = timed ? Clock::now() : Clock::time_point();
   const int n = dof();
   assert(command.motor_torque_Nm.size() == n);
   const JointVector& reduction = drives_.params().reduction;
@@ -62,7 +65,14 @@ bool Plant::step(const MotorCommand& command) {
     for (int k = 0; k < push_count_; ++k)
       world_.add_body_force(pushes_[k].body, pushes_[k].force_N, pushes_[k].point_m);
     drives_.step_rotors(dt, tau_m_reflected_);
-    world_.step(dt);
+    if (timed) {
+      const Clock::time_point bullet_start = Clock::now();
+      world_.step(dt);
+      times_->bullet_s += std::chrono::duration<double>(Clock::now() - bullet_start).count();
+      ++times_->substeps;
+    } else {
+      world_.step(dt);
+    }
     track_peak_forces();
     ++physics_steps_;
     time_s_ = static_cast<double>(physics_steps_) * dt;
@@ -72,6 +82,7 @@ bool Plant::step(const MotorCommand& command) {
   world_.arm_state(&q_, &q_dot_);
   drives_.update_springs(q_, q_dot_);
   publish();
+  if (timed) times_->step_s += std::chrono::duration<double>(Clock::now() - step_start).count();
   return !status_.diverged;
 }
 

@@ -11,6 +11,7 @@
 // which joint, and step() refuses to go on. Nothing throws on the control path.
 
 #include <array>
+#include <chrono>
 #include <memory>
 #include <string>
 #include <vector>
@@ -85,6 +86,15 @@ struct PlantStatus {
   std::string reason;
 };
 
+// Wall time spent in Plant::step, summed over the periods while it is
+// attached (Plant::set_times; `seabed bench` uses it). Measuring reads the
+// steady clock and changes nothing of the simulation.
+struct PlantTimes {
+  double step_s = 0.0;     // the whole of Plant::step
+  double bullet_s = 0.0;   // World::step (Bullet's stepSimulation and the contact read-out)
+  long substeps = 0;
+};
+
 class Plant {
  public:
   Plant(const RobotDescription& description, const PlantConfig& config);
@@ -121,6 +131,10 @@ class Plant {
                 const Eigen::Vector3d& point_in_body_m);
   void clear_push();
 
+  // Adds the wall time of each following step to *times (null: no timing,
+  // the default). For measurements only: no result depends on it.
+  void set_times(PlantTimes* times) { times_ = times; }
+
  private:
   void initialise();
   void check_state();
@@ -146,6 +160,7 @@ class Plant {
   };
   std::array<Push, kMaxPushes> pushes_;
   int push_count_ = 0;
+  PlantTimes* times_ = nullptr;
 };
 
 }  // namespace seabed

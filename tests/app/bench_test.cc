@@ -34,13 +34,31 @@ TEST(BenchCommand, ReportsConsistentFiguresAsJson) {
   const double bare = f.at("bare_us_per_period"), loop = f.at("loop_us_per_period");
   EXPECT_GT(bare, 0.0);
   EXPECT_GT(loop, 0.0);
-  EXPECT_NEAR(f.at("loop_efficiency").get<double>(), bare / loop, 1e-9);
+  EXPECT_NEAR(f.at("bare_over_loop").get<double>(), bare / loop, 1e-9);
+  // The parts come from timers in the same run and add up to the loop.
+  const nlohmann::json& parts = f.at("parts_us_per_period");
+  double sum = 0.0;
+  for (const char* part : {"bullet", "drives", "controller", "supervisor", "recorder", "other"}) {
+    ASSERT_TRUE(parts.contains(part)) << part;
+    sum += parts.at(part).get<double>();
+  }
+  EXPECT_NEAR(sum, loop, 1e-6 * loop);
+  EXPECT_GT(parts.at("bullet").get<double>(), 0.0);
+  EXPECT_NEAR(f.at("loop_efficiency").get<double>(), parts.at("bullet").get<double>() / loop, 1e-9);
+  EXPECT_GT(f.at("plant_share").get<double>(), f.at("loop_efficiency").get<double>());
+  EXPECT_LE(f.at("plant_share").get<double>(), 1.0);
+  // Outside the loop: the four files of seabed run, timed apart.
+  EXPECT_GT(f.at("output_ms").get<double>(), 0.0);
+  EXPECT_GT(f.at("metrics_ms").get<double>(), 0.0);
+  EXPECT_LT(f.at("run_real_time_factor").get<double>(), f.at("real_time_factor").get<double>());
   // Simulated time over wall time: 1 ms per period over the loop's cost.
   EXPECT_NEAR(f.at("real_time_factor").get<double>(), 1e3 / loop, 1e-6 * 1e3 / loop);
   const double one = f.at("sweep_1_job_s"), two = f.at("sweep_2_jobs_s");
   EXPECT_GT(one, 0.0);
   EXPECT_GT(two, 0.0);
   EXPECT_NEAR(f.at("sweep_scaling").get<double>(), one / two, 1e-9);
+  EXPECT_NEAR(f.at("sweep_runs_per_core_s_1_job").get<double>(), 2.0 / one, 1e-9);
+  EXPECT_NEAR(f.at("sweep_runs_per_core_s_2_jobs").get<double>(), 2.0 / (2.0 * two), 1e-9);
   EXPECT_EQ(f.at("targets").at("loop_efficiency"), 0.8);
 }
 
