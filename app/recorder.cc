@@ -1,5 +1,6 @@
 #include "app/recorder.h"
 
+#include <algorithm>
 #include <charconv>
 #include <sstream>
 
@@ -53,6 +54,7 @@ void append_cell_name(std::string* out, const std::string& name) {
 class CsvRowSink : public TimeseriesSink {
  public:
   explicit CsvRowSink(std::string* row) : row_(row) {}
+  void start_row() { first_ = true; }
   void number(double value) override {
     separate();
     append_number(row_, value);
@@ -162,17 +164,26 @@ std::string timeseries_csv_header(int dof, const SafetyRecorder* tracks) {
   return h;
 }
 
+std::string timeseries_csv(const std::vector<Sample>& samples, int dof, int every, const SafetyRecorder* tracks) {
+  std::string csv = timeseries_csv_header(dof, tracks);
+  const std::size_t step = static_cast<std::size_t>(every);
+  const std::size_t rows = (samples.size() + step - 1) / step;
+  // One allocation: the header's length is the number of columns times about
+  // 12 characters, a row's about 14 per column (to_chars' shortest text).
+  const std::size_t columns = static_cast<std::size_t>(std::count(csv.begin(), csv.end(), ',')) + 1;
+  csv.reserve(csv.size() + rows * columns * 16 + 64);
+  CsvRowSink sink(&csv);
+  for (std::size_t k = 0; k < samples.size(); k += step) {
+    sink.start_row();
+    visit_timeseries_row(samples, k, tracks, &sink);
+    csv += '\n';
+  }
+  return csv;
+}
+
 void write_timeseries_csv(const std::vector<Sample>& samples, int dof, int every, std::ostream* out,
                           const SafetyRecorder* tracks) {
-  *out << timeseries_csv_header(dof, tracks);
-  std::string row;
-  for (std::size_t k = 0; k < samples.size(); k += static_cast<std::size_t>(every)) {
-    row.clear();
-    CsvRowSink sink(&row);
-    visit_timeseries_row(samples, k, tracks, &sink);
-    row += '\n';
-    *out << row;
-  }
+  *out << timeseries_csv(samples, dof, every, tracks);
 }
 
 std::string escape_markup(const std::string& text) {
@@ -264,12 +275,10 @@ void write_run_files(const RunRecord& record, const fs::path& dir, int csv_every
   };
   try {
     write("metrics.json", metrics_document(*record.metrics).dump(2) + "\n");
-    std::ostringstream csv;
     // The joint count from the scenario, so that a run stopped before its first
     // period still gets the full header.
     const int dof = static_cast<int>(record.scenario->trajectory.start_q_rad.size());
-    write_timeseries_csv(*record.samples, dof, csv_every, &csv, record.tracks);
-    write("timeseries.csv", csv.str());
+    write("timeseries.csv", timeseries_csv(*record.samples, dof, csv_every, record.tracks));
     write("junit.xml", junit_xml(record));
     write("report.html", report_html(record));
   } catch (const OutputError&) {

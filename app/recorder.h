@@ -62,6 +62,9 @@ std::vector<std::string> timeseries_column_names(int dof, const SafetyRecorder* 
 bool timeseries_column_is_text(const std::string& name);
 void visit_timeseries_row(const std::vector<Sample>& samples, std::size_t k, const SafetyRecorder* tracks,
                           TimeseriesSink* sink);
+// The whole file as one string, built in one allocation.
+std::string timeseries_csv(const std::vector<Sample>& samples, int dof, int every,
+                           const SafetyRecorder* tracks = nullptr);
 void write_timeseries_csv(const std::vector<Sample>& samples, int dof, int every, std::ostream* out,
                           const SafetyRecorder* tracks = nullptr);
 

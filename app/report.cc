@@ -1,5 +1,6 @@
 #include "app/report.h"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -20,12 +21,11 @@ void append_plot_number(std::string* out, double value, bool is_time = false) {
     *out += "null";
     return;
   }
+  // std::to_chars with a precision writes what printf's %.10g and %.6g write.
   char buffer[32];
-  if (is_time)
-    std::snprintf(buffer, sizeof buffer, "%.10g", value);
-  else
-    std::snprintf(buffer, sizeof buffer, "%.6g", value);
-  *out += buffer;
+  const auto [end, error] =
+      std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::general, is_time ? 10 : 6);
+  out->append(buffer, error == std::errc() ? end : buffer);
 }
 
 template <typename Get>
@@ -82,7 +82,10 @@ void append_phantom_series(std::string* out, const std::vector<Sample>& samples,
 
 std::string series_json(const std::vector<Sample>& samples, std::size_t stride) {
   const int dof = samples.empty() ? 0 : static_cast<int>(samples.front().q_rad.size());
-  std::string out = "{\"t_s\":[";
+  std::string out;
+  // About 9 characters for each of the 8 dof + 3 series' points: grown once or not at all.
+  out.reserve((samples.size() / stride + 1) * (8 * static_cast<std::size_t>(dof) + 3) * 9 + 1024);
+  out += "{\"t_s\":[";
   for (std::size_t k = 0; k < samples.size(); k += stride) {
     if (k > 0) out += ',';
     append_plot_number(&out, samples[k].t_s, true);

@@ -2,12 +2,32 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include "app/text_format.h"
 #include "description/input_error.h"
 
 namespace seabed {
 namespace {
+
+// Asks for transparent huge pages under a large buffer not yet touched (where
+// the kernel leaves that to madvise): one fault per 2 MiB instead of per
+// 4 KiB. A hint only; nothing changes where it is refused.
+void advise_huge_pages(const void* data, std::size_t bytes) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
+  const auto begin = (reinterpret_cast<std::uintptr_t>(data) + kHuge - 1) & ~(kHuge - 1);
+  const auto end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(kHuge - 1);
+  if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+#else
+  (void)data;
+  (void)bytes;
+#endif
+}
 
 BodyId find_named_body(const World& world, const std::string& name, const std::string& field) {
   const BodyId id = world.find_body(name);
@@ -75,7 +95,12 @@ Session::Session(const Scenario& scenario)
 
   command_.motor_torque_Nm.setZero(n);
   periods_total_ = static_cast<int>(std::llround(scenario_.duration_s / scenario_.control_period_s));
-  samples_.reserve(periods_total_ + 1);
+  // Preallocated and touched once here, so that the loop neither grows nor
+  // first-touches (page-faults) the recording: the samples are built in place.
+  samples_.reserve(static_cast<std::size_t>(periods_total_) + 1);
+  advise_huge_pages(samples_.data(), samples_.capacity() * sizeof(Sample));
+  samples_.resize(samples_.capacity());
+  samples_.clear();
   safety_ = std::make_unique<SafetyRecorder>(scenario_, plant_->world(), periods_total_);
   last_sample_.q_rad.setZero(n);
   last_sample_.q_dot_rad_per_s.setZero(n);
@@ -238,7 +263,8 @@ void Session::fire_due_events(double t) {
 void Session::record(const ControlOutput& control, const SupervisorState& supervision,
                      const Reference& reference) {
   const GroundTruth& truth = plant_->truth();
-  Sample s;
+  // In place: the next preallocated sample, or (open-ended) the one kept.
+  Sample& s = open_ended_ ? last_sample_ : samples_.emplace_back();
   s.t_s = truth.time_s;
   s.q_rad = truth.q_rad;
   s.q_dot_rad_per_s = truth.q_dot_rad_per_s;
@@ -260,7 +286,9 @@ void Session::record(const ControlOutput& control, const SupervisorState& superv
   s.tool_d_m = reference.x_d_m;
   s.time_rate = reference.time_rate;
   s.trajectory_finished = reference.finished;
-  if (speed_limiter_) s.speed_allowed_m_per_s = speed_limiter_->state().allowed_m_per_s;
+  s.speed_allowed_m_per_s = speed_limiter_ ? speed_limiter_->state().allowed_m_per_s : -1.0;
+  s.f_contact_true_N.setZero();
+  s.in_contact = s.obstacle_contact = false;
   // True contact force on the arm from obstacles (not arm-payload contacts of a grasp).
   const World& world = plant_->world();
   const std::vector<BodyInfo>& bodies = world.bodies();
@@ -278,8 +306,6 @@ void Session::record(const ControlOutput& control, const SupervisorState& superv
     s.f_contact_true_N += a_arm ? c.force_on_a_N : Eigen::Vector3d(-c.force_on_a_N);
     s.in_contact = true;
   }
-  last_sample_ = s;
-  if (!open_ended_) samples_.push_back(s);
 }
 
 const Metrics& Session::run() {
@@ -300,7 +326,7 @@ const Metrics& Session::finish() {
   }
   // Diverged: the time of the last recorded period, which the metrics cover
   // (the diverging one is not recorded; metrics.diverged says when it was).
-  m.sim_time_s = plant_->status().diverged ? last_sample_.t_s : plant_->time_s();
+  m.sim_time_s = plant_->status().diverged ? last_sample().t_s : plant_->time_s();
   m.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
   m.real_time_factor = m.wall_time_s > 0.0 ? m.sim_time_s / m.wall_time_s : 0.0;

@@ -91,7 +91,9 @@ class Session {
   void set_open_ended(bool open_ended);
   bool open_ended() const { return open_ended_; }
   // The newest recorded period (all zero before the first step).
-  const Sample& last_sample() const { return last_sample_; }
+  const Sample& last_sample() const {
+    return open_ended_ || samples_.empty() ? last_sample_ : samples_.back();
+  }
   long periods_done() const { return periods_done_; }
 
   // Adds the wall time of each following period, by part, to *times (null:
@@ -148,7 +150,7 @@ class Session {
   int periods_total_ = 0;
   long periods_done_ = 0;
   bool open_ended_ = false;
-  Sample last_sample_;
+  Sample last_sample_;             // before the first period, and the newest when open-ended
   BodyId user_push_body_ = -1;
   Eigen::Vector3d user_push_force_N_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d user_push_point_m_ = Eigen::Vector3d::Zero();
