@@ -14,7 +14,7 @@ namespace {
 std::string reason_of(int error) { return std::strerror(error); }
 
 // Writes all of `text` to `fd`; returns 0 or the errno of the failure.
-int write_all(int fd, const std::string& text) {
+int write_all(int fd, std::string_view text) {
   std::size_t done = 0;
   while (done < text.size()) {
     const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
@@ -76,6 +76,49 @@ bool create_file_exclusively(const fs::path& path, const std::string& text) {
   }
   if (error == EEXIST) return false;
   throw OutputError(path, reason_of(error));
+}
+
+DurableWriter::DurableWriter(const fs::path& path)
+    : path_(path), temporary_(path.string() + ".tmp." + std::to_string(::getpid())) {
+  fd_ = ::open(temporary_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw OutputError(path_, reason_of(errno));
+}
+
+DurableWriter::~DurableWriter() {
+  if (fd_ < 0) return;
+  ::close(fd_);
+  ::unlink(temporary_.c_str());
+}
+
+void DurableWriter::fail(int error) {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  ::unlink(temporary_.c_str());
+  throw OutputError(path_, reason_of(error));
+}
+
+void DurableWriter::write(std::string_view text) {
+  if (fd_ < 0) throw OutputError(path_, "written after a failure or the commit");
+  const int error = write_all(fd_, text);
+  if (error != 0) fail(error);
+}
+
+void DurableWriter::commit() {
+  if (fd_ < 0) throw OutputError(path_, "committed after a failure or twice");
+  if (::fsync(fd_) != 0) fail(errno);
+  const int fd = fd_;
+  fd_ = -1;
+  if (::close(fd) != 0) {
+    const int error = errno;
+    ::unlink(temporary_.c_str());
+    throw OutputError(path_, reason_of(error));
+  }
+  if (::rename(temporary_.c_str(), path_.c_str()) != 0) {
+    const int error = errno;
+    ::unlink(temporary_.c_str());
+    throw OutputError(path_, reason_of(error));
+  }
+  sync_folder(path_);
 }
 
 DurableAppender::DurableAppender(const fs::path& path) : path_(path) {

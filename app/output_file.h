@@ -5,6 +5,10 @@
 //   write_file_durably  the text into PATH.tmp.<pid>, fsync, rename over PATH,
 //                       fsync the folder; on any failure the temporary is
 //                       removed and PATH is what it was before;
+//   DurableWriter       the same for a file written in pieces (a long time
+//                       series streamed through a small buffer): write()
+//                       appends to the temporary, commit() syncs and renames;
+//                       destroyed uncommitted, it removes the temporary;
 //   DurableAppender     one line at a time onto an existing file, each line
 //                       written whole and fsync'ed before the call returns,
 //                       so a line reported done survives a crash or a full
@@ -15,6 +19,7 @@
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace seabed {
 
@@ -35,6 +40,23 @@ void write_file_durably(const std::filesystem::path& path, const std::string& te
 // against a concurrent writer: the temporary is linked, not renamed, into
 // place). Returns false, writing nothing, when the file was already there.
 bool create_file_exclusively(const std::filesystem::path& path, const std::string& text);
+
+class DurableWriter {
+ public:
+  explicit DurableWriter(const std::filesystem::path& path);  // creates PATH.tmp.<pid>
+  ~DurableWriter();
+  DurableWriter(const DurableWriter&) = delete;
+  DurableWriter& operator=(const DurableWriter&) = delete;
+  // Appends to the temporary; throws OutputError (the temporary removed) on failure.
+  void write(std::string_view text);
+  // fsync, rename over PATH, fsync the folder; throws OutputError on failure.
+  void commit();
+
+ private:
+  void fail(int error);
+  std::filesystem::path path_, temporary_;
+  int fd_ = -1;
+};
 
 class DurableAppender {
  public:

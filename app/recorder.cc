@@ -1,7 +1,8 @@
 #include "app/recorder.h"
 
-#include <algorithm>
 #include <charconv>
+#include <functional>
+#include <string_view>
 #include <sstream>
 
 #include "app/output_file.h"
@@ -164,26 +165,37 @@ std::string timeseries_csv_header(int dof, const SafetyRecorder* tracks) {
   return h;
 }
 
-std::string timeseries_csv(const std::vector<Sample>& samples, int dof, int every, const SafetyRecorder* tracks) {
-  std::string csv = timeseries_csv_header(dof, tracks);
-  const std::size_t step = static_cast<std::size_t>(every);
-  const std::size_t rows = (samples.size() + step - 1) / step;
-  // One allocation: the header's length is the number of columns times about
-  // 12 characters, a row's about 14 per column (to_chars' shortest text).
-  const std::size_t columns = static_cast<std::size_t>(std::count(csv.begin(), csv.end(), ',')) + 1;
-  csv.reserve(csv.size() + rows * columns * 16 + 64);
-  CsvRowSink sink(&csv);
-  for (std::size_t k = 0; k < samples.size(); k += step) {
+void stream_timeseries_csv(const std::vector<Sample>& samples, int dof, int every, const SafetyRecorder* tracks,
+                           const std::function<void(std::string_view)>& out) {
+  // One buffer of about 64 KiB, handed on and reused: the file is never held
+  // whole (a long run's CSV is megabytes, and fresh memory costs a page fault
+  // per 4 KiB).
+  constexpr std::size_t kChunk = 64 * 1024;
+  std::string buffer = timeseries_csv_header(dof, tracks);
+  buffer.reserve(kChunk + 16 * 1024);
+  CsvRowSink sink(&buffer);
+  for (std::size_t k = 0; k < samples.size(); k += static_cast<std::size_t>(every)) {
     sink.start_row();
     visit_timeseries_row(samples, k, tracks, &sink);
-    csv += '\n';
+    buffer += '\n';
+    if (buffer.size() >= kChunk) {
+      out(buffer);
+      buffer.clear();
+    }
   }
+  if (!buffer.empty()) out(buffer);
+}
+
+std::string timeseries_csv(const std::vector<Sample>& samples, int dof, int every, const SafetyRecorder* tracks) {
+  std::string csv;
+  stream_timeseries_csv(samples, dof, every, tracks, [&](std::string_view piece) { csv += piece; });
   return csv;
 }
 
 void write_timeseries_csv(const std::vector<Sample>& samples, int dof, int every, std::ostream* out,
                           const SafetyRecorder* tracks) {
-  *out << timeseries_csv(samples, dof, every, tracks);
+  stream_timeseries_csv(samples, dof, every, tracks,
+                        [&](std::string_view piece) { out->write(piece.data(), static_cast<std::streamsize>(piece.size())); });
 }
 
 std::string escape_markup(const std::string& text) {
@@ -278,7 +290,13 @@ void write_run_files(const RunRecord& record, const fs::path& dir, int csv_every
     // The joint count from the scenario, so that a run stopped before its first
     // period still gets the full header.
     const int dof = static_cast<int>(record.scenario->trajectory.start_q_rad.size());
-    write("timeseries.csv", timeseries_csv(*record.samples, dof, csv_every, record.tracks));
+    {
+      DurableWriter csv(dir / "timeseries.csv");
+      stream_timeseries_csv(*record.samples, dof, csv_every, record.tracks,
+                            [&](std::string_view piece) { csv.write(piece); });
+      csv.commit();
+      written.push_back(dir / "timeseries.csv");
+    }
     write("junit.xml", junit_xml(record));
     write("report.html", report_html(record));
   } catch (const OutputError&) {

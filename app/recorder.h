@@ -6,7 +6,9 @@
 
 #include <filesystem>
 #include <ostream>
+#include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -62,7 +64,10 @@ std::vector<std::string> timeseries_column_names(int dof, const SafetyRecorder* 
 bool timeseries_column_is_text(const std::string& name);
 void visit_timeseries_row(const std::vector<Sample>& samples, std::size_t k, const SafetyRecorder* tracks,
                           TimeseriesSink* sink);
-// The whole file as one string, built in one allocation.
+// The same text handed to `out` in pieces of about 64 KiB (write_run_files
+// streams it into the file), or as one string.
+void stream_timeseries_csv(const std::vector<Sample>& samples, int dof, int every, const SafetyRecorder* tracks,
+                           const std::function<void(std::string_view)>& out);
 std::string timeseries_csv(const std::vector<Sample>& samples, int dof, int every,
                            const SafetyRecorder* tracks = nullptr);
 void write_timeseries_csv(const std::vector<Sample>& samples, int dof, int every, std::ostream* out,

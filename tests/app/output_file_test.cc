@@ -37,6 +37,26 @@ TEST_F(OutputFile, ReplacesTheFileWholeAndLeavesNoTemporary) {
   EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 1);
 }
 
+TEST_F(OutputFile, APieceByPieceFileAppearsWholeAtItsCommitOnly) {
+  const fs::path file = dir_ / "a.csv";
+  write_file_durably(file, "old\n");
+  {
+    DurableWriter writer(file);
+    writer.write("new ");
+    writer.write("text\n");
+    EXPECT_EQ(slurp(file), "old\n") << "not in place before the commit";
+    writer.commit();
+  }
+  EXPECT_EQ(slurp(file), "new text\n");
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 1);
+  {
+    DurableWriter abandoned(file);
+    abandoned.write("half");
+  }  // destroyed uncommitted (an exception on the way): the temporary goes, the file stays
+  EXPECT_EQ(slurp(file), "new text\n");
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 1);
+}
+
 TEST_F(OutputFile, AFolderThatCannotBeWrittenIsAnOutputErrorAndTheOldFileStays) {
   if (::geteuid() == 0) {
     // root writes into read-only folders; a missing folder fails for everyone.

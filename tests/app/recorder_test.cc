@@ -4,6 +4,9 @@
 #include "app/recorder.h"
 
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <string_view>
 #include <tinyxml.h>
 
 #include <algorithm>
@@ -145,6 +148,37 @@ TEST(TimeseriesCsv, QuotesAPhantomNameThatNeedsIt) {
   // Ten rows of the 10 ms run, each with the phantom's five cells.
   const std::string rows = csv.str().substr(header.size() + 1);
   EXPECT_EQ(std::count(rows.begin(), rows.end(), '\n'), 10);
+}
+
+// Streamed in pieces of about 64 KiB: the same text as rows written one by
+// one, every piece ends with a whole row, and `every` keeps every n-th row.
+TEST(TimeseriesCsv, StreamsWholeRowsInPiecesThatJoinToTheSameText) {
+  std::vector<Sample> samples(3000);
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    Sample& s = samples[k];
+    s.t_s = 1e-3 * static_cast<double>(k + 1);
+    for (JointVector* v : {&s.q_rad, &s.q_dot_rad_per_s, &s.q_d_rad, &s.theta_j_rad, &s.tau_m_Nm, &s.tau_c_Nm,
+                           &s.tau_el_true_Nm, &s.tau_el_hat_Nm, &s.tau_ext_hat_Nm})
+      *v = JointVector::Constant(4, std::sin(static_cast<double>(k)) / 3.0);
+  }
+  std::vector<std::string> pieces;
+  stream_timeseries_csv(samples, 4, 1, nullptr, [&](std::string_view piece) { pieces.emplace_back(piece); });
+  ASSERT_GT(pieces.size(), 2u);
+  std::string joined;
+  for (const std::string& piece : pieces) {
+    EXPECT_EQ(piece.back(), '\n');
+    EXPECT_LT(piece.size(), 96u * 1024u);
+    joined += piece;
+  }
+  std::ostringstream csv;
+  write_timeseries_csv(samples, 4, 1, &csv);
+  EXPECT_EQ(joined, csv.str());
+  EXPECT_EQ(timeseries_csv(samples, 4, 1), joined);
+  // The header, then one row per sample.
+  EXPECT_EQ(static_cast<std::size_t>(std::count(joined.begin(), joined.end(), '\n')), samples.size() + 1);
+  const std::string every_7 = timeseries_csv(samples, 4, 7);
+  EXPECT_EQ(static_cast<std::size_t>(std::count(every_7.begin(), every_7.end(), '\n')),
+            (samples.size() + 6) / 7 + 1);
 }
 
 }  // namespace
