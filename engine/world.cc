@@ -58,8 +58,18 @@ void apply_material(btCollisionObject* object, const ContactMaterial& material) 
 
 }  // namespace
 
+// Bullet's default pools hold 4096 manifolds and 4096 collision algorithms,
+// megabytes written through at construction (a page fault per 4 KiB) for a
+// world of tens of bodies; past a pool's end Bullet allocates from the heap.
+static btDefaultCollisionConstructionInfo collision_construction() {
+  btDefaultCollisionConstructionInfo info;
+  info.m_defaultMaxPersistentManifoldPoolSize = 256;
+  info.m_defaultMaxCollisionAlgorithmPoolSize = 256;
+  return info;
+}
+
 struct World::Impl {
-  btDefaultCollisionConfiguration collision_config;
+  btDefaultCollisionConfiguration collision_config{collision_construction()};
   btCollisionDispatcher dispatcher{&collision_config};
   btDbvtBroadphase broadphase;
   btMultiBodyConstraintSolver solver;
