@@ -72,6 +72,10 @@ struct Scenario {
   double control_period_s = 1.0e-3;
   int substeps = PlantConfig{}.substeps;
   Eigen::Vector3d gravity_m_per_s2 = Eigen::Vector3d(0.0, 0.0, -9.81);
+  // Bullet's constraint solver: iterations per physics step, and the residual
+  // below which it stops early (WorldConfig; 0: never early).
+  int solver_iterations = WorldConfig{}.solver_iterations;
+  double solver_residual_threshold_N2s2 = WorldConfig{}.solver_residual_threshold_N2s2;
   // Scales the robot's pulley springs (k1, k2, so k_e) in the plant and in the
   // controller's model alike: another robot, not a model error.
   double spring_stiffness_scale = 1.0;

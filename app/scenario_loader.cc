@@ -43,7 +43,8 @@ constexpr const char* kDefaultRobot = "assets/robots/biorob_x5/biorob_x5.urdf";
 constexpr const char* kFormat = R"({
   "name": "string", "description": "string", "robot": "string", "duration_s": "number",
   "physics": {"control_period_s": "number", "substeps": "integer", "gravity_m_per_s2": "vector3",
-              "spring_stiffness_scale": "number"},
+              "spring_stiffness_scale": "number", "solver_iterations": "integer",
+              "solver_residual_threshold_N2s2": "number"},
   "world": {
     "obstacles": [{
       "name": "string", "shape": "string", "size_m": "vector3", "radius_m": "number",
@@ -1307,6 +1308,11 @@ Scenario convert(const Context& context, const Json& document) {
       s.gravity_m_per_s2, closed(-100.0, 100.0, "an acceleration", "m/s^2"));
   s.spring_stiffness_scale = physics["spring_stiffness_scale"].number_or(
       s.spring_stiffness_scale, closed(0.01, 1000.0, "a scale factor of the pulley springs", ""));
+  s.solver_iterations = static_cast<int>(
+      physics["solver_iterations"].integer_or(s.solver_iterations, 1, 1000, "an integer in [1, 1000]"));
+  // 0: no early exit; else a stated floor far above rounding of the impulses.
+  s.solver_residual_threshold_N2s2 = physics["solver_residual_threshold_N2s2"].number_or(
+      s.solver_residual_threshold_N2s2, zero_or(1e-20, 1.0, "a squared impulse", "(N s)^2"));
   // A run shorter than one period runs none and would report on nothing.
   if (s.duration_s < s.control_period_s)
     root["duration_s"].fail("expected a run of at least one control period (" + format_number(s.control_period_s) +

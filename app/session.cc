@@ -49,6 +49,8 @@ Session::Session(const Scenario& scenario)
   plant_config.control_period_s = scenario_.control_period_s;
   plant_config.substeps = scenario_.substeps;
   plant_config.world.gravity_m_per_s2 = scenario_.gravity_m_per_s2;
+  plant_config.world.solver_iterations = scenario_.solver_iterations;
+  plant_config.world.solver_residual_threshold_N2s2 = scenario_.solver_residual_threshold_N2s2;
   plant_config.sensors = scenario_.sensors;
   plant_config.obstacles = scenario_.obstacles;
   plant_config.initial_q_rad = scenario_.trajectory.start_q_rad;

@@ -139,6 +139,7 @@ World::World(const RobotDescription& description, const WorldConfig& config)
   btMultiBodyDynamicsWorld& w = impl_->world;
   w.setGravity(bt(config_.gravity_m_per_s2));
   w.getSolverInfo().m_numIterations = config_.solver_iterations;
+  w.getSolverInfo().m_leastSquaresResidualThreshold = config_.solver_residual_threshold_N2s2;
   w.getDispatchInfo().m_deterministicOverlappingPairs = true;
 
   const int n = description_.dof();

@@ -51,6 +51,11 @@ struct WorldConfig {
   Eigen::Isometry3d base_pose = Eigen::Isometry3d::Identity();
   ContactMaterial arm_material{0.8, 0.0, 0.0, 0.0};  // rigid; obstacles carry the compliance
   int solver_iterations = 50;
+  // Bullet's early exit (btContactSolverInfo::m_leastSquaresResidualThreshold):
+  // the solver stops before solver_iterations once the sum of the squared
+  // impulse changes of an iteration is at most this [(N s)^2]. 0: never early
+  // (Bullet's default; every iteration runs unless the residual is exactly 0).
+  double solver_residual_threshold_N2s2 = 0.0;
 };
 
 using BodyId = int;

@@ -86,6 +86,8 @@ TEST(ScenarioLoader, ConvertsEverySectionOfTheFullFixture) {
   EXPECT_EQ(s.substeps, 4);
   EXPECT_EQ(s.gravity_m_per_s2, Eigen::Vector3d(0, 0, -9.5));
   EXPECT_EQ(s.spring_stiffness_scale, 2.0);
+  EXPECT_EQ(s.solver_iterations, 40);
+  EXPECT_EQ(s.solver_residual_threshold_N2s2, 1e-12);
 
   ASSERT_EQ(s.obstacles.size(), 6u);  // 4 obstacles, then the 2 phantoms
   const ObstacleSpec& table = s.obstacles[0];
@@ -294,6 +296,8 @@ TEST(ScenarioLoader, GivesEveryAbsentKeyItsStructDefault) {
   EXPECT_EQ(s.control_period_s, d.control_period_s);
   EXPECT_EQ(s.substeps, PlantConfig{}.substeps);
   EXPECT_EQ(s.gravity_m_per_s2, d.gravity_m_per_s2);
+  EXPECT_EQ(s.solver_iterations, 50);
+  EXPECT_EQ(s.solver_residual_threshold_N2s2, 0.0);
   EXPECT_TRUE(s.obstacles.empty());
   EXPECT_TRUE(s.grasps.empty());
   ASSERT_EQ(s.trajectory.waypoints.size(), 1u);
