@@ -201,9 +201,10 @@ int main(int argc, char** argv) {
   status_cmd->add_option("dir", status_dir, "The sweep's output folder (holds sweep.manifest.json)")->required();
   seabed::BenchOptions bench;
   CLI::App* bench_cmd = app.add_subcommand(
-      "bench", "Performance figures of this machine (docs/performance.md): full loop and bare Bullet per "
-               "control period, loop efficiency, real-time factor, sweep scaling with 2 jobs. Figures, "
-               "not pass/fail: exit 0, or 2 on bad input");
+      "bench", "Performance figures of this machine (docs/performance.md): the full loop per control period "
+               "by part (Bullet, drives, controller, supervisor, recorder), loop efficiency (Bullet's share, "
+               "same run), the replayed bare-Bullet comparison, setup, metrics and output-file times, "
+               "real-time factors, sweep scaling with 2 jobs. Figures, not pass/fail: exit 0, or 2 on bad input");
   bench_cmd->add_option("--scenario", bench.scenario,
                         "Scenario to measure [default: assets/scenarios/table_contact.json]");
   bench_cmd->add_option("--set", bench.overrides, "Override a scenario value: path=value (repeatable)")
