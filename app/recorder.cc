@@ -1,6 +1,8 @@
 #include "app/recorder.h"
 
 #include <charconv>
+#include <functional>
+#include <string_view>
 #include <sstream>
 
 #include "app/output_file.h"
@@ -53,6 +55,7 @@ void append_cell_name(std::string* out, const std::string& name) {
 class CsvRowSink : public TimeseriesSink {
  public:
   explicit CsvRowSink(std::string* row) : row_(row) {}
+  void start_row() { first_ = true; }
   void number(double value) override {
     separate();
     append_number(row_, value);
@@ -162,17 +165,37 @@ std::string timeseries_csv_header(int dof, const SafetyRecorder* tracks) {
   return h;
 }
 
+void stream_timeseries_csv(const std::vector<Sample>& samples, int dof, int every, const SafetyRecorder* tracks,
+                           const std::function<void(std::string_view)>& out) {
+  // One buffer of about 64 KiB, handed on and reused: the file is never held
+  // whole (a long run's CSV is megabytes, and fresh memory costs a page fault
+  // per 4 KiB).
+  constexpr std::size_t kChunk = 64 * 1024;
+  std::string buffer = timeseries_csv_header(dof, tracks);
+  buffer.reserve(kChunk + 16 * 1024);
+  CsvRowSink sink(&buffer);
+  for (std::size_t k = 0; k < samples.size(); k += static_cast<std::size_t>(every)) {
+    sink.start_row();
+    visit_timeseries_row(samples, k, tracks, &sink);
+    buffer += '\n';
+    if (buffer.size() >= kChunk) {
+      out(buffer);
+      buffer.clear();
+    }
+  }
+  if (!buffer.empty()) out(buffer);
+}
+
+std::string timeseries_csv(const std::vector<Sample>& samples, int dof, int every, const SafetyRecorder* tracks) {
+  std::string csv;
+  stream_timeseries_csv(samples, dof, every, tracks, [&](std::string_view piece) { csv += piece; });
+  return csv;
+}
+
 void write_timeseries_csv(const std::vector<Sample>& samples, int dof, int every, std::ostream* out,
                           const SafetyRecorder* tracks) {
-  *out << timeseries_csv_header(dof, tracks);
-  std::string row;
-  for (std::size_t k = 0; k < samples.size(); k += static_cast<std::size_t>(every)) {
-    row.clear();
-    CsvRowSink sink(&row);
-    visit_timeseries_row(samples, k, tracks, &sink);
-    row += '\n';
-    *out << row;
-  }
+  stream_timeseries_csv(samples, dof, every, tracks,
+                        [&](std::string_view piece) { out->write(piece.data(), static_cast<std::streamsize>(piece.size())); });
 }
 
 std::string escape_markup(const std::string& text) {
@@ -264,12 +287,16 @@ void write_run_files(const RunRecord& record, const fs::path& dir, int csv_every
   };
   try {
     write("metrics.json", metrics_document(*record.metrics).dump(2) + "\n");
-    std::ostringstream csv;
     // The joint count from the scenario, so that a run stopped before its first
     // period still gets the full header.
     const int dof = static_cast<int>(record.scenario->trajectory.start_q_rad.size());
-    write_timeseries_csv(*record.samples, dof, csv_every, &csv, record.tracks);
-    write("timeseries.csv", csv.str());
+    {
+      DurableWriter csv(dir / "timeseries.csv");
+      stream_timeseries_csv(*record.samples, dof, csv_every, record.tracks,
+                            [&](std::string_view piece) { csv.write(piece); });
+      csv.commit();
+      written.push_back(dir / "timeseries.csv");
+    }
     write("junit.xml", junit_xml(record));
     write("report.html", report_html(record));
   } catch (const OutputError&) {

@@ -2,12 +2,32 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include "app/text_format.h"
 #include "description/input_error.h"
 
 namespace seabed {
 namespace {
+
+// Asks for transparent huge pages under a large buffer not yet touched (where
+// the kernel leaves that to madvise): one fault per 2 MiB instead of per
+// 4 KiB. A hint only; nothing changes where it is refused.
+void advise_huge_pages(const void* data, std::size_t bytes) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
+  const auto begin = (reinterpret_cast<std::uintptr_t>(data) + kHuge - 1) & ~(kHuge - 1);
+  const auto end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(kHuge - 1);
+  if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+#else
+  (void)data;
+  (void)bytes;
+#endif
+}
 
 BodyId find_named_body(const World& world, const std::string& name, const std::string& field) {
   const BodyId id = world.find_body(name);
@@ -29,6 +49,8 @@ Session::Session(const Scenario& scenario)
   plant_config.control_period_s = scenario_.control_period_s;
   plant_config.substeps = scenario_.substeps;
   plant_config.world.gravity_m_per_s2 = scenario_.gravity_m_per_s2;
+  plant_config.world.solver_iterations = scenario_.solver_iterations;
+  plant_config.world.solver_residual_threshold_N2s2 = scenario_.solver_residual_threshold_N2s2;
   plant_config.sensors = scenario_.sensors;
   plant_config.obstacles = scenario_.obstacles;
   plant_config.initial_q_rad = scenario_.trajectory.start_q_rad;
@@ -75,7 +97,12 @@ Session::Session(const Scenario& scenario)
 
   command_.motor_torque_Nm.setZero(n);
   periods_total_ = static_cast<int>(std::llround(scenario_.duration_s / scenario_.control_period_s));
-  samples_.reserve(periods_total_ + 1);
+  // Preallocated and touched once here, so that the loop neither grows nor
+  // first-touches (page-faults) the recording: the samples are built in place.
+  samples_.reserve(static_cast<std::size_t>(periods_total_) + 1);
+  advise_huge_pages(samples_.data(), samples_.capacity() * sizeof(Sample));
+  samples_.resize(samples_.capacity());
+  samples_.clear();
   safety_ = std::make_unique<SafetyRecorder>(scenario_, plant_->world(), periods_total_);
   last_sample_.q_rad.setZero(n);
   last_sample_.q_dot_rad_per_s.setZero(n);
@@ -129,8 +156,44 @@ std::string Session::apply_live_params(const SupervisorParams& supervision,
   return "";
 }
 
+void Session::set_times(StepTimes* times) {
+  times_ = times;
+  plant_->set_times(times != nullptr ? &times->plant : nullptr);
+}
+
+namespace {
+
+// Adds the time since the last lap to a part of StepTimes (nothing when off).
+class Laps {
+ public:
+  using Clock = std::chrono::steady_clock;
+  explicit Laps(StepTimes* times) : times_(times), start_(times ? Clock::now() : Clock::time_point()), last_(start_) {}
+  void lap(double StepTimes::*part) {
+    if (times_ == nullptr) return;
+    const Clock::time_point now = Clock::now();
+    times_->*part += std::chrono::duration<double>(now - last_).count();
+    last_ = now;
+  }
+  // The time from here to the next lap is the plant's own (timed inside it).
+  void skip() {
+    if (times_ != nullptr) last_ = Clock::now();
+  }
+  void end() {
+    if (times_ == nullptr) return;
+    times_->step_s += std::chrono::duration<double>(Clock::now() - start_).count();
+    ++times_->periods;
+  }
+
+ private:
+  StepTimes* times_;
+  Clock::time_point start_, last_;
+};
+
+}  // namespace
+
 bool Session::step() {
   if (over()) return false;
+  Laps laps(times_);
   const double t = plant_->time_s();
   // World events and the scripted pushes due now.
   fire_due_events(t);
@@ -141,6 +204,8 @@ bool Session::step() {
   }
   if (user_push_body_ >= 0) plant_->add_push(user_push_body_, user_push_force_N_, user_push_point_m_);
 
+  laps.skip();  // events and pushes: the rest of the period (step_s less the parts)
+
   const SensorReadings& readings = plant_->readings();
   const ControlOutput& estimates = controller_->estimate(readings);
   if (speed_limiter_) {
@@ -150,21 +215,33 @@ bool Session::step() {
   }
   // A stop or retreat reaction replaces the trajectory's reference while it runs.
   override_reference_ = trajectory_->update(t, estimates.tool_position_m);
+  laps.lap(&StepTimes::controller_s);
   // An event bound to a stop point fires in the period its gate opened, before the plant steps.
   fire_due_events(t);
+  laps.skip();
   supervisor_->override_reference(t, &override_reference_);
+  laps.lap(&StepTimes::supervisor_s);
   const Reference& reference = override_reference_;
   const ControlOutput& control = controller_->update(readings, reference);
+  laps.lap(&StepTimes::controller_s);
   const SupervisorState& supervision = supervisor_->apply(t, control, reference);
+  laps.lap(&StepTimes::supervisor_s);
   controller_->to_motor_command(supervision.tau_m_Nm, &command_);
-  plant_->step(command_);
+  laps.lap(&StepTimes::controller_s);
+  plant_->step(command_);  // timed inside (StepTimes::plant)
+  laps.skip();
   ++periods_done_;
   // The period that diverged is not recorded: its state is non-finite or
   // beyond the divergence limit and would poison the metrics and the time
   // series. What was recorded before it stays, and the metrics cover it.
-  if (plant_->status().diverged) return false;
+  if (plant_->status().diverged) {
+    laps.end();
+    return false;
+  }
   record(control, supervision, reference);
   if (!open_ended_) safety_->record(*plant_);
+  laps.lap(&StepTimes::recorder_s);
+  laps.end();
   return !over();
 }
 
@@ -188,7 +265,8 @@ void Session::fire_due_events(double t) {
 void Session::record(const ControlOutput& control, const SupervisorState& supervision,
                      const Reference& reference) {
   const GroundTruth& truth = plant_->truth();
-  Sample s;
+  // In place: the next preallocated sample, or (open-ended) the one kept.
+  Sample& s = open_ended_ ? last_sample_ : samples_.emplace_back();
   s.t_s = truth.time_s;
   s.q_rad = truth.q_rad;
   s.q_dot_rad_per_s = truth.q_dot_rad_per_s;
@@ -210,7 +288,9 @@ void Session::record(const ControlOutput& control, const SupervisorState& superv
   s.tool_d_m = reference.x_d_m;
   s.time_rate = reference.time_rate;
   s.trajectory_finished = reference.finished;
-  if (speed_limiter_) s.speed_allowed_m_per_s = speed_limiter_->state().allowed_m_per_s;
+  s.speed_allowed_m_per_s = speed_limiter_ ? speed_limiter_->state().allowed_m_per_s : -1.0;
+  s.f_contact_true_N.setZero();
+  s.in_contact = s.obstacle_contact = false;
   // True contact force on the arm from obstacles (not arm-payload contacts of a grasp).
   const World& world = plant_->world();
   const std::vector<BodyInfo>& bodies = world.bodies();
@@ -228,8 +308,6 @@ void Session::record(const ControlOutput& control, const SupervisorState& superv
     s.f_contact_true_N += a_arm ? c.force_on_a_N : Eigen::Vector3d(-c.force_on_a_N);
     s.in_contact = true;
   }
-  last_sample_ = s;
-  if (!open_ended_) samples_.push_back(s);
 }
 
 const Metrics& Session::run() {
@@ -250,7 +328,7 @@ const Metrics& Session::finish() {
   }
   // Diverged: the time of the last recorded period, which the metrics cover
   // (the diverging one is not recorded; metrics.diverged says when it was).
-  m.sim_time_s = plant_->status().diverged ? last_sample_.t_s : plant_->time_s();
+  m.sim_time_s = plant_->status().diverged ? last_sample().t_s : plant_->time_s();
   m.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
   m.real_time_factor = m.wall_time_s > 0.0 ? m.sim_time_s / m.wall_time_s : 0.0;
