@@ -67,14 +67,15 @@ std::string read_text(const fs::path& file) {
 
 // JSON with comments; a syntax error names its line and column, nesting
 // too deep and a repeated key their JSON pointer (description/json_input.h).
-ordered_json parse_json_file(const fs::path& file) {
-  const std::string text = read_text(file);
+ordered_json parse_json_text(const std::string& text, const fs::path& file) {
   try {
     return parse_json_input<ordered_json>(text);
   } catch (const JsonInputError& error) {
     throw InputError(file.string(), error.field(), error.problem());
   }
 }
+
+ordered_json parse_json_file(const fs::path& file) { return parse_json_text(read_text(file), file); }
 
 std::string describe(const ordered_json& value) {
   std::string text = value.dump();
@@ -491,9 +492,11 @@ bool is_sweep_file(const fs::path& file) {
   }
 }
 
-SweepSpec load_sweep(const fs::path& file) {
+SweepSpec load_sweep(const fs::path& file) { return load_sweep_text(read_text(file), file); }
+
+SweepSpec load_sweep_text(const std::string& text, const fs::path& file) {
   const std::string f = file.string();
-  const ordered_json doc = parse_json_file(file);
+  const ordered_json doc = parse_json_text(text, file);
   if (!doc.is_object())
     throw InputError(f, "", "expected a JSON object with \"scenario\" and \"grid\" or \"random\", got " +
                                 describe(doc));

@@ -42,6 +42,10 @@ bool is_sweep_file(const std::filesystem::path& file);
 // InputError naming the file and the JSON pointer of the field.
 SweepSpec load_sweep(const std::filesystem::path& file);
 
+// The same from text; `file` names the source in messages and anchors the
+// relative scenario path (the fuzz target's entry point, fuzz/).
+SweepSpec load_sweep_text(const std::string& text, const std::filesystem::path& file);
+
 // The --set list of run `run`.
 std::vector<std::string> sweep_run_overrides(const SweepSpec& spec, std::size_t run);
 
