@@ -216,8 +216,8 @@ void refuse(int sock, int status, const std::string& text, bool linger) {
   }
 }
 
-// The Content-Length headers of `head`: "" when fine, else why not, with the
-// status.
+}  // namespace
+
 std::string check_content_length(std::string_view head, std::size_t max_body, std::size_t max_headers, int* status) {
   std::size_t lines = 0;
   std::string seen;
@@ -249,8 +249,6 @@ std::string check_content_length(std::string_view head, std::size_t max_body, st
   *status = 0;
   return "";
 }
-
-}  // namespace
 
 GuardedHttpServer::GuardedHttpServer(HttpGuardConfig config) : config_(config) {
   const std::size_t workers = config_.workers;

@@ -23,6 +23,7 @@
 #include <map>
 #include <mutex>
 #include <string>
+#include <string_view>
 
 // Last in any file that includes this one with Eigen: <resolv.h>, which
 // httplib brings, defines a macro _res that breaks Eigen.
@@ -41,6 +42,13 @@ struct HttpGuardConfig {
   std::size_t max_body_bytes = 64 * 1024;
   int listen_backlog = 128;
 };
+
+// The checks of a request head (request line and headers, as read, up to
+// the empty line) before its body is read: "" when fine, else why not, with
+// the status in `status` (431 past `max_headers` header lines; 400 for a
+// Content-Length that is not a decimal byte count or given twice with two
+// values; 413 past `max_body` bytes). Pure, for the fuzz target (fuzz/).
+std::string check_content_length(std::string_view head, std::size_t max_body, std::size_t max_headers, int* status);
 
 class GuardedHttpServer : public httplib::Server {
  public:
