@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "app/session.h"
@@ -57,11 +58,12 @@ nlohmann::json contact_event_json(const ContactEvent& e) {
 
 // The peak-to-peak errors over the last kSteadyWindow_s of the samples.
 void compute_steady_state(const std::vector<Sample>& samples, SteadyStateMetrics* out) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
   const Sample& last = samples.back();
   const double from = std::max(samples.front().t_s, last.t_s - kSteadyWindow_s);
   const Eigen::Index n = last.q_rad.size();
-  JointVector lo = JointVector::Constant(n, INFINITY), hi = JointVector::Constant(n, -INFINITY);
-  Eigen::Vector3d xlo = Eigen::Vector3d::Constant(INFINITY), xhi = Eigen::Vector3d::Constant(-INFINITY);
+  JointVector lo = JointVector::Constant(n, kInf), hi = JointVector::Constant(n, -kInf);
+  Eigen::Vector3d xlo = Eigen::Vector3d::Constant(kInf), xhi = Eigen::Vector3d::Constant(-kInf);
   bool finished = true;
   for (auto it = samples.rbegin(); it != samples.rend() && it->t_s >= from; ++it) {
     const JointVector e = it->q_d_rad - it->q_rad;
