@@ -13,6 +13,7 @@ option(SEABED_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
 option(SEABED_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SEABED_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SEABED_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(SEABED_FUZZ "Build the libFuzzer targets of fuzz/ (clang only; docs/fuzzing.md)" OFF)
 
 # Warnings apply to our targets only (through this interface target), never to
 # the third-party headers, which are included as system headers.
@@ -37,7 +38,7 @@ find_package(Python3 COMPONENTS Interpreter Development.Module)
 set(PYBIND11_FINDPYTHON ON)
 find_package(pybind11 CONFIG QUIET)
 set(seabed_python_default OFF)
-if(pybind11_FOUND AND Python3_Development.Module_FOUND AND NOT SEABED_SANITIZE)
+if(pybind11_FOUND AND Python3_Development.Module_FOUND AND NOT SEABED_SANITIZE AND NOT SEABED_FUZZ)
   set(seabed_python_default ON)
 endif()
 option(SEABED_PYTHON "Build the Python module (needs pybind11-dev and python3-dev)" ${seabed_python_default})
@@ -47,6 +48,18 @@ endif()
 
 if(SEABED_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# The fuzz build (docs/fuzzing.md): all of our code with libFuzzer's coverage
+# instrumentation and ASan/UBSan (UB aborts, so libFuzzer reports it as a
+# crash); only the executables of fuzz/ link libFuzzer's main.
+if(SEABED_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SEABED_FUZZ needs clang (libFuzzer): CC=clang-14 CXX=clang++-14 cmake ...")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -82,6 +95,9 @@ if(SEABED_BUILD_TESTS)
 endif()
 if(SEABED_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(SEABED_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 # Install rules and the Debian package (cpack -G DEB; docs/install.md).
