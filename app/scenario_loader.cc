@@ -504,6 +504,14 @@ bool is_array_leaf(const Json& shape) {
 
 // `--set path=value` on the parsed document; see docs/scenarios.md.
 void apply_override(Context* context, Json* document, const std::string& text) {
+  // A file's strings are UTF-8 (the JSON parser checks); an override's path
+  // and bare-word value must be too, or the messages and outputs that dump
+  // them as JSON would throw (found by fuzz/set_override.cc).
+  try {
+    (void)Json(text).dump();
+  } catch (const Json::type_error&) {
+    context->fail_override(text, "expected UTF-8 text: the override has a byte that is not");
+  }
   const auto equals = text.find('=');
   if (equals == std::string::npos)
     context->fail_override(text, "expected path=value, e.g. control.contact_threshold_N=12");

@@ -524,6 +524,16 @@ TEST(ScenarioOverrides, RejectTextWithoutAnEqualsSign) {
             std::string::npos);
 }
 
+// Found by fuzz/set_override.cc: a bare-word value with a byte that is not
+// UTF-8 became a JSON string, whose description in the message threw
+// nlohmann's type_error 316 instead of an InputError.
+TEST(ScenarioOverrides, RejectTextThatIsNotUtf8) {
+  EXPECT_NE(load_error(minimal_with(""), {"control.detector.kind=\xeaoint"}).find("expected UTF-8 text"),
+            std::string::npos);
+  EXPECT_NE(load_error(minimal_with(""), {"control.\xff=1"}).find("expected UTF-8 text"), std::string::npos);
+  EXPECT_NE(load_error(minimal_with(""), {"expect.\xc3.lt=1"}).find("expected UTF-8 text"), std::string::npos);
+}
+
 TEST(ScenarioOverrides, GetTheSameChecksAsTheFileAndSayWhereTheValueCameFrom) {
   const std::string message = load_error(minimal_with(""), {"physics.substeps=100"});
   EXPECT_NE(message.find("/physics/substeps: expected an integer in [1, 64], got 100 "
