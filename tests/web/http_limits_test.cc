@@ -252,7 +252,17 @@ TEST(HttpLimits, RefusesA1MBUrlWith414AndA1MBHeaderWith431AtOnceKeepingNothing) 
   EXPECT_EQ(url_414, 20);
   EXPECT_EQ(header_431, 20);
   EXPECT_LT(worst_ms, 2000.0 * kWaitScale);
-  EXPECT_LT(after - before, 8 * 1024) << "RSS grew from " << before << " to " << after << " KiB";
+  // The server keeps nothing of them: under 8 MiB of growth. Under
+  // AddressSanitizer the freed memory stays in its quarantine, among it the
+  // 40 request strings of 1 MB this test's own client threads built, so there
+  // the bound allows those too (the release build checks the 8 MiB).
+#if defined(__SANITIZE_ADDRESS__)
+  constexpr long kClientQuarantineKiB = 40 * 1024;
+#else
+  constexpr long kClientQuarantineKiB = 0;
+#endif
+  EXPECT_LT(after - before, 8 * 1024 + kClientQuarantineKiB)
+      << "RSS grew from " << before << " to " << after << " KiB";
 }
 
 // Item 10: a Content-Length that is no byte count is answered at once with
