@@ -199,7 +199,7 @@ int sweep_command(const SweepOptions& options) {
   }
   // Rewritten whole before anything runs: drops a partial last line, and a
   // folder or file that cannot be written fails here, not after the runs.
-  write_text_file(csv_path, table_text(existing));
+  write_file_durably(csv_path, table_text(existing));
 
   std::vector<std::size_t> pending;
   for (const std::size_t k : mine)
@@ -274,10 +274,10 @@ int sweep_command(const SweepOptions& options) {
                 table.rows.size(), mine.size(), csv_path.string().c_str());
     return kInterruptedExitCode;
   }
-  write_text_file(csv_path, table_text(table));  // in run order
+  write_file_durably(csv_path, table_text(table));  // in run order
   fs::path html_path = csv_path;
   html_path.replace_extension(".html");
-  write_text_file(html_path, sweep_html(table, scenario_name));
+  write_file_durably(html_path, sweep_html(table, scenario_name));
   int failed = 0, unsafe = 0;
   for (const auto& [index, fields] : table.rows) {
     failed += fields[fields.size() - 3] == "pass" ? 0 : 1;
@@ -414,10 +414,10 @@ int sweep_merge_command(const MergeOptions& options) {
     fs::create_directories(out.parent_path(), error);
     if (error) throw OutputError(out.parent_path(), error.message());
   }
-  write_text_file(out, table_text(merged));
+  write_file_durably(out, table_text(merged));
   fs::path html = out;
   html.replace_extension(".html");
-  write_text_file(html, sweep_html(merged, out.stem().string()));
+  write_file_durably(html, sweep_html(merged, out.stem().string()));
   std::printf("seabed sweep merge: %zu runs from %zu files into %s (and %s)\n", merged.rows.size(), inputs.size(),
               out.string().c_str(), html.string().c_str());
   if (!missing.empty())

@@ -2,7 +2,6 @@
 #include <cmath>
 #include <sstream>
 
-#include "app/output_file.h"
 #include "app/sweep_internal.h"
 #include "app/text_format.h"
 
@@ -110,8 +109,6 @@ CsvTable read_csv(const fs::path& file) {
   }
   return table;
 }
-
-void write_text_file(const fs::path& path, const std::string& text) { write_file_durably(path, text); }
 
 std::string table_text(const CsvTable& table) {
   std::string text = csv_line(table.header);

@@ -24,9 +24,8 @@
 namespace seabed::sweep_detail {
 
 // --- sweep_spec.cc
-// What is wrong with `file` as a file to read ("" when nothing is), and its
-// text (InputError naming the file and the reason otherwise).
-std::string unreadable_because(const std::filesystem::path& file);
+// The text of a sweep file or CSV (description/user_file.h, with a cap of
+// 256 MiB); InputError naming the file and the reason.
 std::string read_text(const std::filesystem::path& file);
 // JSON with comments; a syntax error names its line and column, nesting too
 // deep and a repeated key their JSON pointer (description/json_input.h).
@@ -59,7 +58,6 @@ std::vector<std::string> csv_header(const SweepSpec& spec);
 std::string csv_line(const std::vector<std::string>& fields);
 std::vector<std::string> parse_csv_line(const std::string& line);
 CsvTable read_csv(const std::filesystem::path& file);
-void write_text_file(const std::filesystem::path& path, const std::string& text);
 std::string table_text(const CsvTable& table);
 std::string value_text(const nlohmann::json& value);
 // Run `run`'s row: its metrics, or (m null) the error that stopped it.

@@ -1,8 +1,4 @@
-#include <cerrno>
 #include <cmath>
-#include <cstring>
-#include <fstream>
-#include <sstream>
 
 #include "app/scenario_loader.h"
 #include "app/sweep_internal.h"
@@ -20,25 +16,8 @@ using nlohmann::ordered_json;
 namespace sweep_detail {
 
 // Sweep CSVs may be larger than the 64 MiB of an input file (a million runs
-// is about 200 MiB), so sweep files and CSVs are read here with a cap of their own.
-constexpr std::uintmax_t kMaxInputBytes = 256ull << 20;
-
-std::string unreadable_because(const fs::path& file) { return user_file_problem(file); }
-
-std::string read_text(const fs::path& file) {
-  const std::string problem = unreadable_because(file);
-  if (!problem.empty()) throw InputError(file.string(), "", problem);
-  std::error_code error;
-  const std::uintmax_t size = fs::file_size(file, error);
-  if (!error && size > kMaxInputBytes)
-    throw InputError(file.string(), "", "is " + std::to_string(size >> 20) + " MiB; the limit is " +
-                                            std::to_string(kMaxInputBytes >> 20) + " MiB");
-  std::ifstream in(file, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (!in) throw InputError(file.string(), "", std::string("cannot read the file: ") + std::strerror(errno));
-  return text.str();
-}
+// is about 200 MiB), so sweep files and CSVs are read with a cap of their own.
+std::string read_text(const fs::path& file) { return read_user_text_file(file, "", std::size_t{256} << 20); }
 
 // parse_json_file's parse, from text.
 ordered_json parse_json_text(const std::string& text, const fs::path& file) {
@@ -80,13 +59,13 @@ fs::path resolve(const fs::path& sweep_file, const std::string& name) {
     throw InputError(sweep_file.string(), "/scenario", "scenario \"" + name + "\" " + problem);
   };
   if (path.is_absolute()) {
-    const std::string problem = unreadable_because(path);
+    const std::string problem = user_file_problem(path);
     if (!problem.empty()) fail(problem);
     return path;
   }
   const fs::path beside = (sweep_file.parent_path() / path).lexically_normal();
   const fs::path root = (resource_root() / path).lexically_normal();
-  const std::string beside_problem = unreadable_because(beside);
+  const std::string beside_problem = user_file_problem(beside);
   if (beside_problem.empty()) {
     std::error_code error;
     const fs::path absolute = fs::absolute(beside, error);
@@ -95,7 +74,7 @@ fs::path resolve(const fs::path& sweep_file, const std::string& name) {
   // Something that exists beside the sweep file but cannot be read is that
   // file's problem, not "not found".
   if (!user_file_missing(beside)) fail("(" + beside.string() + ") " + beside_problem);
-  const std::string root_problem = unreadable_because(root);
+  const std::string root_problem = user_file_problem(root);
   if (root_problem.empty()) return root;
   if (!user_file_missing(root)) fail("(" + root.string() + ") " + root_problem);
   fail("not found: tried " + beside.string() + " (beside the sweep file) and " + root.string() +

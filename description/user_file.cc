@@ -34,13 +34,13 @@ std::string reason_of_type(mode_t mode) {
   return "is not a regular file";
 }
 
-std::string too_large() {
-  return "is larger than " + std::to_string(kMaxUserFileBytes >> 20) + " MiB, the limit for an input file";
+std::string too_large(std::size_t max_bytes) {
+  return "is larger than " + std::to_string(max_bytes >> 20) + " MiB, the limit for an input file";
 }
 
 // An open descriptor of the regular file `path`, or -1 with `reason` set.
 // O_NONBLOCK: opening a FIFO must not wait for a writer (it is refused below).
-int open_regular(const std::filesystem::path& path, std::string* reason) {
+int open_regular(const std::filesystem::path& path, std::string* reason, std::size_t max_bytes = kMaxUserFileBytes) {
   if (path.empty()) {
     *reason = "no such file (an empty path)";
     return -1;
@@ -57,7 +57,7 @@ int open_regular(const std::filesystem::path& path, std::string* reason) {
     return -1;
   }
   *reason = reason_of_type(st.st_mode);
-  if (reason->empty() && static_cast<std::uintmax_t>(st.st_size) > kMaxUserFileBytes) *reason = too_large();
+  if (reason->empty() && static_cast<std::uintmax_t>(st.st_size) > max_bytes) *reason = too_large(max_bytes);
   if (!reason->empty()) {
     ::close(fd);
     return -1;
@@ -79,12 +79,12 @@ bool user_file_missing(const std::filesystem::path& path) {
   return ::stat(path.c_str(), &st) != 0 && (errno == ENOENT || errno == ENOTDIR);
 }
 
-std::string read_user_text_file(const std::filesystem::path& path, const std::string& what) {
+std::string read_user_text_file(const std::filesystem::path& path, const std::string& what, std::size_t max_bytes) {
   const auto fail = [&](const std::string& reason) {
     throw InputError(path.string(), "", what.empty() ? reason : "cannot read the " + what + " file: " + reason);
   };
   std::string reason;
-  const int fd = open_regular(path, &reason);
+  const int fd = open_regular(path, &reason, max_bytes);
   if (fd < 0) fail(reason);
   std::string text;
   char buffer[1 << 16];
@@ -99,9 +99,9 @@ std::string read_user_text_file(const std::filesystem::path& path, const std::st
     if (n == 0) break;
     // A file that grows past the limit while it is read (or that reports
     // size 0 and never ends, as /proc files do).
-    if (text.size() + static_cast<std::size_t>(n) > kMaxUserFileBytes) {
+    if (text.size() + static_cast<std::size_t>(n) > max_bytes) {
       ::close(fd);
-      fail(too_large());
+      fail(too_large(max_bytes));
     }
     text.append(buffer, static_cast<std::size_t>(n));
   }

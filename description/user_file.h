@@ -30,6 +30,9 @@ bool user_file_missing(const std::filesystem::path& path);
 // The whole text of the regular file `path`. Throws InputError(path, "",
 // PROBLEM): PROBLEM is the reason alone when `what` is empty, otherwise
 // "cannot read the WHAT file: REASON".
-std::string read_user_text_file(const std::filesystem::path& path, const std::string& what = "");
+// `max_bytes` raises the cap for files that are outputs read back (a sweep's
+// CSV of a million runs is about 200 MiB).
+std::string read_user_text_file(const std::filesystem::path& path, const std::string& what = "",
+                                std::size_t max_bytes = kMaxUserFileBytes);
 
 }  // namespace seabed
