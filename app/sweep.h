@@ -128,6 +128,12 @@ struct MergeOptions {
 // runs the result would not.
 int sweep_merge_command(const MergeOptions& options);
 
+// The CSV that `seabed sweep` with these options writes (its shard chosen as
+// the command chooses it: from the options, the environment and the output
+// folder's manifest), read back as merge reads it: the header, then the rows
+// in run order. InputError when it cannot be read.
+std::vector<std::vector<std::string>> read_sweep_result(const SweepOptions& options);
+
 // `seabed sweep status DIR`: done and missing runs per shard, from the
 // manifest and the shard CSVs; 0 when every run is done, 1 otherwise.
 int sweep_status_command(const std::filesystem::path& dir);

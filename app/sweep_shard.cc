@@ -124,4 +124,14 @@ std::optional<SweepManifest> read_sweep_manifest(const fs::path& dir) {
   return m;
 }
 
+std::vector<std::vector<std::string>> read_sweep_result(const SweepOptions& options) {
+  const std::optional<SweepManifest> manifest = read_sweep_manifest(options.out_dir);
+  const Shard shard = select_shard(options.shard, options.shard_count, [](const char* name) { return std::getenv(name); },
+                                   manifest ? manifest->shard_count : 0);
+  const CsvTable table = read_csv(options.out_dir / sweep_csv_name(shard));
+  std::vector<std::vector<std::string>> result = {table.header};
+  for (const auto& [index, fields] : table.rows) result.push_back(fields);
+  return result;
+}
+
 }  // namespace seabed

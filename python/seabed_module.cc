@@ -14,10 +14,8 @@
 #include <pybind11/stl/filesystem.h>
 
 #include <algorithm>
-#include <fstream>
 #include <memory>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -25,10 +23,12 @@
 
 #include "app/output_file.h"
 #include "app/recorder.h"
+#include "app/run_command.h"
 #include "app/scenario_loader.h"
 #include "app/session.h"
 #include "app/sweep.h"
 #include "description/input_error.h"
+#include "description/user_file.h"
 #include "web/params.h"
 
 namespace py = pybind11;
@@ -98,13 +98,6 @@ struct LoadedScenario {
   std::vector<std::string> overrides;
 };
 
-std::string read_file_text(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 LoadedScenario load(const py::object& source, const py::object& set) {
   LoadedScenario loaded;
   loaded.overrides = overrides_of(set);
@@ -116,7 +109,7 @@ LoadedScenario load(const py::object& source, const py::object& set) {
   }
   loaded.file = py::module_::import("os").attr("fspath")(source).cast<std::string>();
   loaded.scenario = load_scenario(loaded.file, loaded.overrides);  // checks the file, names its errors
-  loaded.text = read_file_text(loaded.file);
+  loaded.text = read_user_text_file(loaded.file);
   return loaded;
 }
 
@@ -287,8 +280,7 @@ class PySession {
                               (kind == web::ParamKind::kServer
                                    ? std::string(" (a server's own setting)")
                                    : std::string(": it needs a new Session (Session(source, set={...}))")));
-      std::erase_if(next, [&](const std::string& o) { return o.rfind(path + "=", 0) == 0 || o.rfind(path + ".", 0) == 0; });
-      next.push_back(path + "=" + json_text(value));
+      web::set_override(&next, path, json::parse(json_text(value)));
     }
     const Scenario validated = parse_scenario(loaded_.text, loaded_.file, next);
     const std::string refused = session_->apply_live_params(validated.supervisor, validated.controller.gains);
@@ -338,25 +330,6 @@ class PySession {
 
 // --- sweeps ----------------------------------------------------------------------
 
-std::vector<std::string> csv_fields(const std::string& line) {
-  std::vector<std::string> fields(1);
-  bool quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted && c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
-      fields.back() += '"';
-      ++i;
-    } else if (c == '"') {
-      quoted = !quoted;
-    } else if (c == ',' && !quoted) {
-      fields.emplace_back();
-    } else {
-      fields.back() += c;
-    }
-  }
-  return fields;
-}
-
 py::object cell(const std::string& text) {
   if (text.empty()) return py::str(text);
   try {
@@ -377,25 +350,19 @@ py::tuple sweep(const py::object& file, int jobs, const std::string& shard, int 
   options.jobs = jobs;
   options.shard = shard;
   options.shard_count = shard_count;
-  options.out_dir = out.is_none() ? fs::path("out") / options.sweep.stem()
+  options.out_dir = out.is_none() ? fs::path("out") / folder_name(options.sweep.stem().string())
                                   : fs::path(py::module_::import("os").attr("fspath")(out).cast<std::string>());
   int code = 0;
   {
     py::gil_scoped_release release;
     code = sweep_command(options);
   }
-  const Shard chosen = select_shard(options.shard, options.shard_count, [](const char* n) { return std::getenv(n); },
-                                    read_sweep_manifest(options.out_dir)->shard_count);
-  std::ifstream in(options.out_dir / sweep_csv_name(chosen));
-  std::string line;
-  std::getline(in, line);
-  const std::vector<std::string> header = csv_fields(line);
+  const std::vector<std::vector<std::string>> table = read_sweep_result(options);
+  const std::vector<std::string>& header = table.front();
   py::list rows;
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
-    const std::vector<std::string> fields = csv_fields(line);
+  for (std::size_t r = 1; r < table.size(); ++r) {
     py::dict row;
-    for (std::size_t c = 0; c < header.size() && c < fields.size(); ++c) row[py::str(header[c])] = cell(fields[c]);
+    for (std::size_t c = 0; c < header.size(); ++c) row[py::str(header[c])] = cell(table[r][c]);
     rows.append(row);
   }
   return py::make_tuple(code, rows);

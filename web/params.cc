@@ -91,6 +91,11 @@ std::string override_text(const std::string& path, const nlohmann::json& value) 
   return path + "=" + value.dump();
 }
 
+void set_override(std::vector<std::string>* overrides, const std::string& path, const nlohmann::json& value) {
+  std::erase_if(*overrides, [&](const std::string& o) { return o.rfind(path + "=", 0) == 0 || o.rfind(path + ".", 0) == 0; });
+  overrides->push_back(override_text(path, value));
+}
+
 nlohmann::json lookup_param(const nlohmann::json& document, const std::string& path) {
   if (document.contains(path)) return document[path];
   const std::string base = without_index(path);

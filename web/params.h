@@ -7,6 +7,7 @@
 // broadcast to every joint).
 
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -34,6 +35,11 @@ nlohmann::json params_document(const Scenario& scenario, const ServerParams& ser
 // The override text the scenario loader takes for a JSON value:
 // "path=<value as JSON text>" (the loader parses the value as JSON).
 std::string override_text(const std::string& path, const nlohmann::json& value);
+
+// Sets `path` to `value` in an override list: the newest value of a path
+// replaces the older override of it, and of its elements when the whole array
+// is set (control.gains.k_q_Nm_per_rad replaces control.gains.k_q_Nm_per_rad.2).
+void set_override(std::vector<std::string>* overrides, const std::string& path, const nlohmann::json& value);
 
 // The value of `path` in `document` (params_document), following a trailing
 // element index into an array; null when the path is not listed there.

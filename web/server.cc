@@ -448,14 +448,7 @@ struct Server::Impl {
     }
     std::unique_lock lock(config_mutex);
     std::vector<std::string> next = overrides;
-    for (const std::string& path : scenario_paths) {
-      // The newest value of a path replaces the older override of it.
-      // (and of its elements, when the whole array is set).
-      std::erase_if(next, [&](const std::string& o) {
-        return o.rfind(path + "=", 0) == 0 || o.rfind(path + ".", 0) == 0;
-      });
-      next.push_back(override_text(path, changes[path]));
-    }
+    for (const std::string& path : scenario_paths) set_override(&next, path, changes[path]);
     Scenario validated = scenario;
     if (!scenario_paths.empty()) {
       try {
