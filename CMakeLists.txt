@@ -48,6 +48,15 @@ endif()
 
 if(SEABED_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # -O1, as AddressSanitizer's documentation advises: at -O0 the Eigen code
+  # runs 8x slower under the sanitizers (the suite's physics tests dominate
+  # CI). GCC's -Wmaybe-uninitialized gives false positives inside libstdc++
+  # (std::regex, std::function) with the sanitizers at -O1; the release
+  # build keeps the warning.
+  add_compile_options(-O1)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
   add_link_options(-fsanitize=address,undefined)
 endif()
 
