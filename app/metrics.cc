@@ -431,6 +431,8 @@ nlohmann::json Metrics::to_json() const {
         {"contact_mode_entries", d.contact_mode_entries},
         {"false_triggers", d.false_triggers},
         {"first_false_trigger_s", d.first_false_trigger_s},
+        {"hold_gave_way_s", d.hold_gave_way_s},
+        {"hold_gave_way_depth_m", d.hold_gave_way_depth_m},
         {"force_error_rms_N", d.force_error_rms_N},
         {"force_error_max_N", d.force_error_max_N}}},
       {"speed_limit",

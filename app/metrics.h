@@ -52,6 +52,11 @@ struct DetectionMetrics {
   // Entries with no true contact in the kFalseTriggerLookback_s before them.
   int false_triggers = 0;
   double first_false_trigger_s = -1.0;
+  // A hold that gave way and became a protective stop (docs/safety.md, "When
+  // a hold gives way"): when (-1: never) and how far the tool had gone into
+  // the contact since the dwell ended [m].
+  double hold_gave_way_s = -1.0;
+  double hold_gave_way_depth_m = 0.0;
   // |F_ext_hat| - |F_true| over the periods with a true contact of a link.
   double force_error_rms_N = 0.0;
   double force_error_max_N = 0.0;

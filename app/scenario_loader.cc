@@ -75,7 +75,8 @@ constexpr const char* kFormat = R"({
                  "highpass_time_constant_s": "number", "adaptive_speed_gain_Ns_per_m": "number",
                  "startup_window_s": "number", "rearm_timeout_s": "number",
                  "tare_settle_s": "number"},
-    "reaction": {"kind": "string", "retreat_distance_m": "number", "retreat_time_s": "number"},
+    "reaction": {"kind": "string", "retreat_distance_m": "number", "retreat_time_s": "number",
+                 "hold_give_way_m": "number"},
     "gains": {
       "k_theta_Nm_per_rad": "per_joint", "d_theta_Nms_per_rad": "per_joint",
       "k_q_Nm_per_rad": "per_joint", "d_q_Nms_per_rad": "per_joint",
@@ -1139,6 +1140,7 @@ void read_control(const Node& node, int dof, Scenario* s) {
     p.retreat_distance_m =
         reaction["retreat_distance_m"].any_number_or(p.retreat_distance_m, "a distance in m");
     p.retreat_time_s = reaction["retreat_time_s"].any_number_or(p.retreat_time_s, "a time in s");
+    p.hold_give_way_m = reaction["hold_give_way_m"].any_number_or(p.hold_give_way_m, "a distance in m");
   }
   // validate() names the scenario key first: "contact_hysteresis_N: expected
   // ...", "detector.tare_settle_s: expected ...".

@@ -347,6 +347,16 @@ const Metrics& Session::finish() {
   check_expectations(scenario_.expect, &m);
   // The phantoms, the supervisor, the limits and the divergence (docs/safety.md).
   apply_verdict_rules(&m);
+  const SupervisorState& supervision = supervisor_->state();
+  m.detection.hold_gave_way_s = supervision.hold_gave_way_s;
+  m.detection.hold_gave_way_depth_m = supervision.hold_gave_way_depth_m;
+  if (supervision.hold_gave_way_s >= 0.0)
+    m.warnings.push_back(printf_string(
+        "contact mode's hold gave way at t = %.3f s: the tool went %.1f mm into the contact after the dwell "
+        "(more than reaction.hold_give_way_m, %.1f mm), so nothing held it there or what it pressed yielded; "
+        "a protective stop brought the arm to rest there and holds it to the end of the run",
+        supervision.hold_gave_way_s, 1e3 * supervision.hold_gave_way_depth_m,
+        1e3 * supervisor_->params().hold_give_way_m));
   // What else a person would want to know: a timed event of the world that
   // fired before its stop point's gate opened (the arm lagged the plan: a
   // grasp where the gripper is not yet), and how long the tool-force estimate

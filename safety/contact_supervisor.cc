@@ -147,6 +147,8 @@ std::string SupervisorParams::validate(int dof) const {
         << retreat_distance_m;
   else if (!std::isfinite(retreat_time_s) || retreat_time_s < 0.01 || retreat_time_s > 10.0)
     why << "reaction.retreat_time_s: expected a time in [0.01, 10] s, got " << retreat_time_s;
+  else if (!std::isfinite(hold_give_way_m) || hold_give_way_m < 1e-3 || hold_give_way_m > 1.0)
+    why << "reaction.hold_give_way_m: expected a distance in [0.001, 1] m, got " << hold_give_way_m;
   return why.str();
 }
 
@@ -176,6 +178,7 @@ ContactSupervisor::ContactSupervisor(const SupervisorParams& params,
   residual_.setZero(n);
   entry_q_rad_.setZero(n);
   retreat_dq_rad_.setZero(n);
+  stop_dq_rad_per_s_.setZero(n);
 }
 
 std::string ContactSupervisor::set_params(const SupervisorParams& params) {
@@ -195,7 +198,12 @@ std::string ContactSupervisor::set_params(const SupervisorParams& params) {
 
 double ContactSupervisor::held_share(double time_s) const {
   if (state_.contact_mode && state_.reaction == ReactionKind::kHold) return 1.0;
-  if (state_.contact_mode) return 0.0;
+  if (state_.contact_mode) {
+    // A stop that a hold gave way to blends out of the held torque as a
+    // release does; a stop or retreat entered from armed has nothing held.
+    if (state_.hold_gave_way_s < 0.0 || params_.release_blend_s <= 0.0) return 0.0;
+    return std::max(0.0, 1.0 - (time_s - state_.hold_gave_way_s) / params_.release_blend_s);
+  }
   if (state_.left_s < 0.0 || params_.release_blend_s <= 0.0) return 0.0;
   return std::max(0.0, 1.0 - (time_s - state_.left_s) / params_.release_blend_s);
 }
@@ -279,6 +287,15 @@ void ContactSupervisor::enter(double time_s, const ControlOutput& control, const
   entry_tool_m_ = control.tool_position_m;
   retreat_dir_.setZero();
   retreat_dq_rad_.setZero();
+  // Into the contact: against the force estimated on entry (which points
+  // from the obstacle into the arm). Unknown without a valid Cartesian estimate.
+  into_contact_.setZero();
+  dwell_ended_ = false;
+  if (control.f_ext_valid) {
+    const Eigen::Vector3d f =
+        d.cartesian ? d.force_N : estimate_tool_force(control.tool_jacobian, residual_).force_N;
+    if (f.norm() > 1e-9) into_contact_ = -f.normalized();
+  }
   if (state_.reaction == ReactionKind::kRetreat) {
     // Away from the contact: along the estimated force, which points from
     // the obstacle into the arm; in joint space through the Jacobian's damped
@@ -297,12 +314,43 @@ void ContactSupervisor::enter(double time_s, const ControlOutput& control, const
   }
 }
 
+bool ContactSupervisor::hold_gives_way(double time_s, const ControlOutput& control) {
+  if (state_.reaction != ReactionKind::kHold || into_contact_.isZero(0.0)) return false;
+  if (!dwell_ended_) {
+    dwell_end_tool_m_ = control.tool_position_m;
+    dwell_ended_ = true;
+    return false;
+  }
+  const double depth_m = (control.tool_position_m - dwell_end_tool_m_).dot(into_contact_);
+  if (depth_m <= params_.hold_give_way_m) return false;
+  // Nothing holds the arm where contact mode holds its torque: stop it
+  // where it is now (the held torque blends out over the release blend).
+  state_.reaction = ReactionKind::kStop;
+  state_.hold_gave_way_s = time_s;
+  state_.hold_gave_way_depth_m = depth_m;
+  entry_q_rad_ = control.q_hat_rad;
+  entry_tool_m_ = control.tool_position_m;
+  // The arm is moving: the stop's reference starts at its pose and velocity
+  // and decelerates to rest over kGiveWayStop_s (a controlled stop), so the
+  // controller takes over without a jolt.
+  stop_dq_rad_per_s_ = control.q_dot_hat_rad_per_s;
+  stop_tool_v_m_per_s_ = control.tool_jacobian * control.q_dot_hat_rad_per_s;
+  return true;
+}
+
 bool ContactSupervisor::override_reference(double time_s, Reference* reference) const {
   if (!state_.contact_mode || state_.reaction == ReactionKind::kHold) return false;
   reference->q_d_rad = entry_q_rad_;
   reference->q_dot_d_rad_per_s.setZero();
   reference->q_ddot_d_rad_per_s2.setZero();
   reference->x_d_m = entry_tool_m_;
+  if (state_.hold_gave_way_s >= 0.0) {
+    const double u = std::clamp(time_s - state_.hold_gave_way_s, 0.0, kGiveWayStop_s);
+    const double travelled = u - 0.5 * u * u / kGiveWayStop_s;  // of the initial velocity's
+    reference->q_d_rad += travelled * stop_dq_rad_per_s_;
+    reference->q_dot_d_rad_per_s = (1.0 - u / kGiveWayStop_s) * stop_dq_rad_per_s_;
+    reference->x_d_m += travelled * stop_tool_v_m_per_s_;
+  }
   if (state_.reaction == ReactionKind::kRetreat) {
     const double u = (time_s - state_.entered_s) / params_.retreat_time_s;
     reference->q_d_rad += smoothstep(u) * retreat_dq_rad_;
@@ -367,6 +415,8 @@ const SupervisorState& ContactSupervisor::apply(double time_s, const ControlOutp
           run_tare(time_s, control);
       }
     }
+  } else if (time_s - state_.entered_s >= params_.min_dwell_s && hold_gives_way(time_s, control)) {
+    // Latched from now on: a protective stop where the arm is.
   } else if (time_s - state_.entered_s >= params_.min_dwell_s) {
     // The estimated force points from the obstacle into the arm: a reference
     // that lies that way, off the tool, has been moved away from the contact.

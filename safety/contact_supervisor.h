@@ -107,6 +107,20 @@ struct SupervisorParams {
   double retreat_distance_m = 0.03;
   double retreat_time_s = 0.3;
 
+  // A hold that gives way (docs/safety.md, "When a hold gives way"): the
+  // held torque protects only while the contact holds the arm. Once the tool
+  // has gone further than this into the contact (against the force estimated
+  // on entry, measured from where it was when the dwell ended), nothing holds
+  // it there - a false entry in free air, a surface it slides off - or the
+  // body it presses yields beyond the standard's quasi-static limits. The
+  // supervisor then stops the arm where it is (a latched protective stop, as
+  // kStop). The default is the deepest compression of ISO/TS 15066's body
+  // model at its quasi-static force limit, F/k: the abdomen's 110 N at
+  // 10 N/mm, 11 mm (assets/safety/iso_ts_15066.json; a test checks it against
+  // the table). Applies to kHold; needs the tool-force direction on entry (no
+  // check where the Cartesian estimate is invalid).
+  double hold_give_way_m = 0.011;
+
   // The joint-space thresholds for an arm of `dof` joints when a scenario
   // gives none: contact 4, 4, 2, 1 Nm (then 1 Nm for any further joint),
   // collision three times that (docs/safety.md says where these come from).
@@ -146,6 +160,11 @@ struct SupervisorState {
   bool collision = false;             // the last entry passed a collision level
   ReactionKind reaction = ReactionKind::kHold;  // of the last entry
   int tares = 0;                      // how often the re-arm policy tared
+  // A hold gave way (SupervisorParams::hold_give_way_m) and became a
+  // protective stop: when (-1: never), and how far the tool had gone into
+  // the contact then [m].
+  double hold_gave_way_s = -1.0;
+  double hold_gave_way_depth_m = 0.0;
   double disarmed_since_s = -1.0;     // start of the current disarmed spell; -1: not disarmed
   double entered_s = -1.0;           // last entry time; -1: never
   int entries = 0;
@@ -195,6 +214,10 @@ class ContactSupervisor {
   void enter(double time_s, const ControlOutput& control, const Detection& d);
   void disarm(DisarmReason reason);
   void run_tare(double time_s, const ControlOutput& control);
+  // In a hold past its dwell: whether the hold gives way this period (the
+  // tool has gone hold_give_way_m into the contact since the dwell ended);
+  // if so it has become a latched stop at the current pose.
+  bool hold_gives_way(double time_s, const ControlOutput& control);
   // Share of the held torque in the command at time_s: 1 in contact mode,
   // falling linearly to 0 over the release blend after an exit.
   double held_share(double time_s) const;
@@ -211,6 +234,16 @@ class ContactSupervisor {
   JointVector entry_q_rad_;
   Eigen::Vector3d entry_tool_m_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d retreat_dir_ = Eigen::Vector3d::Zero();
+  // kHold: the direction into the contact (against the force on entry; zero
+  // when unknown) and where the tool was when the dwell ended.
+  Eigen::Vector3d into_contact_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d dwell_end_tool_m_ = Eigen::Vector3d::Zero();
+  bool dwell_ended_ = false;
+  // The stop a hold gave way to: the velocity it decelerates from to rest
+  // over kGiveWayStop_s.
+  static constexpr double kGiveWayStop_s = 0.1;
+  JointVector stop_dq_rad_per_s_;
+  Eigen::Vector3d stop_tool_v_m_per_s_ = Eigen::Vector3d::Zero();
   JointVector retreat_dq_rad_;        // joint motion for the whole retreat (DLS of the Jacobian)
 };
 

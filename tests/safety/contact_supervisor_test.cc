@@ -5,6 +5,7 @@
 #include <random>
 
 #include "control/force_estimate.h"
+#include "safety/body_regions.h"
 
 namespace seabed {
 namespace {
@@ -422,6 +423,103 @@ TEST_F(SupervisorTest, ASwitchedOffSupervisorIsDisarmedAndSaysWhy) {
   ASSERT_EQ(supervisor.set_params(p), "");
   EXPECT_EQ(supervisor.apply(0.001, output_with(0.0, JointVector::Constant(4, 1.0)), pressing_).mode,
             SupervisorMode::kArmed);
+}
+
+// The table pushes the tool up (F_hat +z): into the contact is -z. A hold
+// whose tool keeps going down past hold_give_way_m after the dwell is not
+// held by anything; one that moves sideways or away (+z) is.
+TEST_F(SupervisorTest, AHoldGivesWayToAStopOnceTheToolHasGoneFurtherIntoTheContactThanItsLimit) {
+  // The reference lies deep in the table: it never moves away from the contact.
+  const Reference deep = reference_at(Eigen::Vector3d(0.4, 0, -1.0));
+  ContactSupervisor supervisor(params_, limits_);
+  const JointVector held = JointVector::Constant(4, 1.0), other = JointVector::Constant(4, -2.0);
+  ControlOutput out = output_with(12.0, held);
+  supervisor.apply(0.0, out, deep);
+  ASSERT_TRUE(supervisor.state().contact_mode);
+  // During the dwell the tool may bounce anywhere: not measured.
+  out.tool_position_m.z() = 0.1 - 0.05;
+  supervisor.apply(0.02, out, deep);
+  EXPECT_LT(supervisor.state().hold_gave_way_s, 0.0);
+  // The dwell ends at 0.05 s with the tool at z = 0.05 (the reference point);
+  // sideways and away do not count, and 10.9 mm in does not either.
+  double t = 0.05;
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.4, 0, 0.05), Eigen::Vector3d(0.5, 0.1, 0.05),
+                                   Eigen::Vector3d(0.4, 0, 0.2), Eigen::Vector3d(0.4, 0, 0.05 - 0.0109)}) {
+    out.tool_position_m = p;
+    out.tau_c_Nm = other;
+    const SupervisorState& st = supervisor.apply(t, out, deep);
+    EXPECT_TRUE(st.contact_mode);
+    EXPECT_EQ(st.reaction, ReactionKind::kHold);
+    EXPECT_EQ(st.tau_m_Nm, held) << "the hold holds";
+    t += 0.01;
+  }
+  // 11.1 mm in: a stop, with the arm's pose and velocity as its start.
+  out.tool_position_m = Eigen::Vector3d(0.4, 0, 0.05 - 0.0111);
+  out.q_hat_rad = JointVector::Constant(4, 0.2);
+  out.q_dot_hat_rad_per_s = JointVector::Constant(4, 0.5);
+  const SupervisorState& st = supervisor.apply(t, out, deep);
+  EXPECT_TRUE(st.contact_mode);
+  EXPECT_EQ(st.reaction, ReactionKind::kStop);
+  EXPECT_DOUBLE_EQ(st.hold_gave_way_s, t);
+  EXPECT_NEAR(st.hold_gave_way_depth_m, 0.0111, 1e-12);
+  // The held torque blends out over the release blend (0.2 s) into the
+  // controller's, which tracks the stop.
+  EXPECT_TRUE(st.tau_m_Nm.isApprox(held, 1e-12));
+  EXPECT_TRUE(supervisor.apply(t + 0.1, out, deep).tau_m_Nm.isApprox(0.5 * held + 0.5 * other, 1e-12));
+  EXPECT_TRUE(supervisor.apply(t + 0.3, out, deep).tau_m_Nm.isApprox(other, 1e-12));
+  // The reference decelerates from the arm's velocity to rest in 0.1 s:
+  // half way it moves at half the speed and has gone 3/4 of v T / 2.
+  Reference r = deep;
+  ASSERT_TRUE(supervisor.override_reference(t + 0.05, &r));
+  EXPECT_TRUE(r.q_dot_d_rad_per_s.isApprox(JointVector::Constant(4, 0.25), 1e-12));
+  EXPECT_TRUE(r.q_d_rad.isApprox(JointVector::Constant(4, 0.2 + 0.5 * 0.0375), 1e-12));
+  ASSERT_TRUE(supervisor.override_reference(t + 1.0, &r));
+  EXPECT_TRUE(r.q_dot_d_rad_per_s.isZero(0.0));
+  EXPECT_TRUE(r.q_d_rad.isApprox(JointVector::Constant(4, 0.2 + 0.5 * 0.05), 1e-12));
+  // Latched: the force gone, the stop stays.
+  EXPECT_TRUE(supervisor.apply(t + 2.0, output_with(0.0, other), deep).contact_mode);
+}
+
+TEST_F(SupervisorTest, OnlyAHoldWithAKnownDirectionGivesWay) {
+  const Reference deep = reference_at(Eigen::Vector3d(0.4, 0, -1.0));
+  for (const ReactionKind reaction : {ReactionKind::kStop, ReactionKind::kRetreat}) {
+    SupervisorParams p = params_;
+    p.reaction = reaction;
+    ContactSupervisor supervisor(p, limits_);
+    ControlOutput out = output_with(12.0, JointVector::Constant(4, 1.0));
+    supervisor.apply(0.0, out, deep);
+    supervisor.apply(0.06, out, deep);
+    out.tool_position_m.z() -= 0.05;
+    EXPECT_LT(supervisor.apply(0.1, out, deep).hold_gave_way_s, 0.0) << to_string(reaction);
+  }
+  // Entered on the joint-space fallback with no valid Cartesian estimate: no
+  // direction into the contact, no check.
+  SupervisorParams p = params_;
+  ContactSupervisor supervisor(p, limits_);
+  ControlOutput out = output_with(12.0, JointVector::Constant(4, 1.0));
+  out.f_ext_valid = false;
+  out.tau_ext_hat_Nm = JointVector::Constant(4, 5.0);
+  supervisor.apply(0.0, out, deep);
+  ASSERT_TRUE(supervisor.state().contact_mode);
+  supervisor.apply(0.06, out, deep);
+  out.tool_position_m.z() -= 0.05;
+  EXPECT_LT(supervisor.apply(0.1, out, deep).hold_gave_way_s, 0.0);
+}
+
+// The default is the deepest compression of the standard's body model at a
+// region's quasi-static force limit (F/k), from the shipped table.
+TEST(SupervisorParams, TheHoldGiveWayDefaultIsTheBodyModelsDeepestQuasiStaticCompression) {
+  double deepest_m = 0.0;
+  std::string region;
+  for (const BodyRegion& r : iso_ts_15066().regions)
+    if (r.quasi_static_force_N / r.spring_constant_N_per_m > deepest_m) {
+      deepest_m = r.quasi_static_force_N / r.spring_constant_N_per_m;
+      region = r.name;
+    }
+  EXPECT_NEAR(SupervisorParams{}.hold_give_way_m, deepest_m, 1e-9) << region;
+  SupervisorParams p;
+  p.hold_give_way_m = 1e-320;
+  EXPECT_NE(p.validate(4).find("reaction.hold_give_way_m"), std::string::npos);
 }
 
 TEST(SupervisorParams, NameTheFieldOfEachBadDetectorOrReactionSetting) {

@@ -134,9 +134,11 @@ TEST(SafetyChain, TheHighpassDetectorKeepsModelErrorsFromMakingTheTableContactWo
 }
 
 // Case 4: under the held torque the gripper slid down the flank of a clamped
-// upper arm, lost the contact and struck again. Holding the torque still
-// does (the scenario shows the defect); the stop and retreat reactions hold
-// the tool where it was detected and nothing strikes harder afterwards.
+// upper arm, lost the contact and struck again. With the give-way check off
+// it still does (the scenario shows the defect); the hold now gives way once
+// the tool has gone reaction.hold_give_way_m into the contact, and the stop
+// and retreat reactions hold the tool where it was detected: nothing strikes
+// harder afterwards.
 // How far the tool moved across the surface while touching it, after
 // contact mode entered (the largest horizontal distance from where it was
 // on entry, over the periods in true contact within 2 s).
@@ -151,24 +153,87 @@ double slide_after_entry_m(const std::vector<Sample>& samples) {
 }
 
 TEST(SafetyChain, StopAndRetreatKeepTheGripperFromSlidingOffAndStrikingAgain) {
-  const testing::Run hold = run_test_scenario("upper_arm_slide", {});
-  ASSERT_GE(hold.metrics.detection.detection_delay_s, 0.0);
-  const double hold_slide_m = slide_after_entry_m(hold.session->samples());
-  EXPECT_GT(hold_slide_m, 0.03) << "the held torque no longer slides off";
-  for (const std::string reaction : {"stop", "retreat"}) {
+  // The held torque without the give-way check: it slides off and strikes again.
+  const testing::Run unchecked = run_test_scenario("upper_arm_slide", {"control.reaction.hold_give_way_m=1"});
+  ASSERT_GE(unchecked.metrics.detection.detection_delay_s, 0.0);
+  EXPECT_LT(unchecked.metrics.detection.hold_gave_way_s, 0.0);
+  const double unchecked_slide_m = slide_after_entry_m(unchecked.session->samples());
+  EXPECT_GT(unchecked_slide_m, 0.03) << "the held torque no longer slides off";
+  EXPECT_GT(unchecked.metrics.detection.contact_mode_entries, 2) << "no re-contact to stop";
+  for (const std::string reaction : {"hold", "stop", "retreat"}) {
     const testing::Run run = run_test_scenario("upper_arm_slide", {"control.reaction.kind=\"" + reaction + "\""});
     const Metrics& m = run.metrics;
     ASSERT_GE(m.detection.detection_delay_s, 0.0) << reaction;
     EXPECT_LE(m.detection.detection_delay_s, 0.02) << reaction;
-    // The links still move on their springs through the impact (about a
-    // centimetre here), but no further: a fifth of the held torque's slide.
-    EXPECT_LT(slide_after_entry_m(run.session->samples()), 0.2 * hold_slide_m) << reaction;
+    // Stop and retreat: the links still move on their springs through the
+    // impact (about a centimetre here), but no further: a fifth of the
+    // unchecked hold's slide. The hold slides until it has gone 11 mm into
+    // the surface (3.3 cm along it here): under half.
+    EXPECT_LT(slide_after_entry_m(run.session->samples()), (reaction == "hold" ? 0.5 : 0.2) * unchecked_slide_m)
+        << reaction;
     ASSERT_EQ(m.safety.size(), 1u);
     // Nothing after the detection is harder than the first impact.
     EXPECT_LE(m.safety[0].peak_force_N, m.safety[0].first_impact.peak_force_N + 1e-9) << reaction;
     EXPECT_LE(m.detection.peak_force_after_detection_N, m.detection.peak_force_before_detection_N + 1.0)
         << reaction;
-    EXPECT_EQ(m.detection.contact_mode_entries, 1) << reaction;
+    if (reaction == "hold") {
+      // The hold gave way within the contact it held: the first hold's entry
+      // and the stop, no later strike (a bounce may enter once more first).
+      EXPECT_GE(m.detection.hold_gave_way_s, m.detection.contact_mode_entered_s);
+      EXPECT_NEAR(m.detection.hold_gave_way_depth_m, 0.011, 0.002);
+      EXPECT_LE(m.detection.contact_mode_entries, 2);
+    } else {
+      EXPECT_EQ(m.detection.contact_mode_entries, 1) << reaction;
+      EXPECT_LT(m.detection.hold_gave_way_s, 0.0) << reaction << ": only a hold gives way";
+    }
+  }
+}
+
+// A false entry in free air (the stiffness error biases the estimate over
+// the threshold during table_contact's lift) held a torque that balanced a
+// force nobody applied: the arm drifted against the estimate's direction,
+// 17-23 cm, and the release whipped it into the table (446 N with the
+// bumpless start). The hold gives way 11 mm in, and the stop brings the arm
+// to rest: nothing hits the table harder than the approach did.
+TEST(SafetyChain, AHoldInFreeAirGivesWayBeforeItsReleaseCanWhipTheArmIntoTheTable) {
+  const std::vector<std::string> base = {"control.detector.kind=\"highpass\"", "control.contact_threshold_N=10",
+                                         "model_errors.stiffness_scale=1.4"};
+  for (const std::string bumpless : {"false", "true"}) {
+    std::vector<std::string> overrides = base;
+    overrides.push_back("control.bumpless_start=" + bumpless);
+    const testing::Run run = run_scenario("table_contact", overrides);
+    const Metrics& m = run.metrics;
+    ASSERT_GE(m.detection.hold_gave_way_s, 0.0) << bumpless;
+    // The hold entered as the tool lifted off the table, and nothing touched
+    // the arm in the 50 ms before it gave way (the truth): free air.
+    const std::vector<Sample>& samples = run.session->samples();
+    auto entry = samples.end();
+    int touching = 0;
+    for (auto it = samples.begin(); it != samples.end() && it->t_s <= m.detection.hold_gave_way_s + 1e-9; ++it) {
+      if (it->contact_mode && (it == samples.begin() || !std::prev(it)->contact_mode)) entry = it;
+      if (it->t_s > m.detection.hold_gave_way_s - 0.05 && it->in_contact) ++touching;
+    }
+    ASSERT_NE(entry, samples.end());
+    EXPECT_EQ(touching, 0) << bumpless;
+    EXPECT_FALSE(m.warnings.empty());
+    // Without the check the same run drifts the hold far and (bumpless)
+    // whips into the table on the release.
+    overrides.push_back("control.reaction.hold_give_way_m=1");
+    const testing::Run unchecked = run_scenario("table_contact", overrides);
+    double worst_drift_m = 0.0;
+    for (const Sample& x : unchecked.session->samples())
+      if (x.t_s >= entry->t_s && x.contact_mode) worst_drift_m = std::max(worst_drift_m, (x.tool_m - entry->tool_m).norm());
+    EXPECT_GT(worst_drift_m, 0.1) << bumpless;
+    if (bumpless == "false") {
+      EXPECT_LE(m.detection.peak_force_after_detection_N, m.detection.peak_force_before_detection_N + 1.0);
+    } else {
+      // The stop's pose rings on the springs (the link mode, lightly damped
+      // under this stiffness error) and touches the table once: 117 N
+      // against the approach's 81 N, where the release struck at 446 N.
+      EXPECT_GT(unchecked.metrics.detection.peak_force_after_detection_N,
+                3.0 * unchecked.metrics.detection.peak_force_before_detection_N);
+      EXPECT_LT(m.detection.peak_force_after_detection_N, 0.5 * unchecked.metrics.detection.peak_force_after_detection_N);
+    }
   }
 }
 
