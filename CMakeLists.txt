@@ -77,6 +77,10 @@ find_package(Threads REQUIRED)
 
 # Where the shipped assets live, for the executables and tests that load them.
 set(SEABED_SOURCE_ROOT "${CMAKE_CURRENT_SOURCE_DIR}")
+# The browser packages from npm (web/package.json): scripts/bootstrap.sh runs
+# `npm ci` in web/, which fills web/node_modules from package-lock.json. The
+# viewer serves them (web/static_files.h); the reports inline uPlot (app/).
+set(SEABED_NODE_MODULES "${CMAKE_CURRENT_SOURCE_DIR}/web/node_modules")
 
 add_subdirectory(description)
 add_subdirectory(engine)

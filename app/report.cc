@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "app/text_format.h"
-#include "web/web_assets.h"
+#include "app/report_assets.h"
 
 namespace seabed {
 namespace {
@@ -394,9 +394,9 @@ std::string report_html(const RunRecord& r) {
   h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
        "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
     << "<title>" << escape_markup(title) << "</title>\n"
-    << "<!-- uPlot, inlined below:\n" << web_assets::uplot_license() << "-->\n"
-    << "<style>\n" << web_assets::uplot_css() << "\n</style>\n"
-    << "<style>\n" << web_assets::report_css() << "\n</style>\n</head>\n<body>\n";
+    << "<!-- uPlot, inlined below:\n" << report_assets::uplot_license() << "-->\n"
+    << "<style>\n" << report_assets::uplot_css() << "\n</style>\n"
+    << "<style>\n" << report_assets::report_css() << "\n</style>\n</head>\n<body>\n";
   h << "<header><h1>" << escape_markup(m.scenario) << " <small>" << escape_markup(m.controller)
     << " controller</small></h1>\n";
   if (!scenario.description.empty()) h << "<p>" << escape_markup(scenario.description) << "</p>\n";
@@ -443,8 +443,8 @@ std::string report_html(const RunRecord& r) {
     series += '}';
   }
   h << "<script type=\"application/json\" id=\"seabed-series\">" << series << "</script>\n";
-  h << "<script>\n" << web_assets::uplot_js() << "\n</script>\n";
-  h << "<script>\n" << web_assets::report_js() << "\n</script>\n</body>\n</html>\n";
+  h << "<script>\n" << report_assets::uplot_js() << "\n</script>\n";
+  h << "<script>\n" << report_assets::report_js() << "\n</script>\n</body>\n</html>\n";
   return h.str();
 }
 

@@ -3,7 +3,7 @@
 #include "app/recorder.h"
 #include "app/report.h"
 #include "app/sweep_internal.h"
-#include "web/web_assets.h"
+#include "app/report_assets.h"
 
 namespace seabed::sweep_detail {
 using nlohmann::json;
@@ -20,9 +20,9 @@ std::string sweep_html(const CsvTable& table, const std::string& title) {
   std::ostringstream h;
   h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
     << "<title>" << escape_markup("seabed sweep: " + title) << "</title>\n"
-    << "<!-- uPlot, inlined below:\n" << web_assets::uplot_license() << "-->\n"
-    << "<style>\n" << web_assets::uplot_css() << "\n</style>\n"
-    << "<style>\n" << web_assets::report_css() << "\n</style>\n</head>\n<body>\n"
+    << "<!-- uPlot, inlined below:\n" << report_assets::uplot_license() << "-->\n"
+    << "<style>\n" << report_assets::uplot_css() << "\n</style>\n"
+    << "<style>\n" << report_assets::report_css() << "\n</style>\n</head>\n<body>\n"
     << "<header><h1>" << escape_markup(title) << " <small>sweep of " << table.rows.size()
     << " runs</small></h1></header>\n"
     << "<section><h2>Metrics against " << escape_markup(parameters > 0 ? table.header[1] : "run")
@@ -42,8 +42,8 @@ std::string sweep_html(const CsvTable& table, const std::string& title) {
   }
   h << "</tbody></table></section>\n"
     << "<script type=\"application/json\" id=\"seabed-sweep\">" << json_for_script(data.dump())
-    << "</script>\n<script>\n" << web_assets::uplot_js() << "\n</script>\n<script>\n"
-    << web_assets::sweep_js() << "\n</script>\n</body>\n</html>\n";
+    << "</script>\n<script>\n" << report_assets::uplot_js() << "\n</script>\n<script>\n"
+    << report_assets::sweep_js() << "\n</script>\n</body>\n</html>\n";
   return h.str();
 }
 

@@ -1,37 +1,5 @@
 # HTTP/WebSocket server and viewer (issue: browser viewer).
 
-# The browser files that the seabed binary writes into its HTML reports,
-# compiled in (web_assets.h). uPlot comes from npm: scripts/bootstrap.sh runs
-# `npm ci` here, which fills web/node_modules from package-lock.json.
-set(SEABED_UPLOT_DIR "${CMAKE_CURRENT_SOURCE_DIR}/node_modules/uplot")
-if(NOT EXISTS "${SEABED_UPLOT_DIR}/dist/uPlot.iife.min.js")
-  message(FATAL_ERROR "uPlot not found in ${SEABED_UPLOT_DIR}: run scripts/bootstrap.sh "
-                      "(or `npm ci` in ${CMAKE_CURRENT_SOURCE_DIR})")
-endif()
-set(web_asset_symbols uplot_js uplot_css uplot_license report_js sweep_js report_css)
-set(web_asset_files
-  "${SEABED_UPLOT_DIR}/dist/uPlot.iife.min.js"
-  "${SEABED_UPLOT_DIR}/dist/uPlot.min.css"
-  "${SEABED_UPLOT_DIR}/LICENSE"
-  "${CMAKE_CURRENT_SOURCE_DIR}/report/report.js"
-  "${CMAKE_CURRENT_SOURCE_DIR}/report/sweep.js"
-  "${CMAKE_CURRENT_SOURCE_DIR}/report/report.css")
-set(web_assets_cc "${CMAKE_CURRENT_BINARY_DIR}/web_assets.cc")
-# Lists travel to the script joined with "|" (a ";" would split the argument).
-string(REPLACE ";" "|" symbols_arg "${web_asset_symbols}")
-string(REPLACE ";" "|" files_arg "${web_asset_files}")
-add_custom_command(
-  OUTPUT "${web_assets_cc}"
-  COMMAND ${CMAKE_COMMAND} "-DOUTPUT=${web_assets_cc}" "-DHEADER=web/web_assets.h"
-          "-DSYMBOLS=${symbols_arg}" "-DFILES=${files_arg}"
-          -P "${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_files.cmake"
-  DEPENDS ${web_asset_files} "${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_files.cmake"
-  COMMENT "Embedding uPlot and the report scripts"
-  VERBATIM)
-add_library(seabed_web_assets STATIC "${web_assets_cc}")
-target_include_directories(seabed_web_assets PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(seabed_web_assets PRIVATE seabed_warnings)
-
 # The server of `seabed serve` (docs/protocol.md). Only this library links
 # cpp-httplib and websocketpp. websocketpp 0.8.2 does not compile as C++20,
 # so its one translation unit (ws_endpoint.cc, behind a plain header) is a
