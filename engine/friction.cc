@@ -1,7 +1,8 @@
 #include "engine/friction.h"
 
-#include <cassert>
 #include <cmath>
+
+#include "description/check.h"
 
 namespace seabed {
 
@@ -14,7 +15,7 @@ double dry_friction_Nm(const FrictionParams& params, double speed_rad_per_s,
 
 FrictionStep step_friction(const FrictionParams& params, double inertia_kgm2, double dt_s,
                            double v_old, double v_free, double tau_el_abs_Nm) {
-  assert(inertia_kgm2 > 0.0 && dt_s > 0.0);
+  SEABED_CHECK(inertia_kgm2 > 0.0 && dt_s > 0.0);
   const double gain = dt_s / inertia_kgm2;  // velocity change per Nm over the step
   // The breakaway torque applies while the rotor starts from rest or reverses.
   const bool from_rest = v_old == 0.0 || (v_old > 0.0) != (v_free > 0.0);

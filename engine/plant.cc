@@ -1,11 +1,11 @@
 #include "engine/plant.h"
 
-#include <cassert>
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
 
+#include "description/check.h"
 #include "description/sea_transmission.h"
 
 namespace seabed {
@@ -18,7 +18,7 @@ Plant::Plant(const RobotDescription& description, const PlantConfig& config, Dri
       world_(description, config.world),
       drives_(std::move(drives)),
       sensors_(description, config.sensors) {
-  assert(config_.substeps >= 1 && config_.control_period_s > 0.0);
+  SEABED_CHECK(config_.substeps >= 1 && config_.control_period_s > 0.0);
   divergence_limits_.resize(description.dof());
   for (int i = 0; i < description.dof(); ++i)
     divergence_limits_(i) = description.joints[i].velocity_limit_rad_per_s * config_.divergence_velocity_margin;
@@ -54,7 +54,7 @@ bool Plant::step(const MotorCommand& command) {
   const bool timed = times_ != nullptr;
   const Clock::time_point step_start = timed ? Clock::now() : Clock::time_point();
   const int n = dof();
-  assert(command.motor_torque_Nm.size() == n);
+  SEABED_CHECK(command.motor_torque_Nm.size() == n);
   const JointVector& reduction = drives_.params().reduction;
   for (int i = 0; i < n; ++i) tau_m_reflected_(i) = command.motor_torque_Nm(i) * reduction(i);
   const double dt = config_.control_period_s / config_.substeps;

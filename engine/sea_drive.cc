@@ -1,10 +1,10 @@
 #include "engine/sea_drive.h"
 
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 #include <utility>
 
+#include "description/check.h"
 #include "description/sea_transmission.h"
 #include "engine/friction.h"
 
@@ -33,8 +33,8 @@ void DriveParams::disable_damping_and_friction() {
 
 SeaDrives::SeaDrives(DriveParams params) : params_(std::move(params)) {
   const Eigen::Index n = params_.stiffness_Nm_per_rad.size();
-  assert(params_.coupling.rows() == n && params_.coupling.cols() == n);
-  assert(static_cast<Eigen::Index>(params_.friction.size()) == n);
+  SEABED_CHECK(params_.coupling.rows() == n && params_.coupling.cols() == n);
+  SEABED_CHECK(static_cast<Eigen::Index>(params_.friction.size()) == n);
   for (JointVector* v : {&state_.phi_rad, &state_.phi_dot_rad_per_s, &state_.tau_el_Nm,
                          &state_.tau_joint_Nm, &state_.tau_f_Nm, &state_.tau_m_Nm}) {
     v->setZero(n);
@@ -47,7 +47,7 @@ void SeaDrives::set_mode(DriveMode mode) {
 }
 
 void SeaDrives::reset(const JointVector& phi_rad) {
-  assert(phi_rad.size() == state_.phi_rad.size());
+  SEABED_CHECK(phi_rad.size() == state_.phi_rad.size());
   state_.phi_rad = phi_rad;
   state_.phi_dot_rad_per_s.setZero();
   state_.tau_f_Nm.setZero();

@@ -1,8 +1,9 @@
 #include "engine/sensors.h"
 
-#include <cassert>
 #include <cmath>
 #include <numbers>
+
+#include "description/check.h"
 
 namespace seabed {
 namespace {
@@ -29,7 +30,7 @@ Sensors::Sensors(const RobotDescription& description, const SensorConfig& config
 
 void Sensors::read(double time_s, const JointVector& theta_motor_rad, const JointVector& q_rad,
                    const JointVector& motor_torque_Nm, SensorReadings* out) {
-  assert(out != nullptr);
+  SEABED_CHECK(out != nullptr);
   const Eigen::Index n = q_rad.size();
   out->time_s = time_s;
   out->motor_position_rad.resize(n);

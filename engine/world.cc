@@ -17,9 +17,9 @@
 #include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
-#include <cassert>
 #include <map>
 
+#include "description/check.h"
 #include "description/input_error.h"
 #include "engine/mesh_loader.h"
 
@@ -158,7 +158,7 @@ World::World(const RobotDescription& description, const WorldConfig& config)
     // Bullet wants the inertia diagonal in the link's COM frame, which keeps the
     // link's orientation: the description's inertia must be diagonal there.
     const Eigen::Matrix3d& inertia = link.inertia_kgm2;
-    assert((inertia - Eigen::Matrix3d(inertia.diagonal().asDiagonal())).norm() <=
+    SEABED_CHECK((inertia - Eigen::Matrix3d(inertia.diagonal().asDiagonal())).norm() <=
            1e-12 * inertia.norm());
     const Eigen::Quaterniond rot_child_in_parent(joint.origin.linear());
     // Bullet: rotParentToThis maps parent-frame vectors into this frame.
@@ -305,7 +305,7 @@ void World::add_joint_torques(const JointVector& tau_Nm) {
 
 void World::add_body_force(BodyId body, const Eigen::Vector3d& force_world_N,
                            const Eigen::Vector3d& point_in_body_m) {
-  assert(body >= 0 && body < static_cast<BodyId>(bodies_.size()));
+  SEABED_CHECK(body >= 0 && body < static_cast<BodyId>(bodies_.size()));
   const BodyInfo& info = bodies_[body];
   if (info.kind == BodyInfo::Kind::kLink) {
     btMultiBody& arm = *impl_->arm;
@@ -451,8 +451,8 @@ Eigen::Vector3d World::point_velocity(BodyId body, const Eigen::Vector3d& point_
 }
 
 void World::set_body_linear_velocity(BodyId body, const Eigen::Vector3d& v_m_per_s) {
-  [[maybe_unused]] const BodyInfo& info = bodies_.at(body);
-  assert(info.kind == BodyInfo::Kind::kObstacle && info.dynamic);
+  const BodyInfo& info = bodies_.at(body);
+  SEABED_CHECK(info.kind == BodyInfo::Kind::kObstacle && info.dynamic);
   impl_->rigid[body - 1 - dof()]->setLinearVelocity(bt(v_m_per_s));
 }
 
@@ -467,8 +467,8 @@ double World::body_mass_kg(BodyId body) const {
 }
 
 Eigen::Matrix3d World::body_inertia_kgm2(BodyId body) const {
-  [[maybe_unused]] const BodyInfo& info = bodies_.at(body);
-  assert(info.kind == BodyInfo::Kind::kObstacle);
+  const BodyInfo& info = bodies_.at(body);
+  SEABED_CHECK(info.kind == BodyInfo::Kind::kObstacle);
   const btRigidBody& rigid = *impl_->rigid[body - 1 - dof()];
   if (rigid.getInvMass() == 0.0) return Eigen::Matrix3d::Zero();
   const Eigen::Matrix3d r = eig(rigid.getWorldTransform()).linear();
