@@ -39,6 +39,7 @@ add_library(seabed_app STATIC
   metrics.cc
   output_file.cc
   interrupt.cc
+  log.cc
   recorder.cc
   report.cc
   run_command.cc
@@ -51,10 +52,10 @@ add_library(seabed_app STATIC
 target_include_directories(seabed_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seabed_app
   PUBLIC seabed_engine seabed_control seabed_safety nlohmann_json::nlohmann_json
-  PRIVATE Threads::Threads seabed_warnings)
+  PRIVATE spdlog::spdlog Threads::Threads seabed_warnings)
 # Relative scenario paths fall back to the project root.
 target_compile_definitions(seabed_app PRIVATE SEABED_SOURCE_ROOT="${SEABED_SOURCE_ROOT}")
 
 add_executable(seabed main.cc)
-target_link_libraries(seabed PRIVATE seabed_app seabed_server CLI11::CLI11 spdlog::spdlog seabed_warnings)
+target_link_libraries(seabed PRIVATE seabed_app seabed_server CLI11::CLI11 seabed_warnings)
 target_compile_definitions(seabed PRIVATE SEABED_SOURCE_ROOT="${SEABED_SOURCE_ROOT}")

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "app/interrupt.h"
+#include "app/log.h"
 #include "app/output_file.h"
 #include "app/run_command.h"
 #include "app/scenario_loader.h"
@@ -28,6 +29,8 @@ using nlohmann::ordered_json;
 using namespace sweep_detail;
 
 namespace {
+
+constexpr const char* kMergeLog = "seabed sweep merge";
 
 class Progress {
  public:
@@ -131,7 +134,7 @@ int sweep_command(const SweepOptions& options) {
                        "would discard the others' rows; start over once, before submitting");
     if (fs::is_directory(options.out_dir, error)) {
       const fs::path aside = move_aside(options.out_dir);
-      std::printf("seabed sweep: --restart: the earlier results are in %s\n", aside.string().c_str());
+      log_info("seabed sweep", "--restart: the earlier results are in " + aside.string());
     }
   }
 
@@ -263,10 +266,9 @@ int sweep_command(const SweepOptions& options) {
 
   const CsvTable table = read_csv(csv_path);
   if (write_failed) {
-    std::fprintf(stderr,
-                 "seabed sweep: stopped: %s; the %zu runs recorded before are kept in %s, and the same command "
-                 "runs the rest once the file can be written\n",
-                 write_error->what(), table.rows.size(), csv_path.string().c_str());
+    log_error("seabed sweep", std::string("stopped: ") + write_error->what() + "; the " +
+                                  std::to_string(table.rows.size()) + " runs recorded before are kept in " +
+                                  csv_path.string() + ", and the same command runs the rest once the file can be written");
     throw *write_error;
   }
   if (InterruptGuard::signal_received() != 0) {
@@ -388,11 +390,10 @@ int sweep_merge_command(const MergeOptions& options) {
                      "file as --sweep FILE, or --partial to merge what is there without the check");
   }
   if (!missing.empty() && !options.partial) {
-    std::fprintf(stderr,
-                 "seabed sweep merge: incomplete: %zu of %zu runs missing (runs %s); nothing written. Run the "
-                 "missing shards again (`seabed sweep status DIR` lists them), or give --partial to merge what "
-                 "is there\n",
-                 missing.size(), *runs, index_ranges(missing).c_str());
+    log_error(kMergeLog, "incomplete: " + std::to_string(missing.size()) + " of " + std::to_string(*runs) +
+                             " runs missing (runs " + index_ranges(missing) +
+                             "); nothing written. Run the missing shards again (`seabed sweep status DIR` lists "
+                             "them), or give --partial to merge what is there");
     return 1;
   }
 
@@ -421,10 +422,10 @@ int sweep_merge_command(const MergeOptions& options) {
   std::printf("seabed sweep merge: %zu runs from %zu files into %s (and %s)\n", merged.rows.size(), inputs.size(),
               out.string().c_str(), html.string().c_str());
   if (!missing.empty())
-    std::fprintf(stderr, "seabed sweep merge: --partial: %zu of %zu runs missing (runs %s)\n", missing.size(), *runs,
-                 index_ranges(missing).c_str());
+    log_warning(kMergeLog, "--partial: " + std::to_string(missing.size()) + " of " + std::to_string(*runs) +
+                               " runs missing (runs " + index_ranges(missing) + ")");
   else if (!runs)
-    std::fprintf(stderr, "seabed sweep merge: --partial: completeness not checked (no manifest, no --sweep)\n");
+    log_warning(kMergeLog, "--partial: completeness not checked (no manifest, no --sweep)");
   return 0;
 }
 

@@ -1,13 +1,19 @@
 #include "web/serve_command.h"
 
 #include <chrono>
-#include <cstdio>
+#include <string>
 #include <thread>
 
 #include "app/interrupt.h"
+#include "app/log.h"
 #include "description/input_error.h"
 
 namespace seabed::web {
+namespace {
+
+constexpr const char* kServeLog = "seabed serve";
+
+}  // namespace
 
 ServeCommand::ServeCommand(CLI::App& app) {
   CLI::App* c = app.add_subcommand(
@@ -60,15 +66,14 @@ int ServeCommand::run() {
   try {
     server.start();
   } catch (const std::runtime_error& e) {
-    std::fprintf(stderr, "seabed serve: %s\n", e.what());
+    log_error(kServeLog, e.what());
     return 2;
   }
-  std::printf("seabed serve: %s (WebSocket %s)\n", server.http_url().c_str(), server.ws_url().c_str());
-  std::fflush(stdout);
+  // On stdout: scripts and tests read the addresses from this line.
+  log_info(kServeLog, server.http_url() + " (WebSocket " + server.ws_url() + ")");
   while (InterruptGuard::signal_received() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   server.stop();
-  std::printf("seabed serve: stopped by signal %d\n", InterruptGuard::signal_received());
-  std::fflush(stdout);
+  log_info(kServeLog, "stopped by signal " + std::to_string(InterruptGuard::signal_received()));
   return 0;
 }
 
