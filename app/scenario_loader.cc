@@ -15,12 +15,12 @@
 #include <sstream>
 #include <utility>
 
+#include "app/text_format.h"
 #include "control/robot_model.h"
 #include "control/trajectory.h"
 #include "description/check.h"
 #include "description/input_error.h"
 #include "description/json_input.h"
-#include "description/resources.h"
 #include "description/robot_description.h"
 #include "description/user_file.h"
 #include "engine/mesh_loader.h"
@@ -141,21 +141,6 @@ std::string format_number(double x) {
     s = mantissa + "e" + (negative ? "-" : "") + (exponent.empty() ? "0" : exponent);
   }
   return s;
-}
-
-std::string describe(const Json& value) {
-  std::string text = value.dump();
-  if (text.size() > 60) text = text.substr(0, 57) + "...";
-  switch (value.type()) {
-    case Json::value_t::string:
-      return "the string " + text;
-    case Json::value_t::array:
-      return "an array " + text;
-    case Json::value_t::object:
-      return "an object " + text;
-    default:
-      return text;  // numbers, true/false, null: as written
-  }
 }
 
 std::string join(const std::vector<std::string>& parts, const std::string& separator) {
@@ -330,7 +315,7 @@ class Node {
 
   [[noreturn]] void fail(const std::string& problem) const { context_->fail(pointer_, problem); }
   [[noreturn]] void fail_expected(const std::string& expected) const {
-    fail("expected " + expected + ", got " + describe(*value_));
+    fail("expected " + expected + ", got " + describe_json(*value_));
   }
   void require(const std::string& expected) const {
     if (!present()) fail("missing required key \"" + key_ + "\" (" + expected + ")");
@@ -445,7 +430,7 @@ class Node {
       const Range& range = ranges[e.index];
       if (!e.value.is_number() || !range.contains(e.value.get<double>()))
         context_->fail(child(pointer_, e.index),
-                       "expected " + range.expected() + ", got " + describe(e.value));
+                       "expected " + range.expected() + ", got " + describe_json(e.value));
       v(static_cast<Eigen::Index>(e.index)) = e.value.get<double>();
     }
     return v;
@@ -490,12 +475,12 @@ void check_keys(const Context& context, const Json& value, const Json& shape,
   }
 }
 
+// An element index of a --set path: below a million, as the arrays it can
+// reach are.
 bool parse_index(const std::string& text, std::size_t* index) {
-  if (text.empty() || text.size() > 6 ||
-      !std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; }))
-    return false;
-  *index = std::stoul(text);
-  return true;
+  const std::optional<std::uint64_t> value = parse_unsigned(text, 999999);
+  if (value) *index = static_cast<std::size_t>(*value);
+  return value.has_value();
 }
 
 // Leaves of the format that hold an array `--set` may index into.
@@ -548,7 +533,7 @@ void apply_override(Context* context, Json* document, const std::string& text) {
       }
       const std::string metric = join(rest, ".");
       if (!node->is_object())
-        context->fail_override(text, pointer + " is " + describe(*node) + ", not an object");
+        context->fail_override(text, pointer + " is " + describe_json(*node) + ", not an object");
       Json& entry = (*node)[metric];
       pointer = child(pointer, metric);
       if (op.empty()) {
@@ -557,7 +542,7 @@ void apply_override(Context* context, Json* document, const std::string& text) {
         if (entry.is_null()) entry = Json::object();
         if (!entry.is_object())
           context->fail_override(
-              text, pointer + " is " + describe(entry) + ", not an object of comparisons");
+              text, pointer + " is " + describe_json(entry) + ", not an object of comparisons");
         entry[op] = value;
         pointer = child(pointer, op);
       }
@@ -567,7 +552,7 @@ void apply_override(Context* context, Json* document, const std::string& text) {
     if (shape->is_object()) {
       if (!node->is_object())
         context->fail_override(text, (pointer.empty() ? "the document" : pointer) + " is " +
-                                         describe(*node) + ", not an object");
+                                         describe_json(*node) + ", not an object");
       const auto known = shape->find(segment);
       if (known == shape->end())
         context->fail_override(text, unknown_key(segment, *shape, pointer));
@@ -619,7 +604,7 @@ void apply_override(Context* context, Json* document, const std::string& text) {
       return;
     }
     if (!node->is_array())
-      context->fail_override(text, pointer + " is " + describe(*node) + ", not an array");
+      context->fail_override(text, pointer + " is " + describe_json(*node) + ", not an array");
     if (index >= node->size())
       context->fail_override(text, "index " + segment + " out of range: " + pointer + " has " +
                                        std::to_string(node->size()) + " elements");
@@ -644,32 +629,14 @@ Json parse_document(const Context& context, const std::string& text) {
   }
 }
 
-// Relative paths: beside the scenario first, then the project root. Something
-// there that cannot be read (a folder, a FIFO, a symlink loop, a name too
-// long) is reported as what it is, not as missing (description/user_file.h).
+// Relative paths: beside the scenario first, then the project root
+// (resolve_user_path, description/user_file.h).
 fs::path resolve_path(const Node& node, const std::string& path, const std::string& what) {
   if (path.empty()) node.fail("expected the path of " + what + ", got an empty string");
-  const fs::path given(path);
-  const auto normal = [](const fs::path& p) {
-    std::error_code error;
-    const fs::path absolute = fs::absolute(p, error);
-    return (error ? p : absolute).lexically_normal();
-  };
-  const auto unusable = [&](const fs::path& p) { node.fail(what + " " + p.string() + " " + user_file_problem(p)); };
-  if (given.is_absolute()) {
-    if (user_file_missing(given)) node.fail(what + " not found: " + given.string());
-    if (!user_file_problem(given).empty()) unusable(given);
-    return given.lexically_normal();
-  }
-  const fs::path folder = node.context().file().parent_path();
-  const fs::path beside = normal((folder.empty() ? fs::path(".") : folder) / given);
-  const fs::path in_root = normal(resource_root() / given);
-  if (user_file_problem(beside).empty()) return beside;
-  if (user_file_problem(in_root).empty()) return in_root;
-  if (!user_file_missing(beside)) unusable(beside);
-  if (!user_file_missing(in_root)) unusable(in_root);
-  node.fail(what + " \"" + path + "\" not found: tried " + beside.string() +
-            " (beside the scenario) and " + in_root.string() + " (the project root)");
+  std::string problem;
+  const fs::path found = resolve_user_path(node.context().file(), path, what, "the scenario", &problem);
+  if (!problem.empty()) node.fail(problem);
+  return found;
 }
 
 std::string list_or_none(const std::vector<std::string>& names) {
@@ -1244,7 +1211,7 @@ void read_disturbances(const Node& node, const RobotDescription& robot, Scenario
     out.end_s = end.value().get<double>();
     if (!(out.end_s > out.start_s))
       end.fail("expected an end after start_s = " + format_number(out.start_s) + " s, got " +
-               describe(end.value()));
+               describe_json(end.value()));
     s->disturbances.push_back(std::move(out));
   }
 }
@@ -1348,7 +1315,7 @@ Scenario parse_scenario(const std::string& text, const fs::path& file,
   Context context(file);
   Json document = parse_document(context, text);
   if (!document.is_object())
-    context.fail("", "expected a JSON object at the top level, got " + describe(document));
+    context.fail("", "expected a JSON object at the top level, got " + describe_json(document));
   for (const std::string& text_of_override : overrides)
     apply_override(&context, &document, text_of_override);
   return convert(context, document);

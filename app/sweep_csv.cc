@@ -1,9 +1,11 @@
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "app/sweep_internal.h"
 #include "app/text_format.h"
+#include "description/user_file.h"
 
 namespace seabed::sweep_detail {
 namespace fs = std::filesystem;
@@ -23,10 +25,13 @@ std::string csv_field(const std::string& text) {
   return out + "\"";
 }
 
+// A row's run index; one past a long's range makes the row malformed (it
+// threw std::out_of_range before).
 bool parse_index(const std::string& text, long* index) {
-  if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos) return false;
-  *index = std::stol(text);
-  return true;
+  const std::optional<std::uint64_t> value =
+      parse_unsigned(text, static_cast<std::uint64_t>(std::numeric_limits<long>::max()));
+  if (value) *index = static_cast<long>(*value);
+  return value.has_value();
 }
 
 std::string shortest(double value) {
@@ -79,7 +84,7 @@ std::vector<std::string> parse_csv_line(const std::string& line) {
 
 CsvTable read_csv(const fs::path& file) {
   CsvTable table;
-  const std::string text = read_text(file);
+  const std::string text = read_user_text_file(file, "", kMaxSweepFileBytes);
   std::istringstream lines(text);
   std::string line;
   bool first = true;

@@ -24,14 +24,13 @@
 namespace seabed::sweep_detail {
 
 // --- sweep_spec.cc
-// The text of a sweep file or CSV (description/user_file.h, with a cap of
-// 256 MiB); InputError naming the file and the reason.
-std::string read_text(const std::filesystem::path& file);
+// Sweep files and CSVs are read with read_user_text_file
+// (description/user_file.h) and this cap: a sweep's CSV may be larger than the
+// 64 MiB of an input file (a million runs is about 200 MiB).
+inline constexpr std::size_t kMaxSweepFileBytes = std::size_t{256} << 20;
 // JSON with comments; a syntax error names its line and column, nesting too
 // deep and a repeated key their JSON pointer (description/json_input.h).
 nlohmann::ordered_json parse_json_file(const std::filesystem::path& file);
-// "type value", the value cut at 40 characters, for messages.
-std::string describe(const nlohmann::ordered_json& value);
 // FNV-1a, 64 bits: the same on every platform.
 std::uint64_t fnv1a(const std::string& text, std::uint64_t hash = 0xcbf29ce484222325ULL);
 

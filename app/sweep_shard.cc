@@ -1,6 +1,7 @@
 #include <regex>
 
 #include "app/sweep_internal.h"
+#include "app/text_format.h"
 #include "description/input_error.h"
 
 namespace seabed {
@@ -11,9 +12,9 @@ using nlohmann::ordered_json;
 namespace sweep_detail {
 
 int parse_positive(const std::string& text, const std::string& field) {
-  if (text.empty() || text.size() > 9 || text.find_first_not_of("0123456789") != std::string::npos)
-    throw InputError("", field, "expected a non-negative integer, got \"" + text + "\"");
-  return std::stoi(text);
+  const std::optional<std::uint64_t> value = parse_unsigned(text, 999999999);
+  if (!value) throw InputError("", field, "expected a non-negative integer, got \"" + text + "\"");
+  return static_cast<int>(*value);
 }
 
 SweepManifest manifest_of(const SweepSpec& spec, int shard_count) {

@@ -5,7 +5,6 @@
 #include "app/text_format.h"
 #include "description/input_error.h"
 #include "description/json_input.h"
-#include "description/resources.h"
 #include "description/user_file.h"
 
 namespace seabed {
@@ -14,10 +13,6 @@ using nlohmann::json;
 using nlohmann::ordered_json;
 
 namespace sweep_detail {
-
-// Sweep CSVs may be larger than the 64 MiB of an input file (a million runs
-// is about 200 MiB), so sweep files and CSVs are read with a cap of their own.
-std::string read_text(const fs::path& file) { return read_user_text_file(file, "", std::size_t{256} << 20); }
 
 // parse_json_file's parse, from text.
 ordered_json parse_json_text(const std::string& text, const fs::path& file) {
@@ -28,12 +23,8 @@ ordered_json parse_json_text(const std::string& text, const fs::path& file) {
   }
 }
 
-ordered_json parse_json_file(const fs::path& file) { return parse_json_text(read_text(file), file); }
-
-std::string describe(const ordered_json& value) {
-  std::string text = value.dump();
-  if (text.size() > 40) text = text.substr(0, 37) + "...";
-  return std::string(value.type_name()) + " " + text;
+ordered_json parse_json_file(const fs::path& file) {
+  return parse_json_text(read_user_text_file(file, "", kMaxSweepFileBytes), file);
 }
 
 std::uint64_t fnv1a(const std::string& text, std::uint64_t hash) {
@@ -52,34 +43,13 @@ namespace {
 
 constexpr std::size_t kMaxRuns = 1000000;
 
-// A path of the sweep file, beside it first, then in the project root.
+// The scenario of the sweep file: beside it first, then in the project root
+// (resolve_user_path, description/user_file.h).
 fs::path resolve(const fs::path& sweep_file, const std::string& name) {
-  const fs::path path(name);
-  const auto fail = [&](const std::string& problem) {
-    throw InputError(sweep_file.string(), "/scenario", "scenario \"" + name + "\" " + problem);
-  };
-  if (path.is_absolute()) {
-    const std::string problem = user_file_problem(path);
-    if (!problem.empty()) fail(problem);
-    return path;
-  }
-  const fs::path beside = (sweep_file.parent_path() / path).lexically_normal();
-  const fs::path root = (resource_root() / path).lexically_normal();
-  const std::string beside_problem = user_file_problem(beside);
-  if (beside_problem.empty()) {
-    std::error_code error;
-    const fs::path absolute = fs::absolute(beside, error);
-    return error ? beside : absolute;
-  }
-  // Something that exists beside the sweep file but cannot be read is that
-  // file's problem, not "not found".
-  if (!user_file_missing(beside)) fail("(" + beside.string() + ") " + beside_problem);
-  const std::string root_problem = user_file_problem(root);
-  if (root_problem.empty()) return root;
-  if (!user_file_missing(root)) fail("(" + root.string() + ") " + root_problem);
-  fail("not found: tried " + beside.string() + " (beside the sweep file) and " + root.string() +
-       " (the project root)");
-  return {};
+  std::string problem;
+  const fs::path found = resolve_user_path(sweep_file, name, "scenario", "the sweep file", &problem);
+  if (!problem.empty()) throw InputError(sweep_file.string(), "/scenario", problem);
+  return found;
 }
 
 bool is_integer(const ordered_json& v) {
@@ -107,13 +77,13 @@ void read_grid(const fs::path& file, const ordered_json& grid, SweepSpec* spec) 
   if (!grid.is_object() || grid.empty())
     throw InputError(file.string(), "/grid",
                      "expected an object of swept paths, each with an array of values, e.g. "
-                     "{\"control.contact_threshold_N\": [5, 10, 15]}, got " + describe(grid));
+                     "{\"control.contact_threshold_N\": [5, 10, 15]}, got " + describe_json(grid));
   std::size_t total = 1;
   std::vector<std::vector<json>> axes;
   for (const auto& [path, values] : grid.items()) {
     const std::string field = "/grid/" + json_pointer_token(path);
     if (!values.is_array() || values.empty())
-      throw InputError(file.string(), field, "expected a non-empty array of values, got " + describe(values));
+      throw InputError(file.string(), field, "expected a non-empty array of values, got " + describe_json(values));
     if (total > kMaxRuns / values.size())
       throw InputError(file.string(), field, "the grid has more than " + std::to_string(kMaxRuns) + " runs");
     total *= values.size();
@@ -139,7 +109,7 @@ void read_random(const fs::path& file, const ordered_json& random, SweepSpec* sp
   const std::string f = file.string();
   if (!random.is_object())
     throw InputError(f, "/random", "expected {\"seed\": .., \"count\": .., \"ranges\": {path: [lo, hi]}}, got " +
-                                       describe(random));
+                                       describe_json(random));
   for (const auto& [key, value] : random.items())
     if (key != "seed" && key != "count" && key != "ranges")
       throw InputError(f, "/random/" + json_pointer_token(key), "unknown key \"" + key + "\"; keys: seed, count, ranges");
@@ -147,15 +117,15 @@ void read_random(const fs::path& file, const ordered_json& random, SweepSpec* sp
     if (!random.contains(key)) throw InputError(f, "/random", std::string("missing \"") + key + "\"");
   const ordered_json& seed = random["seed"];
   if (!is_integer(seed) || seed.get<double>() < 0 || seed.get<double>() > 9007199254740992.0)
-    throw InputError(f, "/random/seed", "expected an integer in [0, 2^53], got " + describe(seed));
+    throw InputError(f, "/random/seed", "expected an integer in [0, 2^53], got " + describe_json(seed));
   const ordered_json& count = random["count"];
   if (!is_integer(count) || count.get<double>() < 1 || count.get<double>() > static_cast<double>(kMaxRuns))
     throw InputError(f, "/random/count", "expected an integer in [1, " + std::to_string(kMaxRuns) + "], got " +
-                                             describe(count));
+                                             describe_json(count));
   const ordered_json& ranges = random["ranges"];
   if (!ranges.is_object() || ranges.empty())
     throw InputError(f, "/random/ranges", "expected an object of swept paths, each with [lo, hi], got " +
-                                              describe(ranges));
+                                              describe_json(ranges));
   struct Range {
     double lo, hi;
     bool integer;
@@ -166,7 +136,7 @@ void read_random(const fs::path& file, const ordered_json& random, SweepSpec* sp
     if (!range.is_array() || range.size() != 2 || !range[0].is_number() || !range[1].is_number() ||
         !std::isfinite(range[0].get<double>()) || !std::isfinite(range[1].get<double>()) ||
         range[0].get<double>() > range[1].get<double>())
-      throw InputError(f, field, "expected [lo, hi], two finite numbers with lo <= hi, got " + describe(range));
+      throw InputError(f, field, "expected [lo, hi], two finite numbers with lo <= hi, got " + describe_json(range));
     spec->parameters.push_back(path);
     bounds.push_back({range[0].get<double>(), range[1].get<double>(),
                       range[0].is_number_integer() && range[1].is_number_integer()});
@@ -190,21 +160,23 @@ void read_random(const fs::path& file, const ordered_json& random, SweepSpec* sp
 
 bool is_sweep_file(const fs::path& file) {
   try {
-    const ordered_json doc = parse_json_input<ordered_json>(read_text(file));
+    const ordered_json doc = parse_json_input<ordered_json>(read_user_text_file(file, "", kMaxSweepFileBytes));
     return doc.is_object() && (doc.contains("grid") || doc.contains("random"));
   } catch (const std::exception&) {
     return false;
   }
 }
 
-SweepSpec load_sweep(const fs::path& file) { return load_sweep_text(read_text(file), file); }
+SweepSpec load_sweep(const fs::path& file) {
+  return load_sweep_text(read_user_text_file(file, "", kMaxSweepFileBytes), file);
+}
 
 SweepSpec load_sweep_text(const std::string& text, const fs::path& file) {
   const std::string f = file.string();
   const ordered_json doc = parse_json_text(text, file);
   if (!doc.is_object())
     throw InputError(f, "", "expected a JSON object with \"scenario\" and \"grid\" or \"random\", got " +
-                                describe(doc));
+                                describe_json(doc));
   for (const auto& [key, value] : doc.items())
     if (key != "scenario" && key != "grid" && key != "random" && key != "overrides" && key != "description")
       throw InputError(f, "/" + json_pointer_token(key),
@@ -213,14 +185,14 @@ SweepSpec load_sweep_text(const std::string& text, const fs::path& file) {
   spec.file = file;
   if (!doc.contains("scenario") || !doc["scenario"].is_string() || doc["scenario"].get<std::string>().empty())
     throw InputError(f, "/scenario", "expected the path of a scenario file (a string)" +
-                                         (doc.contains("scenario") ? ", got " + describe(doc["scenario"]) : ""));
+                                         (doc.contains("scenario") ? ", got " + describe_json(doc["scenario"]) : ""));
   spec.scenario = resolve(file, doc["scenario"].get<std::string>());
   if (doc.contains("grid") == doc.contains("random"))
     throw InputError(f, "", "expected exactly one of \"grid\" and \"random\"");
   if (doc.contains("overrides")) {
     const ordered_json& overrides = doc["overrides"];
     if (!overrides.is_object())
-      throw InputError(f, "/overrides", "expected an object {path: value}, got " + describe(overrides));
+      throw InputError(f, "/overrides", "expected an object {path: value}, got " + describe_json(overrides));
     for (const auto& [path, value] : overrides.items()) spec.overrides.push_back(path + "=" + value.dump());
   }
   if (doc.contains("grid")) {
@@ -260,7 +232,7 @@ void check_sweep_runs(const SweepSpec& spec, const std::vector<std::size_t>& run
 std::string sweep_id(const SweepSpec& spec) {
   std::string scenario_text;
   try {
-    scenario_text = read_text(spec.scenario);
+    scenario_text = read_user_text_file(spec.scenario, "", kMaxSweepFileBytes);
   } catch (const InputError&) {
     // load_sweep checked it; a file gone since changes the id, as it should
   }

@@ -1,5 +1,6 @@
 #include "app/text_format.h"
 
+#include <charconv>
 #include <cstdarg>
 #include <cstdio>
 
@@ -19,6 +20,14 @@ std::string printf_string(const char* format, ...) {
   va_end(args);
   text.resize(static_cast<std::size_t>(length));
   return text;
+}
+
+std::optional<std::uint64_t> parse_unsigned(std::string_view text, std::uint64_t max) {
+  if (text.empty() || text.find_first_not_of("0123456789") != std::string_view::npos) return std::nullopt;
+  std::uint64_t value = 0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (error != std::errc() || end != text.data() + text.size() || value > max) return std::nullopt;
+  return value;
 }
 
 }  // namespace seabed

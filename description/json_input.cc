@@ -182,6 +182,25 @@ Json parse_json_input(const std::string& text, bool comments) {
 template nlohmann::json parse_json_input<nlohmann::json>(const std::string&, bool);
 template nlohmann::ordered_json parse_json_input<nlohmann::ordered_json>(const std::string&, bool);
 
+template <class Json>
+std::string describe_json(const Json& value) {
+  std::string text = value.dump();
+  if (text.size() > 60) text = text.substr(0, 57) + "...";
+  switch (value.type()) {
+    case Json::value_t::string:
+      return "the string " + text;
+    case Json::value_t::array:
+      return "an array " + text;
+    case Json::value_t::object:
+      return "an object " + text;
+    default:
+      return text;  // numbers, true/false, null: as written
+  }
+}
+
+template std::string describe_json<nlohmann::json>(const nlohmann::json&);
+template std::string describe_json<nlohmann::ordered_json>(const nlohmann::ordered_json&);
+
 std::string json_pointer_token(const std::string& key) {
   std::string escaped;
   for (const char c : key) {

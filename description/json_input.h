@@ -56,6 +56,15 @@ extern template nlohmann::ordered_json parse_json_input<nlohmann::ordered_json>(
 // A JSON pointer token (RFC 6901): "~" as "~0", "/" as "~1".
 std::string json_pointer_token(const std::string& key);
 
+// A value as a message about bad input quotes it: "the string \"x\"", "an
+// array [...]", "an object {...}"; a number, true, false or null as written.
+// Cut at 60 characters. Json is nlohmann::json or nlohmann::ordered_json.
+template <class Json>
+std::string describe_json(const Json& value);
+
+extern template std::string describe_json<nlohmann::json>(const nlohmann::json&);
+extern template std::string describe_json<nlohmann::ordered_json>(const nlohmann::ordered_json&);
+
 // "line L, column C" of the 1-based byte offset `byte` of `text`.
 std::string json_line_and_column(const std::string& text, std::size_t byte);
 

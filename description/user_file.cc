@@ -7,9 +7,12 @@
 #include <cerrno>
 #include <cstring>
 
+#include "description/check.h"
 #include "description/input_error.h"
+#include "description/resources.h"
 
 namespace seabed {
+namespace fs = std::filesystem;
 namespace {
 
 std::string reason_of_errno(int error) {
@@ -107,6 +110,40 @@ std::string read_user_text_file(const std::filesystem::path& path, const std::st
   }
   ::close(fd);
   return text;
+}
+
+fs::path resolve_user_path(const fs::path& referrer, const std::string& name, const std::string& what,
+                           const std::string& referrer_kind, std::string* problem) {
+  SEABED_CHECK(problem != nullptr && !name.empty());
+  problem->clear();
+  const fs::path given(name);
+  const auto normal = [](const fs::path& p) {
+    std::error_code error;
+    const fs::path absolute = fs::absolute(p, error);
+    return (error ? p : absolute).lexically_normal();
+  };
+  const auto unusable = [&](const fs::path& p) {
+    *problem = what + " " + p.string() + " " + user_file_problem(p);
+    return fs::path();
+  };
+  if (given.is_absolute()) {
+    if (user_file_missing(given)) {
+      *problem = what + " not found: " + given.string();
+      return {};
+    }
+    if (!user_file_problem(given).empty()) return unusable(given);
+    return given.lexically_normal();
+  }
+  const fs::path folder = referrer.parent_path();
+  const fs::path beside = normal((folder.empty() ? fs::path(".") : folder) / given);
+  const fs::path in_root = normal(resource_root() / given);
+  if (user_file_problem(beside).empty()) return beside;
+  if (user_file_problem(in_root).empty()) return in_root;
+  if (!user_file_missing(beside)) return unusable(beside);
+  if (!user_file_missing(in_root)) return unusable(in_root);
+  *problem = what + " \"" + name + "\" not found: tried " + beside.string() + " (beside " + referrer_kind + ") and " +
+             in_root.string() + " (the project root)";
+  return {};
 }
 
 }  // namespace seabed

@@ -35,4 +35,17 @@ bool user_file_missing(const std::filesystem::path& path);
 std::string read_user_text_file(const std::filesystem::path& path, const std::string& what = "",
                                 std::size_t max_bytes = kMaxUserFileBytes);
 
+// A path named inside the user's file `referrer` (a scenario's robot and
+// meshes, a sweep's scenario): an absolute one as it is, a relative one beside
+// `referrer` first, then in the data folder (resource_root()); the first of
+// the two that can be read wins. Returns it absolute and normalised. When
+// neither can be, returns an empty path and sets *problem (else clears it):
+//   WHAT not found: PATH                  (an absolute path)
+//   WHAT PATH REASON                      (something there that cannot be read)
+//   WHAT "NAME" not found: tried BESIDE (beside the REFERRER_KIND) and ROOT (the project root)
+// for the caller's InputError. `name` must not be empty.
+std::filesystem::path resolve_user_path(const std::filesystem::path& referrer, const std::string& name,
+                                        const std::string& what, const std::string& referrer_kind,
+                                        std::string* problem);
+
 }  // namespace seabed
