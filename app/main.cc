@@ -30,7 +30,7 @@
 namespace {
 
 struct HoldOptions {
-  std::string robot = (seabed::resource_root() / "assets/robots/biorob_x5/biorob_x5.urdf").string();
+  std::string robot = (seabed::resource_root() / seabed::kDefaultRobotPath).string();
   double duration_s = 5.0;
   int substeps = seabed::PlantConfig{}.substeps;
   std::vector<double> q_deg = {0.0, 45.0, 60.0, 30.0};
@@ -124,6 +124,8 @@ int run_validate(const ValidateOptions& options) {
 
 int main(int argc, char** argv) {
   CLI::App app{"seabed: a series-elastic arm testbed (Bullet, BioRob X5)"};
+  const std::vector<std::string> controller_names(std::begin(seabed::kControllerKindNames),
+                                                  std::end(seabed::kControllerKindNames));
   app.require_subcommand(1);
   app.set_version_flag("--version", [] {
     std::string data;
@@ -161,7 +163,7 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--controller", run.controller,
                       "Shorthand for --set control.controller=...; wins over --set. Leaves "
                       "control.contact_mode as the file has it")
-      ->check(CLI::IsMember({"basic", "extended"}));
+      ->check(CLI::IsMember(controller_names));
   run_cmd->add_option("--out", run_out, "Output folder [default: out/<scenario name>-<controller>]");
   run_cmd->add_option("--set", run.overrides, "Override a scenario value: path=value (repeatable)")
       ->take_all()

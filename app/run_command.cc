@@ -169,7 +169,7 @@ int run_command(const RunOptions& options) {
   // Said once the input is good and the handler is in place (a long run
   // prints nothing else until its end; the CLI tests wait for this line).
   std::printf("seabed run: running %s (%s controller) for %.3f s; Ctrl-C stops it and writes what was recorded\n",
-              scenario.name.c_str(), scenario.controller.kind == ControllerKind::kBasic ? "basic" : "extended",
+              scenario.name.c_str(), to_string(scenario.controller.kind),
               scenario.duration_s);
   std::fflush(stdout);
   const int signal_number = run_until_done_or_signal(session.get());

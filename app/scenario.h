@@ -16,6 +16,22 @@
 
 namespace seabed {
 
+// The names of ControllerKind in scenarios (control.controller), in the
+// --controller options and in metrics.json, in the enum's order.
+inline constexpr const char* kControllerKindNames[] = {"basic", "extended"};
+inline const char* to_string(ControllerKind kind) {
+  return kControllerKindNames[kind == ControllerKind::kBasic ? 0 : 1];
+}
+inline bool controller_kind_from_string(const std::string& name, ControllerKind* kind) {
+  for (const ControllerKind k : {ControllerKind::kBasic, ControllerKind::kExtended}) {
+    if (name == to_string(k)) {
+      *kind = k;
+      return true;
+    }
+  }
+  return false;
+}
+
 // A world event: grasp or release a (dynamic) body by name, either at a time
 // (timed) or when the gate of a stop point opens (bound: `at_stop` names the
 // stop-point waypoint). Events fire in the order listed; one waits for those

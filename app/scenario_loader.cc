@@ -21,6 +21,7 @@
 #include "description/check.h"
 #include "description/input_error.h"
 #include "description/json_input.h"
+#include "description/resources.h"
 #include "description/robot_description.h"
 #include "description/user_file.h"
 #include "engine/mesh_loader.h"
@@ -34,7 +35,6 @@ using Json = nlohmann::ordered_json;
 namespace fs = std::filesystem;
 
 constexpr double kRadPerDeg = std::numbers::pi / 180.0;
-constexpr const char* kDefaultRobot = "assets/robots/biorob_x5/biorob_x5.urdf";
 
 // The shape of the format, for the unknown-key check and for `--set`: objects
 // list their keys, arrays hold their element, "*" stands for any key (metric
@@ -1047,13 +1047,9 @@ void read_control(const Node& node, int dof, Scenario* s) {
   node.expect_object("an object with controller, contact_mode, the contact_* thresholds and gains");
   ControllerConfig& c = s->controller;
   const Node kind = node["controller"];
-  const std::string name = kind.string_or("extended", "\"basic\" or \"extended\"");
-  if (name == "basic")
-    c.kind = ControllerKind::kBasic;
-  else if (name == "extended")
-    c.kind = ControllerKind::kExtended;
-  else
-    kind.fail_expected("\"basic\" or \"extended\"");
+  const std::string names = "\"" + std::string(to_string(ControllerKind::kBasic)) + "\" or \"" +
+                            to_string(ControllerKind::kExtended) + "\"";
+  if (!controller_kind_from_string(kind.string_or(to_string(c.kind), names), &c.kind)) kind.fail_expected(names);
   const Node compensation = node["friction_compensation"];
   if (!friction_compensation_from_string(
           compensation.string_or(to_string(c.friction_compensation), "\"paper\" or \"breakaway\""),
@@ -1262,7 +1258,7 @@ Scenario convert(const Context& context, const Json& document) {
   s.name = root["name"].nonempty_string("a non-empty scenario name");
   s.description = root["description"].string_or("", "a description");
   const Node robot_node = root["robot"];
-  s.robot = resolve_path(robot_node, robot_node.string_or(kDefaultRobot, "the path of a URDF"),
+  s.robot = resolve_path(robot_node, robot_node.string_or(kDefaultRobotPath, "the path of a URDF"),
                          "robot description");
   RobotDescription robot;
   try {

@@ -8,6 +8,7 @@
 #include <sys/mman.h>
 #endif
 
+#include "app/live_params.h"
 #include "app/text_format.h"
 #include "description/input_error.h"
 
@@ -147,12 +148,12 @@ std::string Session::apply_live_params(const SupervisorParams& supervision,
   const std::string why = supervisor_->set_params(supervision);
   if (!why.empty()) return why;
   ControllerGains& g = controller_->gains();
-  g.k_theta_Nm_per_rad = gains.k_theta_Nm_per_rad;
-  g.d_theta_Nms_per_rad = gains.d_theta_Nms_per_rad;
-  g.k_q_Nm_per_rad = gains.k_q_Nm_per_rad;
-  g.d_q_Nms_per_rad = gains.d_q_Nms_per_rad;
-  g.k_i_Nm_per_rad_s = gains.k_i_Nm_per_rad_s;
-  g.integral_zone_m = gains.integral_zone_m;
+  for (const LiveGain& gain : kLiveGains) {
+    if (gain.per_joint != nullptr)
+      g.*gain.per_joint = gains.*gain.per_joint;
+    else
+      g.*gain.scalar = gains.*gain.scalar;
+  }
   return "";
 }
 
@@ -320,7 +321,7 @@ const Metrics& Session::finish() {
   Metrics& m = metrics_;
   m = Metrics{};
   m.scenario = scenario_.name;
-  m.controller = scenario_.controller.kind == ControllerKind::kBasic ? "basic" : "extended";
+  m.controller = to_string(scenario_.controller.kind);
   m.complete = periods_done_ >= periods_total_;
   if (plant_->status().diverged) {
     m.diverged = plant_->status().reason;

@@ -109,7 +109,7 @@ class Session {
 
   // Live parameters, taken from a scenario validated by the loader: the
   // supervisor's thresholds (ContactSupervisor::set_params) and the
-  // controller's feedback gains (P, D, I per joint and the integral zone).
+  // controller's feedback gains of kLiveGains (app/live_params.h).
   // Returns why the supervisor refused them (nothing changed then), else "".
   std::string apply_live_params(const SupervisorParams& supervision, const ControllerGains& gains);
 

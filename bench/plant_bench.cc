@@ -13,6 +13,7 @@
 #include <benchmark/benchmark.h>
 
 #include "control/robot_model.h"
+#include "description/resources.h"
 #include "engine/plant.h"
 
 namespace seabed {
@@ -21,7 +22,7 @@ namespace {
 // The gripper pressing on a table with braked rotors, settled for 1 s.
 std::unique_ptr<Plant> pressing_plant() {
   static const RobotDescription robot = load_robot_description(
-      std::string(SEABED_SOURCE_ROOT) + "/assets/robots/biorob_x5/biorob_x5.urdf");
+      std::string(SEABED_SOURCE_ROOT) + "/" + kDefaultRobotPath);
   const JointVector q = (JointVector(4) << 0.0, 0.9, 1.2, 0.9).finished();
   RobotModel model(robot);
   const double top = model.tool_pose(q).translation().z() + 0.01;

@@ -17,6 +17,10 @@ namespace seabed {
 
 const std::filesystem::path& resource_root();
 
+// The robot of a scenario that names none, and of `seabed hold`: under
+// resource_root().
+inline constexpr const char* kDefaultRobotPath = "assets/robots/biorob_x5/biorob_x5.urdf";
+
 // The project's version (CMake's project(VERSION)), e.g. "0.1.0".
 const char* seabed_version();
 

@@ -1,25 +1,11 @@
 #include "web/params.h"
 
-#include <array>
 #include <cctype>
+
+#include "app/live_params.h"
 
 namespace seabed::web {
 namespace {
-
-constexpr std::array kLivePaths = {
-    "control.contact_threshold_N",        "control.contact_hysteresis_N",
-    "control.contact_min_dwell_s",        "control.contact_release_distance_m",
-    "control.contact_release_blend_s",    "control.contact_mode",
-    "control.contact_hold_friction",
-    "control.detector.kind",              "control.detector.joint_contact_threshold_Nm",
-    "control.detector.joint_collision_threshold_Nm", "control.detector.joint_fallback",
-    "control.detector.highpass_time_constant_s", "control.detector.adaptive_speed_gain_Ns_per_m",
-    "control.reaction.kind",              "control.reaction.retreat_distance_m",
-    "control.reaction.retreat_time_s",
-    "control.gains.k_theta_Nm_per_rad",   "control.gains.d_theta_Nms_per_rad",
-    "control.gains.k_q_Nm_per_rad",       "control.gains.d_q_Nms_per_rad",
-    "control.gains.k_i_Nm_per_rad_s",     "control.gains.integral_zone_m",
-};
 
 // "a.b.3" -> "a.b"; anything else unchanged.
 std::string without_index(const std::string& path) {
@@ -41,8 +27,10 @@ nlohmann::json per_joint(const JointVector& v) {
 ParamKind param_kind(const std::string& path) {
   if (path.rfind("server.", 0) == 0) return ParamKind::kServer;
   const std::string base = without_index(path);
-  for (const char* live : kLivePaths)
+  for (const char* live : kLiveSupervisorPaths)
     if (base == live) return ParamKind::kLive;
+  for (const LiveGain& gain : kLiveGains)
+    if (base == gain.path) return ParamKind::kLive;
   return ParamKind::kReset;
 }
 
@@ -67,12 +55,8 @@ nlohmann::json params_document(const Scenario& s, const ServerParams& server) {
   d["control.reaction.kind"] = to_string(p.reaction);
   d["control.reaction.retreat_distance_m"] = p.retreat_distance_m;
   d["control.reaction.retreat_time_s"] = p.retreat_time_s;
-  d["control.gains.k_theta_Nm_per_rad"] = per_joint(g.k_theta_Nm_per_rad);
-  d["control.gains.d_theta_Nms_per_rad"] = per_joint(g.d_theta_Nms_per_rad);
-  d["control.gains.k_q_Nm_per_rad"] = per_joint(g.k_q_Nm_per_rad);
-  d["control.gains.d_q_Nms_per_rad"] = per_joint(g.d_q_Nms_per_rad);
-  d["control.gains.k_i_Nm_per_rad_s"] = per_joint(g.k_i_Nm_per_rad_s);
-  d["control.gains.integral_zone_m"] = g.integral_zone_m;
+  for (const LiveGain& gain : kLiveGains)
+    d[gain.path] = gain.per_joint != nullptr ? per_joint(g.*gain.per_joint) : nlohmann::json(g.*gain.scalar);
   d["server.time_scale"] = server.time_scale;
   d["server.stream_hz"] = server.stream_hz;
   d["control.controller"] = s.controller.kind == ControllerKind::kBasic ? "basic" : "extended";

@@ -1,11 +1,14 @@
 #include "web/serve_command.h"
 
 #include <chrono>
+#include <iterator>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "app/interrupt.h"
 #include "app/log.h"
+#include "app/scenario.h"
 #include "description/input_error.h"
 
 namespace seabed::web {
@@ -39,7 +42,7 @@ ServeCommand::ServeCommand(CLI::App& app) {
                        "Keep the run going when the first browser connects (else it starts again from t = 0)");
   c->add_option("--replay", replay_, "Serve a folder written by seabed run --out instead of a live run");
   c->add_option("--controller", options_.controller, "Shorthand for --set control.controller=...")
-      ->check(CLI::IsMember({"basic", "extended"}));
+      ->check(CLI::IsMember(std::vector<std::string>(std::begin(kControllerKindNames), std::end(kControllerKindNames))));
   c->add_option("--set", options_.overrides, "Override a scenario value: path=value (repeatable)")
       ->take_all()
       ->expected(1);
