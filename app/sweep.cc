@@ -282,8 +282,8 @@ int sweep_command(const SweepOptions& options) {
   write_file_durably(html_path, sweep_html(table, scenario_name));
   int failed = 0, unsafe = 0;
   for (const auto& [index, fields] : table.rows) {
-    failed += fields[fields.size() - 3] == "pass" ? 0 : 1;
-    unsafe += fields[fields.size() - 4] == "fail" ? 1 : 0;
+    failed += metric_field(fields, metric_column("verdict")) == "pass" ? 0 : 1;
+    unsafe += metric_field(fields, metric_column("iso_verdict")) == "fail" ? 1 : 0;
   }
   std::printf("seabed sweep: %zu runs in %s (%d not passing, %d over an ISO/TS 15066 limit), summary in %s\n",
               table.rows.size(), csv_path.string().c_str(), failed, unsafe, html_path.string().c_str());

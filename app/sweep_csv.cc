@@ -127,28 +127,30 @@ std::vector<std::string> row_of(const SweepSpec& spec, std::size_t run, const Me
                                 const std::string& error) {
   std::vector<std::string> r = {std::to_string(run)};
   for (const json& v : spec.values[run]) r.push_back(value_text(v));
+  const std::size_t first = r.size();
+  r.resize(first + std::size(kMetricColumns));
+  const auto set = [&](std::size_t column, std::string value) { r[first + column] = std::move(value); };
   if (m == nullptr) {
-    r.insert(r.end(), std::size(kMetricColumns) - 3, "");
-    r.push_back("error");
-    r.push_back(error);
-    r.push_back("");
+    set(metric_column("verdict"), "error");
+    set(metric_column("failed_expectations"), error);
     return r;
   }
-  r.push_back(shortest(joint_norm(m->joint_error_rms_rad)));
-  r.push_back(shortest(joint_norm(m->joint_error_max_rad)));
-  r.push_back(shortest(joint_norm(m->joint_error_final_rad)));
-  r.push_back(shortest(m->cartesian_error_max_m));
-  r.push_back(shortest(m->cartesian_error_final_m));
+  set(metric_column("joint_error_rms_norm_rad"), shortest(joint_norm(m->joint_error_rms_rad)));
+  set(metric_column("joint_error_max_norm_rad"), shortest(joint_norm(m->joint_error_max_rad)));
+  set(metric_column("joint_error_final_norm_rad"), shortest(joint_norm(m->joint_error_final_rad)));
+  set(metric_column("cartesian_error_max_m"), shortest(m->cartesian_error_max_m));
+  set(metric_column("cartesian_error_final_m"), shortest(m->cartesian_error_final_m));
   const std::vector<double>& pp = m->steady_state.joint_error_pp_rad;
-  r.push_back(shortest(pp.empty() ? 0.0 : *std::max_element(pp.begin(), pp.end())));
-  r.push_back(shortest(m->steady_state.cartesian_error_pp_m));
-  r.push_back(shortest(m->execution_time_s));
-  r.push_back(shortest(m->contact.max_true_force_N));
-  r.push_back(shortest(m->contact.max_estimated_force_N));
-  r.push_back(shortest(m->contact.mode_entered_s));
-  r.push_back(shortest(m->detection.detection_delay_s));
-  r.push_back(shortest(m->detection.peak_force_before_detection_N));
-  r.push_back(std::to_string(m->detection.false_triggers));
+  set(metric_column("steady_state.joint_error_pp_max_rad"),
+      shortest(pp.empty() ? 0.0 : *std::max_element(pp.begin(), pp.end())));
+  set(metric_column("steady_state.cartesian_error_pp_m"), shortest(m->steady_state.cartesian_error_pp_m));
+  set(metric_column("execution_time_s"), shortest(m->execution_time_s));
+  set(metric_column("contact.max_true_force_N"), shortest(m->contact.max_true_force_N));
+  set(metric_column("contact.max_estimated_force_N"), shortest(m->contact.max_estimated_force_N));
+  set(metric_column("contact.mode_entered_s"), shortest(m->contact.mode_entered_s));
+  set(metric_column("detection.detection_delay_s"), shortest(m->detection.detection_delay_s));
+  set(metric_column("detection.peak_force_before_detection_N"), shortest(m->detection.peak_force_before_detection_N));
+  set(metric_column("detection.false_triggers"), std::to_string(m->detection.false_triggers));
   // Over the phantoms: the largest forces, and whether every verdict passed.
   double peak = 0.0, held = 0.0;
   bool safe = true;
@@ -157,16 +159,16 @@ std::vector<std::string> row_of(const SweepSpec& spec, std::size_t run, const Me
     held = std::max(held, c.quasi_static_force_N);
     safe = safe && c.pass;
   }
-  r.push_back(shortest(peak));
-  r.push_back(shortest(held));
-  r.push_back(m->safety.empty() ? "" : (safe ? "1" : "0"));
-  r.push_back(shortest(m->sim_time_s));
-  r.push_back(m->safety.empty() ? "none" : (safe ? "pass" : "fail"));
-  r.push_back(m->pass ? "pass" : "fail");
+  set(metric_column("safety.peak_force_N"), shortest(peak));
+  set(metric_column("safety.quasi_static_force_N"), shortest(held));
+  set(metric_column("safety.pass"), m->safety.empty() ? "" : (safe ? "1" : "0"));
+  set(metric_column("sim_time_s"), shortest(m->sim_time_s));
+  set(metric_column("iso_verdict"), m->safety.empty() ? "none" : (safe ? "pass" : "fail"));
+  set(metric_column("verdict"), m->pass ? "pass" : "fail");
   std::string failed;
   for (const std::string& f : m->failed_expectations) failed += (failed.empty() ? "" : "; ") + f;
-  r.push_back(failed);
-  r.push_back(printf_string("%.3f", m->wall_time_s));
+  set(metric_column("failed_expectations"), failed);
+  set(metric_column("wall_time_s"), printf_string("%.3f", m->wall_time_s));
   return r;
 }
 

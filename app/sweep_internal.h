@@ -14,6 +14,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -46,6 +47,19 @@ inline constexpr const char* kMetricColumns[] = {
     "sim_time_s",               "iso_verdict",              "verdict",
     "failed_expectations",
     "wall_time_s"};
+
+// The place of a metric column among kMetricColumns (a name not there does
+// not compile). A row holds "run", the parameters, then these columns.
+consteval std::size_t metric_column(std::string_view name) {
+  for (std::size_t i = 0; i < std::size(kMetricColumns); ++i)
+    if (std::string_view(kMetricColumns[i]) == name) return i;
+  throw "not a column of kMetricColumns";
+}
+
+// Row `fields`' value of metric column `column` (metric_column).
+inline const std::string& metric_field(const std::vector<std::string>& fields, std::size_t column) {
+  return fields[fields.size() - std::size(kMetricColumns) + column];
+}
 
 struct CsvTable {
   std::vector<std::string> header;

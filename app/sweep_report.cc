@@ -30,7 +30,9 @@ std::string sweep_html(const CsvTable& table, const std::string& title) {
     << "<section><h2>Runs</h2><table><thead><tr>";
   for (const std::string& c : table.header) h << "<th>" << escape_markup(c) << "</th>";
   h << "</tr></thead><tbody>\n";
-  const std::size_t verdict_column = table.header.size() - 3, iso_column = verdict_column - 1;
+  const std::size_t first_metric = table.header.size() - std::size(kMetricColumns);
+  const std::size_t verdict_column = first_metric + metric_column("verdict");
+  const std::size_t iso_column = first_metric + metric_column("iso_verdict");
   for (const auto& [index, fields] : table.rows) {
     h << "<tr>";
     for (std::size_t i = 0; i < fields.size(); ++i) {
