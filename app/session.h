@@ -38,7 +38,10 @@ struct Sample {
   JointVector q_rad, q_dot_rad_per_s, q_d_rad, theta_j_rad, tau_m_Nm, tau_c_Nm, tau_el_true_Nm, tau_el_hat_Nm,
       tau_ext_hat_Nm;
   Eigen::Vector3d f_ext_hat_N = Eigen::Vector3d::Zero();
-  Eigen::Vector3d f_contact_true_N = Eigen::Vector3d::Zero();  // on the arm, summed
+  // The true contact force on the arm's links from the bodies that are not
+  // links (obstacles, phantoms, a payload), summed over the contact points;
+  // world frame, as ContactPoint::force_on_a_N (Session::record).
+  Eigen::Vector3d f_contact_true_N = Eigen::Vector3d::Zero();
   Eigen::Vector3d tool_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d tool_d_m = Eigen::Vector3d::Zero();
   bool contact_mode = false;

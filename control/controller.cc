@@ -92,11 +92,7 @@ void Controller::run_estimators(const SensorReadings& readings) {
   const JointVector& q = readings.joint_position_rad;
   // Joint-side motor positions as the model sees them (offset, reduction).
   JointVector& theta = out_.theta_j_hat_rad;
-  for (int i = 0; i < n_; ++i) {
-    double carried = 0.0;
-    for (int k = 0; k < i; ++k) carried += coupling_(i, k) * q(k);
-    theta(i) = readings.motor_position_rad(i) / reduction_hat_(i) + offset_rad_(i) - carried;
-  }
+  joint_side_motor_position(reduction_hat_, coupling_, readings.motor_position_rad, q, &theta, &offset_rad_);
   if (!initialised_) {
     q_prev_ = q;
     theta_prev_ = theta;

@@ -16,14 +16,18 @@ double deflection_for_torque(double stiffness_Nm_per_rad, double tau_el_Nm) {
 
 void joint_side_motor_position(const JointVector& reduction, const JointMatrix& coupling,
                                const JointVector& theta_motor, const JointVector& q,
-                               JointVector* theta_j) {
+                               JointVector* theta_j, const JointVector* offset_rad) {
   SEABED_CHECK(theta_j != nullptr);
   const Eigen::Index n = q.size();
+  SEABED_CHECK(offset_rad == nullptr || offset_rad->size() == n);
   theta_j->resize(n);
   for (Eigen::Index i = 0; i < n; ++i) {
     double carried = 0.0;  // what proximal joints take up of tendon i
     for (Eigen::Index k = 0; k < i; ++k) carried += coupling(i, k) * q(k);
-    (*theta_j)(i) = theta_motor(i) / reduction(i) - carried;
+    // The offset is added before `carried` is taken off, in this order (the
+    // controller's results stay the same to the last bit).
+    (*theta_j)(i) = offset_rad != nullptr ? theta_motor(i) / reduction(i) + (*offset_rad)(i) - carried
+                                          : theta_motor(i) / reduction(i) - carried;
   }
 }
 

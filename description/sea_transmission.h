@@ -30,10 +30,13 @@ inline double elastic_torque(double stiffness_Nm_per_rad, double damping_Nms_per
 // cannot hold it); the result is then clamped to -+pi/2.
 double deflection_for_torque(double stiffness_Nm_per_rad, double tau_el_Nm);
 
-// theta_j from motor shaft angles and joint positions. Does not allocate.
+// theta_j from motor shaft angles and joint positions. With `offset_rad`,
+// the angle of each motor behind its reduction is read that much further
+// (the controller's model of a start-up offset): theta_motor / reduction +
+// offset - carried. Does not allocate (once *theta_j has its size).
 void joint_side_motor_position(const JointVector& reduction, const JointMatrix& coupling,
                                const JointVector& theta_motor, const JointVector& q,
-                               JointVector* theta_j);
+                               JointVector* theta_j, const JointVector* offset_rad = nullptr);
 
 // Inverse: motor shaft angles that put the joint-side motor position at theta_j.
 void motor_position_for(const JointVector& reduction, const JointMatrix& coupling,

@@ -75,7 +75,7 @@ struct ContactPoint {
   BodyId body_b = -1;
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();     // on body B, world
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();         // world, from B towards A
-  Eigen::Vector3d force_on_a_N = Eigen::Vector3d::Zero();   // normal + friction
+  Eigen::Vector3d force_on_a_N = Eigen::Vector3d::Zero();   // world, normal + friction
   double normal_force_N = 0.0;
   double penetration_m = 0.0;                               // >= 0 when overlapping
 };
