@@ -11,6 +11,10 @@ function(seabed_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
+# Every source of the layers below the server has its NAME_test.cc.
+add_test(NAME sources_have_tests COMMAND sh ${PROJECT_SOURCE_DIR}/scripts/check_tests_named.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(sources_have_tests PROPERTIES TIMEOUT 60)
+
 add_subdirectory(description)
 add_subdirectory(engine)
 add_subdirectory(control)

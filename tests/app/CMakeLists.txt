@@ -1,9 +1,11 @@
-# run_test.cc and sweep_test.cc run the built `seabed run` / `seabed sweep`
+# run_command_test.cc, sweep_test.cc and main_test.cc run the built `seabed run` / `seabed sweep`
 # (cli_runner.h) and read their files back; tinyxml (which urdfdom brings)
 # parses the JUnit files.
 pkg_check_modules(TINYXML REQUIRED IMPORTED_TARGET tinyxml)
 seabed_test(app_tests
-  SOURCES scenario_loader_test.cc json_input_test.cc recorder_test.cc run_test.cc sweep_test.cc bench_test.cc cli_runner.cc
+  SOURCES scenario_loader_test.cc json_input_test.cc recorder_test.cc run_command_test.cc sweep_test.cc
+    bench_command_test.cc cli_runner.cc report_test.cc log_test.cc main_test.cc interrupt_test.cc text_format_test.cc
+    sweep_csv_test.cc sweep_report_test.cc sweep_shard_test.cc sweep_spec_test.cc
     metrics_test.cc safety_recorder_test.cc session_test.cc output_file_test.cc input_paths_test.cc run_outputs_test.cc physical_bounds_test.cc
     ${PROJECT_SOURCE_DIR}/tests/support/allocation_counter.cc
   LIBS seabed_app PkgConfig::TINYXML)

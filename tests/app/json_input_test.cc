@@ -153,5 +153,16 @@ TEST_F(DeepInput, ValidateCommandRefusesARepeatedKeyInASetValue) {
   EXPECT_EQ(seabed({"validate", kMinimal.string(), "--set", R"(physics={"substeps": 8})"}).exit_code, 0);
 }
 
+TEST(DescribeJson, QuotesAValueByItsKindAndCutsItAtSixtyCharacters) {
+  EXPECT_EQ(describe_json(nlohmann::json("x")), "the string \"x\"");
+  EXPECT_EQ(describe_json(nlohmann::ordered_json::array({1, 2})), "an array [1,2]");
+  EXPECT_EQ(describe_json(nlohmann::json::object({{"a", 1}})), "an object {\"a\":1}");
+  EXPECT_EQ(describe_json(nlohmann::json(2.5)), "2.5");
+  EXPECT_EQ(describe_json(nlohmann::json(nullptr)), "null");
+  EXPECT_EQ(describe_json(nlohmann::json(true)), "true");
+  const std::string long_text = describe_json(nlohmann::json(std::string(100, 'a')));
+  EXPECT_EQ(long_text, "the string \"" + std::string(56, 'a') + "...");
+}
+
 }  // namespace
 }  // namespace seabed

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "app/live_params.h"
 #include "app/scenario_loader.h"
 #include "support/allocation_counter.h"
 
@@ -221,6 +222,30 @@ TEST(Session, ATorqueLimitHeldPastTheMarginFailsTheVerdict) {
   EXPECT_FALSE(held->pass);
   EXPECT_NE(held->reason.find("joint 4 held at its 3.00 Nm limit"), std::string::npos) << held->reason;
   EXPECT_FALSE(m.pass);
+}
+
+// Issue 17: Session::apply_live_params copies every gain of kLiveGains
+// (app/live_params.h, the list web/params.cc calls live) and no other.
+TEST(Session, ApplyLiveParamsCopiesEveryLiveGainAndNoOther) {
+  Session session(pick());
+  ControllerGains gains = session.controller().gains();
+  for (const LiveGain& gain : kLiveGains) {
+    if (gain.per_joint != nullptr)
+      gains.*gain.per_joint *= 1.5;
+    else
+      gains.*gain.scalar *= 2.0;
+  }
+  const double filter_s = gains.velocity_filter_s;
+  gains.velocity_filter_s = 2.0 * filter_s;  // not a live gain
+  EXPECT_EQ(session.apply_live_params(session.scenario().supervisor, gains), "");
+  const ControllerGains& applied = session.controller().gains();
+  for (const LiveGain& gain : kLiveGains) {
+    if (gain.per_joint != nullptr)
+      EXPECT_EQ(applied.*gain.per_joint, gains.*gain.per_joint) << gain.path;
+    else
+      EXPECT_EQ(applied.*gain.scalar, gains.*gain.scalar) << gain.path;
+  }
+  EXPECT_EQ(applied.velocity_filter_s, filter_s);
 }
 
 }  // namespace

@@ -230,5 +230,21 @@ TEST_F(BrokenDescription, NegativeFrictionIsRefused) {
   EXPECT_NE(error.find("/drives/2/friction/coulomb_Nm"), std::string::npos) << error;
 }
 
+// Issue 17: the engine checks these with SEABED_CHECK (the friction step's
+// positive rotor inertia, SeaDrives' n x n coupling); user input must never
+// reach them, so the loader refuses them first.
+TEST_F(BrokenDescription, ARotorInertiaOfZeroIsRefused) {
+  drives_ = replaced(drives_, "\"rotor_inertia_reflected_kgm2\": 0.05,", "\"rotor_inertia_reflected_kgm2\": 0.0,");
+  const std::string error = load_error();
+  EXPECT_NE(error.find("robot.drives.json: /drives/0/rotor_inertia_reflected_kgm2"), std::string::npos) << error;
+}
+
+TEST_F(BrokenDescription, ACouplingOfTheWrongSizeIsRefused) {
+  drives_ = replaced(drives_, "    [0.0, 0.5, 0.5, 1.0]\n", "");
+  drives_ = replaced(drives_, "[0.0, 0.5, 1.0, 0.0],", "[0.0, 0.5, 1.0, 0.0]");
+  const std::string error = load_error();
+  EXPECT_NE(error.find("robot.drives.json: /tendon_coupling: expected a 4x4"), std::string::npos) << error;
+}
+
 }  // namespace
 }  // namespace seabed

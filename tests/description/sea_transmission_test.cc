@@ -61,5 +61,31 @@ TEST(TendonCoupling, DeflectionIsTheCouplingTimesQMinusTheReflectedRotor) {
   EXPECT_LT(((q - theta_j) - expected).cwiseAbs().maxCoeff(), 1e-14);
 }
 
+// The controller's form (Controller::run_estimators): an offset added behind
+// the reduction, bit for bit what it computed itself before (issue 17).
+TEST(SeaTransmission, JointSideMotorPositionWithAnOffsetAddsItBeforeTheCoupling) {
+  const JointVector reduction = (JointVector(3) << 100.0, 80.0, 50.0).finished();
+  JointMatrix coupling = JointMatrix::Identity(3, 3);
+  coupling(1, 0) = 0.5;
+  coupling(2, 0) = 0.25;
+  coupling(2, 1) = 0.5;
+  const JointVector theta_motor = (JointVector(3) << 31.0, -17.3, 8.9).finished();
+  const JointVector q = (JointVector(3) << 0.3, -0.2, 0.7).finished();
+  const JointVector offset = (JointVector(3) << 0.01, -0.02, 0.035).finished();
+  JointVector theta_j, plain;
+  joint_side_motor_position(reduction, coupling, theta_motor, q, &theta_j, &offset);
+  joint_side_motor_position(reduction, coupling, theta_motor, q, &plain);
+  for (int i = 0; i < 3; ++i) {
+    double carried = 0.0;
+    for (int k = 0; k < i; ++k) carried += coupling(i, k) * q(k);
+    EXPECT_EQ(theta_j(i), theta_motor(i) / reduction(i) + offset(i) - carried) << i;  // exactly
+    EXPECT_EQ(plain(i), theta_motor(i) / reduction(i) - carried) << i;
+  }
+  // A zero offset gives the plain form.
+  const JointVector zero = JointVector::Zero(3);
+  joint_side_motor_position(reduction, coupling, theta_motor, q, &theta_j, &zero);
+  EXPECT_EQ(theta_j, plain);
+}
+
 }  // namespace
 }  // namespace seabed

@@ -321,5 +321,23 @@ TEST_F(PlantTest, SameConfigurationGivesTheSameTrajectoryBitForBit) {
   EXPECT_EQ(a.readings().motor_position_rad, b.readings().motor_position_rad);
 }
 
+// Issue 17: the engine's invariants are SEABED_CHECKs, which the release
+// build keeps (assert was compiled out): a command of the wrong size stops the
+// process instead of reading past the end of a vector.
+TEST(PlantDeathTest, ACommandOfTheWrongSizeStopsWithTheBrokenInvariant) {
+  const RobotDescription robot = load_robot_description(testing::biorob_urdf());
+  Plant plant(robot, PlantConfig{});
+  MotorCommand command;
+  command.motor_torque_Nm = JointVector::Zero(robot.dof() - 1);
+  EXPECT_DEATH(plant.step(command), "internal invariant failed: command.motor_torque_Nm.size\\(\\) == n");
+}
+
+TEST(SeaDrivesDeathTest, ACouplingOfAnotherSizeStopsWithTheBrokenInvariant) {
+  const RobotDescription robot = load_robot_description(testing::biorob_urdf());
+  DriveParams params = DriveParams::from(robot);
+  params.coupling = JointMatrix::Identity(2, 2);
+  EXPECT_DEATH(SeaDrives drives(params), "internal invariant failed: params_.coupling.rows\\(\\) == n");
+}
+
 }  // namespace
 }  // namespace seabed

@@ -408,7 +408,7 @@ TEST_F(RunCommand, ReportInlinesUplotAndLoadsNothingFromTheNetwork) {
   const std::string html = read(dir_ / "r/report.html");
   EXPECT_NE(html.find("var uPlot=function"), std::string::npos);  // uPlot.iife.min.js
   EXPECT_NE(html.find(".uplot"), std::string::npos);               // uPlot.min.css
-  EXPECT_NE(html.find("uPlot.sync("), std::string::npos);          // web/report/report.js
+  EXPECT_NE(html.find("uPlot.sync("), std::string::npos);          // app/report_assets/report.js
   EXPECT_FALSE(std::regex_search(html, std::regex(R"(<script[^>]*\ssrc\s*=)", std::regex::icase)));
   EXPECT_FALSE(std::regex_search(html, std::regex(R"(<link[^>]*\shref\s*=\s*["']?https?:)", std::regex::icase)));
   EXPECT_EQ(html.find("src=\"http"), std::string::npos);
