@@ -20,7 +20,7 @@ inline constexpr const char* kLiveSupervisorPaths[] = {
     "control.detector.joint_collision_threshold_Nm", "control.detector.joint_fallback",
     "control.detector.highpass_time_constant_s", "control.detector.adaptive_speed_gain_Ns_per_m",
     "control.reaction.kind",              "control.reaction.retreat_distance_m",
-    "control.reaction.retreat_time_s",
+    "control.reaction.retreat_time_s",    "control.reaction.hold_give_way_m",
 };
 
 // A gain of ControllerGains: its key and its field, per joint or one value

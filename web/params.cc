@@ -55,6 +55,7 @@ nlohmann::json params_document(const Scenario& s, const ServerParams& server) {
   d["control.reaction.kind"] = to_string(p.reaction);
   d["control.reaction.retreat_distance_m"] = p.retreat_distance_m;
   d["control.reaction.retreat_time_s"] = p.retreat_time_s;
+  d["control.reaction.hold_give_way_m"] = p.hold_give_way_m;
   for (const LiveGain& gain : kLiveGains)
     d[gain.path] = gain.per_joint != nullptr ? per_joint(g.*gain.per_joint) : nlohmann::json(g.*gain.scalar);
   d["server.time_scale"] = server.time_scale;

@@ -213,6 +213,7 @@ TEST(ScenarioLoader, ConvertsEverySectionOfTheFullFixture) {
   EXPECT_EQ(s.supervisor.reaction, ReactionKind::kRetreat);
   EXPECT_EQ(s.supervisor.retreat_distance_m, 0.04);
   EXPECT_EQ(s.supervisor.retreat_time_s, 0.25);
+  EXPECT_EQ(s.supervisor.hold_give_way_m, 0.015);
   const ControllerGains& g = s.controller.gains;
   EXPECT_EQ(g.k_theta_Nm_per_rad, JointVector(Eigen::Vector4d(110, 120, 50, 25)));
   EXPECT_EQ(g.d_theta_Nms_per_rad, JointVector(Eigen::Vector4d::Constant(2.5)));  // one for all

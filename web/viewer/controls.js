@@ -26,6 +26,7 @@ const kParams = {
   'control.reaction.kind': { folder: 'Contact supervisor', label: 'reaction', options: ['hold', 'stop', 'retreat'] },
   'control.reaction.retreat_distance_m': { folder: 'Contact supervisor', label: 'retreat distance (m)', min: 0.005, max: 0.3, step: 0.005 },
   'control.reaction.retreat_time_s': { folder: 'Contact supervisor', label: 'retreat time (s)', min: 0.01, max: 2, step: 0.01 },
+  'control.reaction.hold_give_way_m': { folder: 'Contact supervisor', label: 'hold gives way at (m)', min: 0.001, max: 0.1, step: 0.001 },
   'control.controller': { folder: 'Scenario', label: 'controller', options: ['basic', 'extended'] },
   'control.friction_compensation': { folder: 'Scenario', label: 'friction comp.', options: ['paper', 'breakaway'] },
   'control.bumpless_start': { folder: 'Scenario', label: 'bumpless start' },
