@@ -49,14 +49,20 @@ target_link_libraries(seabed_ws PRIVATE PkgConfig::HTTPLIB Threads::Threads seab
 
 add_library(seabed_server STATIC
   browser_text.cc
+  control_worker.cc
+  hello.cc
   http_guard.cc
+  http_routes.cc
   messages.cc
   origin_policy.cc
   params.cc
+  replay.cc
   serve_command.cc
   server.cc
   sim_runner.cc
-  static_files.cc)
+  static_files.cc
+  stream.cc
+  ws_sessions.cc)
 target_include_directories(seabed_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seabed_server
   PUBLIC seabed_app seabed_ws CLI11::CLI11 nlohmann_json::nlohmann_json

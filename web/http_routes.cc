@@ -1,0 +1,257 @@
+// HTTP: the pre-routing checks (rate, Host/Origin, Content-Type, token) and
+// the routes of docs/protocol.md.
+
+#include <algorithm>
+#include <cctype>
+#include <cstdio>
+#include <future>
+#include <optional>
+
+#include "description/json_input.h"
+
+// Last (it brings httplib).
+#include "web/server_impl.h"
+
+namespace seabed::web {
+
+namespace {
+
+// Size of the per-address HTTP rate table from which idle entries are dropped.
+constexpr std::size_t kRateTablePruneAt = 256;
+
+std::string cookie_token(const std::string& header) {
+  const std::string key = "seabed_token=";
+  std::size_t at = 0;
+  while ((at = header.find(key, at)) != std::string::npos) {
+    if (at == 0 || header[at - 1] == ' ' || header[at - 1] == ';') {
+      const std::size_t start = at + key.size();
+      const std::size_t end = header.find(';', start);
+      return header.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    }
+    at += key.size();
+  }
+  return "";
+}
+
+}  // namespace
+
+void Server::Impl::json_response(httplib::Response& res, int status, const Json& body) {
+  res.status = status;
+  res.set_content(to_text(body), "application/json");
+}
+
+void Server::Impl::error_response(httplib::Response& res, int status, const std::string& message) {
+  json_response(res, status, {{"error", for_clients(message)}});
+}
+
+Json Server::Impl::call(std::function<void(Reply)> job) {
+  auto promise = std::make_shared<std::promise<Json>>();
+  std::future<Json> answer = promise->get_future();
+  auto once = std::make_shared<std::once_flag>();
+  run_on_worker([job, promise, once] {
+    job([promise, once](const Json& r) { std::call_once(*once, [&] { promise->set_value(r); }); });
+  });
+  if (answer.wait_for(std::chrono::seconds(10)) != std::future_status::ready)
+    return refused("the simulation did not apply the request within 10 s");
+  return answer.get();
+}
+
+bool Server::Impl::changes_state(const std::string& method) {
+  return method != "GET" && method != "HEAD" && method != "OPTIONS";
+}
+
+std::string Server::Impl::media_type(const std::string& header) {
+  std::string type = header.substr(0, header.find(';'));
+  while (!type.empty() && (type.back() == ' ' || type.back() == '\t')) type.pop_back();
+  const auto start = type.find_first_not_of(" \t");
+  type = start == std::string::npos ? "" : type.substr(start);
+  std::transform(type.begin(), type.end(), type.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return type;
+}
+
+bool Server::Impl::parse_body(const httplib::Request& req, httplib::Response& res, Json* body) {
+  if (req.body.empty()) {
+    *body = Json::object();
+    return true;
+  }
+  try {
+    *body = parse_json_input<Json>(req.body, /*comments=*/false);
+  } catch (const JsonInputError& e) {
+    error_response(res, 400, "malformed JSON body (" + e.message() + "): expected a JSON object");
+    return false;
+  }
+  if (!body->is_object()) {
+    error_response(res, 400, "expected a JSON object as the body, got " + describe(*body));
+    return false;
+  }
+  return true;
+}
+
+void Server::Impl::serve_file(const fs::path& f, httplib::Response& res) {
+  auto content = std::make_shared<std::string>(read_text(f));
+  res.status = 200;
+  res.set_header("Cache-Control", "no-cache");
+  res.set_content_provider(content->size(), mime_type(f),
+                           [content](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
+                             sink.write(content->data() + offset, length);
+                             return true;
+                           });
+}
+
+void Server::Impl::setup_http() {
+  http.set_payload_max_length(kMaxBodyBytes);
+  http.set_keep_alive_max_count(100);
+  http.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+    {
+      std::lock_guard lock(http_rate_mutex);
+      // A bucket idle for a second is full again: the same as a fresh one.
+      // Drop those once the table grows, so that many addresses over a long
+      // run (with --bind) do not pile up.
+      const Clock::time_point now = rate_now();
+      if (http_rate.size() >= kRateTablePruneAt) {
+        std::erase_if(http_rate, [now](const auto& item) {
+          return now - item.second.last > std::chrono::seconds(1);
+        });
+      }
+      const auto [entry, fresh] = http_rate.try_emplace(req.remote_addr);
+      RateBucket& bucket = entry->second;
+      if (fresh) bucket.fill(options.rate_limit_per_s, now);
+      if (!bucket.take(options.rate_limit_per_s, now)) {
+        error_response(res, 429, "rate limit: at most " + std::to_string(options.rate_limit_per_s) +
+                                     " requests per second per address");
+        return httplib::Server::HandlerResponse::Handled;
+      }
+    }
+    // Same origin (web/origin_policy.h), before the token: a foreign page
+    // is told it is foreign, whatever it guessed.
+    const std::string host = req.get_header_value("Host");
+    if (const std::string why = origin_policy.check_host(host, false); !why.empty()) {
+      error_response(res, 403, "refused: " + why);
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    if (changes_state(req.method)) {
+      if (const std::string why = origin_policy.check_origin(req.get_header_value("Origin"), host); !why.empty()) {
+        error_response(res, 403, "refused: " + why);
+        return httplib::Server::HandlerResponse::Handled;
+      }
+      // A form or a text/plain fetch is what a cross-site page can send
+      // without asking: a request that changes state is JSON or empty.
+      const std::string type = media_type(req.get_header_value("Content-Type"));
+      if (type != "application/json" && !(type.empty() && req.body.empty())) {
+        error_response(res, 415,
+                       "expected Content-Type: application/json for " + req.method + " (got " +
+                           (type.empty() ? std::string("none") : "\"" + type.substr(0, 80) + "\"") + ")");
+        return httplib::Server::HandlerResponse::Handled;
+      }
+    }
+    if (options.token.empty()) return httplib::Server::HandlerResponse::Unhandled;
+    const std::string bearer = "Bearer " + options.token;
+    const bool by_header = req.get_header_value("Authorization") == bearer;
+    const bool by_query = req.has_param("token") && req.get_param_value("token") == options.token;
+    const bool by_cookie = cookie_token(req.get_header_value("Cookie")) == options.token;
+    if (!by_header && !by_query && !by_cookie) {
+      error_response(res, 401,
+                     "missing or wrong token: send Authorization: Bearer T or ?token=T (seabed serve --token)");
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    // The viewer's own files and modules are fetched without the query:
+    // the first page carries it, the cookie carries it on.
+    if (by_query && !by_cookie)
+      res.set_header("Set-Cookie", "seabed_token=" + options.token + "; Path=/; HttpOnly; SameSite=Strict");
+    return httplib::Server::HandlerResponse::Unhandled;
+  });
+  http.set_exception_handler([](const httplib::Request& req, httplib::Response& res, std::exception_ptr ep) {
+    // A bug of ours: the client is told no more than that (the text may
+    // name our files or repeat its input); the log says what it was.
+    std::string what = "unknown exception";
+    try {
+      std::rethrow_exception(ep);
+    } catch (const std::exception& e) {
+      what = e.what();
+    } catch (...) {
+    }
+    std::fprintf(stderr, "seabed serve: internal error answering %s %s: %s\n", req.method.c_str(),
+                 clip_echo(req.path).c_str(), bound_echoes(what).c_str());
+    error_response(res, 500, "internal error answering " + req.method + " " + clip_echo(req.path));
+  });
+  http.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
+    if (!res.body.empty()) return;
+    if (res.status == 404) error_response(res, 404, "not found: " + clip_echo(req.path));
+    else if (res.status == 413) error_response(res, 413, "request body larger than 64 KiB");
+    else error_response(res, res.status, "request refused");
+  });
+
+  http.Get("/healthz", [this](const httplib::Request&, httplib::Response& res) {
+    json_response(res, 200, {{"status", "ok"}, {"sim_time_s", runner ? runner->time_s() : 0.0}});
+  });
+  http.Get("/api/info", [this](const httplib::Request& req, httplib::Response& res) {
+    std::string host = req.get_header_value("Host");
+    if (host.empty()) host = options.bind_address;
+    if (host.front() == '[') host = host.substr(0, host.find(']') + 1);
+    else host = host.substr(0, host.find(':'));
+    json_response(res, 200, info(host));
+  });
+  http.Get("/api/params", [this](const httplib::Request&, httplib::Response& res) {
+    json_response(res, 200, {{"params", params_now()}});
+  });
+  http.Post("/api/params", [this](const httplib::Request& req, httplib::Response& res) {
+    Json body;
+    if (!parse_body(req, res, &body)) return;
+    Json changes = body;
+    if (body.contains("path")) {
+      if (!body["path"].is_string() || !body.contains("value") || body.size() != 2)
+        return error_response(res, 400, "expected {\"path\": P, \"value\": V} or {P1: V1, ...}");
+      changes = {{body["path"].get<std::string>(), body["value"]}};
+    }
+    const Json r = call([this, changes](Reply reply) { set_params(changes, reply); });
+    if (!r.value("ok", false)) return error_response(res, 400, r.value("message", ""));
+    json_response(res, 200, {{"applied", r["applied"]}, {"reset", r["reset"]}});
+  });
+  http.Post(R"(/api/commands/([A-Za-z_]+))", [this](const httplib::Request& req, httplib::Response& res) {
+    Json body;
+    if (!parse_body(req, res, &body)) return;
+    const std::string name = req.matches[1];
+    const Json r = call([this, name, body](Reply reply) { command(name, body, reply); });
+    if (!r.value("ok", false)) return error_response(res, 400, r.value("message", ""));
+    json_response(res, 200, r);
+  });
+  http.Get("/api/stats", [this](const httplib::Request&, httplib::Response& res) {
+    json_response(res, 200, stats());
+  });
+  http.Get("/api/scenarios", [this](const httplib::Request&, httplib::Response& res) {
+    json_response(res, 200, {{"scenarios", scenarios}});
+  });
+  http.Get("/api/state", [this](const httplib::Request&, httplib::Response& res) {
+    if (replay) return error_response(res, 404, "no live state: the server is replaying");
+    std::lock_guard lock(state_mutex);
+    if (latest_state.empty()) return error_response(res, 503, "no state yet: the simulation is starting");
+    res.set_content(latest_state, "application/json");
+  });
+  http.Get("/api/recording.csv", [this](const httplib::Request&, httplib::Response& res) {
+    if (replay) return error_response(res, 404, "no recording: the server is replaying (see /api/replay/)");
+    res.set_content(runner->recording_csv(), "text/csv; charset=utf-8");
+  });
+  http.Get(R"(/api/replay/(timeseries\.csv|metrics\.json))",
+           [this](const httplib::Request& req, httplib::Response& res) {
+             if (!replay) return error_response(res, 404, "not replaying: start seabed serve --replay DIR");
+             serve_file(options.replay_dir / std::string(req.matches[1]), res);
+           });
+  http.Get("/", [this](const httplib::Request&, httplib::Response& res) {
+    const fs::path index = files.viewer_folder() / "index.html";
+    std::error_code ec;
+    if (fs::is_regular_file(index, ec)) return serve_file(index, res);
+    res.status = 404;
+    res.set_content(
+        "<!doctype html><meta charset=utf-8><title>seabed serve</title>"
+        "<p>The viewer is not installed here (no web/viewer/index.html under the server's --root). "
+        "The API is up: <a href=/api/info>/api/info</a>.</p>",
+        "text/html; charset=utf-8");
+  });
+  http.Get(R"(/(viewer|vendor|robots)/.*)", [this](const httplib::Request& req, httplib::Response& res) {
+    const std::optional<fs::path> f = files.resolve(req.path);
+    if (!f) return error_response(res, 404, "not found: " + clip_echo(req.path));
+    serve_file(*f, res);
+  });
+}
+
+}  // namespace seabed::web
