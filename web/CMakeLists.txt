@@ -41,7 +41,7 @@ find_path(WEBSOCKETPP_INCLUDE_DIR websocketpp/version.hpp REQUIRED)
 # defines that the header must see too): take both from pkg-config.
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_path(ASIO_INCLUDE_DIR asio.hpp REQUIRED)
-add_library(seabed_ws STATIC ws_endpoint.cc)
+add_library(seabed_ws STATIC auth.cc ws_endpoint.cc)
 set_target_properties(seabed_ws PROPERTIES CXX_STANDARD 17)
 target_include_directories(seabed_ws PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(seabed_ws SYSTEM PRIVATE ${WEBSOCKETPP_INCLUDE_DIR} ${ASIO_INCLUDE_DIR})
@@ -57,6 +57,7 @@ add_library(seabed_server STATIC
   origin_policy.cc
   params.cc
   replay.cc
+  requests.cc
   serve_command.cc
   server.cc
   sim_runner.cc

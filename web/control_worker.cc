@@ -1,32 +1,19 @@
 // The control worker: sets and commands in arrival order, validated with the
 // scenario loader, built into SimCommands for the simulation thread.
 
-#include <cmath>
 #include <cstdio>
-#include <sstream>
+#include <variant>
 
 #include "app/scenario_loader.h"
 #include "description/input_error.h"
+#include "web/controller_name.h"
+#include "web/overloaded.h"
+#include "web/requests.h"
 
 // Last (it brings httplib).
 #include "web/server_impl.h"
 
 namespace seabed::web {
-
-namespace {
-
-bool finite_vector3(const Json& v, Eigen::Vector3d* out) {
-  if (!v.is_array() || v.size() != 3) return false;
-  for (std::size_t i = 0; i < 3; ++i) {
-    if (!v[i].is_number()) return false;
-    const double x = v[i].get<double>();
-    if (!std::isfinite(x)) return false;
-    (*out)(static_cast<int>(i)) = x;
-  }
-  return true;
-}
-
-}  // namespace
 
 void Server::Impl::run_on_worker(std::function<void()> job) {
   {
@@ -63,7 +50,7 @@ LiveWorlds Server::Impl::build_worlds(const Scenario& s, const fs::path& f, cons
   if (with_compare) {
     std::vector<std::string> other = o;
     other.push_back(std::string("control.controller=") +
-                    (s.controller.kind == ControllerKind::kBasic ? "extended" : "basic"));
+                    controller_name(other_controller(s.controller.kind)));
     w.compare = make_live_session(load_scenario(f, other));
   }
   w.scene = describe_scene(*w.main, o, ++generation);
@@ -72,37 +59,14 @@ LiveWorlds Server::Impl::build_worlds(const Scenario& s, const fs::path& f, cons
 
 void Server::Impl::set_params(const Json& changes, Reply reply) {
   if (replay) return reply(refused(replay_refusal()));
-  if (!changes.is_object() || changes.empty())
-    return reply(refused("expected {\"path\": P, \"value\": V} or {P1: V1, ...}"));
-  std::vector<std::string> scenario_paths;
-  bool reset = false;
-  double new_scale = -1.0, new_hz = -1.0;
-  for (const auto& [path, value] : changes.items()) {
-    if (path.empty() || path.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.") !=
-                            std::string::npos)
-      return reply(refused("\"" + clip_echo(path) + "\": expected a dotted parameter path, e.g. control.contact_threshold_N"));
-    const ParamKind kind = param_kind(path);
-    if (kind == ParamKind::kServer) {
-      const bool scale = path == "server.time_scale";
-      if (!scale && path != "server.stream_hz")
-        return reply(refused(clip_echo(path) + ": unknown server parameter: expected server.time_scale or server.stream_hz"));
-      const double lo = scale ? kMinTimeScale : kMinStreamHz, hi = scale ? kMaxTimeScale : kMaxStreamHz;
-      if (!value.is_number() || !(value.get<double>() >= lo && value.get<double>() <= hi)) {
-        std::ostringstream why;
-        why << path << ": expected a number from " << lo << " to " << hi << ", got " << describe(value);
-        return reply(refused(why.str()));
-      }
-      (scale ? new_scale : new_hz) = value.get<double>();
-      continue;
-    }
-    scenario_paths.push_back(path);
-    if (kind == ParamKind::kReset) reset = true;
-  }
+  const std::variant<Refusal, ParamChanges> classified = classify_params(changes);
+  if (const Refusal* why = std::get_if<Refusal>(&classified)) return reply(refused(why->message));
+  const ParamChanges& set = std::get<ParamChanges>(classified);
   std::unique_lock lock(config_mutex);
   std::vector<std::string> next = overrides;
-  for (const std::string& path : scenario_paths) set_override(&next, path, changes[path]);
+  for (const std::string& path : set.scenario_paths) set_override(&next, path, changes[path]);
   Scenario validated = scenario;
-  if (!scenario_paths.empty()) {
+  if (!set.scenario_paths.empty()) {
     try {
       validated = load_scenario(file, next);
     } catch (const InputError& e) {
@@ -110,7 +74,7 @@ void Server::Impl::set_params(const Json& changes, Reply reply) {
     }
   }
   LiveWorlds worlds;
-  if (reset) {
+  if (set.reset) {
     try {
       worlds = build_worlds(validated, file, next, compare);
     } catch (const InputError& e) {
@@ -119,8 +83,8 @@ void Server::Impl::set_params(const Json& changes, Reply reply) {
   }
   scenario = validated;
   overrides = next;
-  if (new_scale > 0) server_params.time_scale = new_scale;
-  if (new_hz > 0) server_params.stream_hz = new_hz;
+  if (set.time_scale > 0) server_params.time_scale = set.time_scale;
+  if (set.stream_hz > 0) server_params.stream_hz = set.stream_hz;
   const Json document = params_document(scenario, server_params);
   Json applied = Json::object();
   for (const auto& [path, value] : changes.items()) {
@@ -129,89 +93,55 @@ void Server::Impl::set_params(const Json& changes, Reply reply) {
   }
   lock.unlock();
 
-  if (new_hz > 0) stream_hz = new_hz;
-  const Json done_message = {{"ok", true}, {"applied", applied}, {"reset", reset}};
+  if (set.stream_hz > 0) stream_hz = set.stream_hz;
+  const Json done_message = {{"ok", true}, {"applied", applied}, {"reset", set.reset}};
   auto finish = [this, reply, done_message, applied, document](const Json& result) {
     if (!result.value("ok", false)) return reply(result);
     broadcast({{"type", "params"}, {"params", document}, {"changed", applied}});
     reply(done_message);
   };
-  if (new_scale > 0) {
-    SimCommand c;
-    c.kind = SimCommand::Kind::kTimeScale;
-    c.time_scale = new_scale;
-    if (scenario_paths.empty()) c.done = finish;
+  if (set.time_scale > 0) {
+    SimCommand c{SimCommand::TimeScale{set.time_scale}, nullptr};
+    if (set.scenario_paths.empty()) c.done = finish;
     runner->submit(std::move(c));
   }
-  if (reset) {
-    SimCommand c;
-    c.kind = SimCommand::Kind::kReplace;
-    c.worlds = std::move(worlds);
-    c.event = "reset";
-    c.done = finish;
-    runner->submit(std::move(c));
-  } else if (!scenario_paths.empty()) {
-    SimCommand c;
-    c.kind = SimCommand::Kind::kLiveParams;
-    c.supervision = validated.supervisor;
-    c.gains = validated.controller.gains;
-    c.done = finish;
-    runner->submit(std::move(c));
-  } else if (new_scale <= 0) {
+  if (set.reset) {
+    runner->submit({SimCommand::Replace{std::move(worlds), "reset"}, finish});
+  } else if (!set.scenario_paths.empty()) {
+    runner->submit({SimCommand::LiveParams{validated.supervisor, validated.controller.gains}, finish});
+  } else if (set.time_scale <= 0) {
     finish({{"ok", true}});  // only the stream rate, which is the server's own
   }
 }
 
 void Server::Impl::command(const std::string& name, const Json& args, Reply reply) {
   if (replay) return reply(refused(replay_refusal()));
-  if (!args.is_object()) return reply(refused(name + ": expected an object of arguments"));
-  using K = SimCommand::Kind;
-  SimCommand c;
-  c.done = reply;
-  if (name == "pause") {
-    c.kind = K::kPause;
-  } else if (name == "resume") {
-    c.kind = K::kResume;
-  } else if (name == "step") {
-    c.kind = K::kStep;
-    if (args.contains("periods")) {
-      const Json& p = args["periods"];
-      if (!p.is_number_integer() || p.get<long long>() < 1 || p.get<long long>() > 10000)
-        return reply(refused("step: \"periods\": expected an integer from 1 to 10000, got " + describe(p)));
-      c.periods = static_cast<int>(p.get<long long>());
-    }
-  } else if (name == "reset" || name == "load_scenario" || name == "compare") {
+  const std::variant<Refusal, Command> parsed = parse_command(name, args, *runner->scene(), scenario_files);
+  if (const Refusal* why = std::get_if<Refusal>(&parsed)) return reply(refused(why->message));
+  const Command& command = std::get<Command>(parsed);
+  // The commands that rebuild the worlds, on this thread, from the current
+  // parameters (load_scenario: from the file alone; compare: with the
+  // compare world on or off).
+  const auto rebuild = [&](const LoadScenarioCommand* load, const CompareCommand* compare_command) {
     std::lock_guard lock(config_mutex);
     Scenario s = scenario;
     fs::path f = file;
     std::vector<std::string> o = overrides;
     bool compare_next = compare;
-    c.event = "reset";
-    if (name == "load_scenario") {
-      if (!args.contains("file") || !args["file"].is_string())
-        return reply(refused("load_scenario: \"file\": expected one of /api/scenarios' files, e.g. "
-                             "\"assets/scenarios/pick.json\""));
-      const std::string wanted = args["file"].get<std::string>();
-      if (!scenario_files.contains(wanted))
-        return reply(refused("load_scenario: \"file\": " + describe(args["file"]) +
-                             " is not one of /api/scenarios' files"));
-      f = root / wanted;
+    SimCommand::Replace replace{{}, "reset"};
+    if (load) {
+      f = root / load->file;
       o.clear();
       try {
         s = load_scenario(f, o);
       } catch (const InputError& e) {
         return reply(refused(e.what()));
       }
-      c.event = "scenario_loaded";
+      replace.event = "scenario_loaded";
     }
-    if (name == "compare") {
-      if (!args.contains("on") || !args["on"].is_boolean())
-        return reply(refused("compare: \"on\": expected true or false, got " +
-                             (args.contains("on") ? describe(args["on"]) : std::string("nothing"))));
-      compare_next = args["on"].get<bool>();
-    }
+    if (compare_command) compare_next = compare_command->on;
     try {
-      c.worlds = build_worlds(s, f, o, compare_next);
+      replace.worlds = build_worlds(s, f, o, compare_next);
     } catch (const InputError& e) {
       return reply(refused(e.what()));
     }
@@ -219,58 +149,33 @@ void Server::Impl::command(const std::string& name, const Json& args, Reply repl
     file = f;
     overrides = o;
     compare = compare_next;
-    c.kind = K::kReplace;
-    if (name == "compare") {
-      const Json other = compare_next ? Json(s.controller.kind == ControllerKind::kBasic ? "extended" : "basic")
-                                 : Json(nullptr);
-      c.done = [reply, other](const Json& result) {
+    Reply done = reply;
+    if (compare_command) {
+      const Json other = compare_next ? Json(controller_name(other_controller(s.controller.kind))) : Json(nullptr);
+      done = [reply, other](const Json& result) {
         Json r = result;
         r["compare"] = other;
         r["reset"] = true;
         reply(r);
       };
     }
-  } else if (name == "push") {
-    c.kind = K::kPush;
-    const std::shared_ptr<const SceneInfo> scene = runner->scene();
-    if (!args.contains("body") || !args["body"].is_string())
-      return reply(refused("push: \"body\": expected the name of a link or a dynamic obstacle"));
-    const std::string body = args["body"].get<std::string>();
-    int id = -1;
-    for (std::size_t b = 0; b < scene->body_names.size(); ++b)
-      if (scene->body_names[b] == body) id = static_cast<int>(b);
-    bool pushable = id >= 0 && scene->body_is_link[id];
-    for (std::size_t k = 0; k < scene->obstacle_ids.size(); ++k)
-      if (scene->obstacle_ids[k] == id && scene->scenario.obstacles[k].mass_kg > 0.0) pushable = true;
-    if (!pushable) {
-      std::string names;
-      for (const std::string& l : scene->links) names += (names.empty() ? "" : ", ") + l;
-      for (std::size_t k = 0; k < scene->obstacle_ids.size(); ++k)
-        if (scene->scenario.obstacles[k].mass_kg > 0.0) names += ", " + scene->scenario.obstacles[k].name;
-      return reply(refused("push: \"body\": " + describe(args["body"]) +
-                           " is not a link or a dynamic obstacle: expected one of " + names));
-    }
-    c.body = id;
-    if (!args.contains("force") || !finite_vector3(args["force"], &c.force_N))
-      return reply(refused("push: \"force\": expected [x, y, z] in N (world frame), got " +
-                           (args.contains("force") ? describe(args["force"]) : std::string("nothing"))));
-    if (c.force_N.norm() > 50.0 * (1.0 + 1e-9))  // 50 N itself, as [30, 40, 0] gives it, is allowed
-      return reply(refused("push: \"force\": at most 50 N, got " + std::to_string(c.force_N.norm()) + " N"));
-    if (args.contains("point")) {
-      if (!finite_vector3(args["point"], &c.point_m) || c.point_m.norm() > 2.0)
-        return reply(refused("push: \"point\": expected [x, y, z] in m in the body frame, within 2 m "
-                             "of its origin, got " + describe(args["point"])));
-    }
-  } else if (name == "push_end") {
-    c.kind = K::kPushEnd;
-  } else if (name == "record_start") {
-    c.kind = K::kRecordStart;
-  } else if (name == "record_stop") {
-    c.kind = K::kRecordStop;
-  } else {
-    return reply(refused("unknown command \"" + clip_echo(name) + "\": expected one of " + kCommandNames));
-  }
-  runner->submit(std::move(c));
+    runner->submit({std::move(replace), std::move(done)});
+  };
+  std::visit(Overloaded{
+                 [&](const PauseCommand&) { runner->submit({SimCommand::Pause{}, reply}); },
+                 [&](const ResumeCommand&) { runner->submit({SimCommand::Resume{}, reply}); },
+                 [&](const StepCommand& c) { runner->submit({SimCommand::Step{c.periods}, reply}); },
+                 [&](const ResetCommand&) { rebuild(nullptr, nullptr); },
+                 [&](const LoadScenarioCommand& c) { rebuild(&c, nullptr); },
+                 [&](const CompareCommand& c) { rebuild(nullptr, &c); },
+                 [&](const PushCommand& c) {
+                   runner->submit({SimCommand::Push{c.body, c.force_N, c.point_m}, reply});
+                 },
+                 [&](const PushEndCommand&) { runner->submit({SimCommand::PushEnd{}, reply}); },
+                 [&](const RecordStartCommand&) { runner->submit({SimCommand::RecordStart{}, reply}); },
+                 [&](const RecordStopCommand&) { runner->submit({SimCommand::RecordStop{}, reply}); },
+             },
+             command);
 }
 
 }  // namespace seabed::web

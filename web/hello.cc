@@ -4,6 +4,7 @@
 
 #include "description/resources.h"
 #include "description/robot_description.h"
+#include "web/controller_name.h"
 
 // Last (it brings httplib).
 #include "web/server_impl.h"
@@ -30,7 +31,7 @@ Json Server::Impl::scenario_summary(const Scenario& s, const fs::path& f) const 
   return {{"name", s.name},
           {"file", display_file(f)},
           {"duration_s", s.duration_s},
-          {"controller", s.controller.kind == ControllerKind::kBasic ? "basic" : "extended"}};
+          {"controller", controller_name(s.controller.kind)}};
 }
 
 Json Server::Impl::params_now() const {
@@ -88,7 +89,7 @@ Json Server::Impl::hello(ClientId client) const {
   h["time_scale"] = runner->time_scale();
   h["stream_hz"] = stream_hz.load();
   if (runner->compare_on())
-    h["compare"] = scene->scenario.controller.kind == ControllerKind::kBasic ? "extended" : "basic";
+    h["compare"] = controller_name(other_controller(scene->scenario.controller.kind));
   else
     h["compare"] = nullptr;
   return h;

@@ -6,8 +6,10 @@
 #include <cstdio>
 #include <future>
 #include <optional>
+#include <variant>
 
-#include "description/json_input.h"
+#include "web/auth.h"
+#include "web/requests.h"
 
 // Last (it brings httplib).
 #include "web/server_impl.h"
@@ -18,20 +20,6 @@ namespace {
 
 // Size of the per-address HTTP rate table from which idle entries are dropped.
 constexpr std::size_t kRateTablePruneAt = 256;
-
-std::string cookie_token(const std::string& header) {
-  const std::string key = "seabed_token=";
-  std::size_t at = 0;
-  while ((at = header.find(key, at)) != std::string::npos) {
-    if (at == 0 || header[at - 1] == ' ' || header[at - 1] == ';') {
-      const std::size_t start = at + key.size();
-      const std::size_t end = header.find(';', start);
-      return header.substr(start, end == std::string::npos ? std::string::npos : end - start);
-    }
-    at += key.size();
-  }
-  return "";
-}
 
 }  // namespace
 
@@ -56,34 +44,13 @@ Json Server::Impl::call(std::function<void(Reply)> job) {
   return answer.get();
 }
 
-bool Server::Impl::changes_state(const std::string& method) {
-  return method != "GET" && method != "HEAD" && method != "OPTIONS";
-}
-
-std::string Server::Impl::media_type(const std::string& header) {
-  std::string type = header.substr(0, header.find(';'));
-  while (!type.empty() && (type.back() == ' ' || type.back() == '\t')) type.pop_back();
-  const auto start = type.find_first_not_of(" \t");
-  type = start == std::string::npos ? "" : type.substr(start);
-  std::transform(type.begin(), type.end(), type.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return type;
-}
-
 bool Server::Impl::parse_body(const httplib::Request& req, httplib::Response& res, Json* body) {
-  if (req.body.empty()) {
-    *body = Json::object();
-    return true;
-  }
-  try {
-    *body = parse_json_input<Json>(req.body, /*comments=*/false);
-  } catch (const JsonInputError& e) {
-    error_response(res, 400, "malformed JSON body (" + e.message() + "): expected a JSON object");
+  std::variant<Refusal, Json> parsed = parse_request_body(req.body);
+  if (const Refusal* why = std::get_if<Refusal>(&parsed)) {
+    error_response(res, 400, why->message);
     return false;
   }
-  if (!body->is_object()) {
-    error_response(res, 400, "expected a JSON object as the body, got " + describe(*body));
-    return false;
-  }
+  *body = std::move(std::get<Json>(parsed));
   return true;
 }
 
@@ -145,19 +112,17 @@ void Server::Impl::setup_http() {
       }
     }
     if (options.token.empty()) return httplib::Server::HandlerResponse::Unhandled;
-    const std::string bearer = "Bearer " + options.token;
-    const bool by_header = req.get_header_value("Authorization") == bearer;
-    const bool by_query = req.has_param("token") && req.get_param_value("token") == options.token;
-    const bool by_cookie = cookie_token(req.get_header_value("Cookie")) == options.token;
-    if (!by_header && !by_query && !by_cookie) {
+    const TokenSeen token = check_token(options.token, req.get_header_value("Authorization"),
+                                        req.has_param("token") ? req.get_param_value("token") : "",
+                                        req.get_header_value("Cookie"));
+    if (!token.any()) {
       error_response(res, 401,
                      "missing or wrong token: send Authorization: Bearer T or ?token=T (seabed serve --token)");
       return httplib::Server::HandlerResponse::Handled;
     }
     // The viewer's own files and modules are fetched without the query:
     // the first page carries it, the cookie carries it on.
-    if (by_query && !by_cookie)
-      res.set_header("Set-Cookie", "seabed_token=" + options.token + "; Path=/; HttpOnly; SameSite=Strict");
+    if (token.by_query && !token.by_cookie) res.set_header("Set-Cookie", token_cookie(options.token));
     return httplib::Server::HandlerResponse::Unhandled;
   });
   http.set_exception_handler([](const httplib::Request& req, httplib::Response& res, std::exception_ptr ep) {
@@ -197,12 +162,9 @@ void Server::Impl::setup_http() {
   http.Post("/api/params", [this](const httplib::Request& req, httplib::Response& res) {
     Json body;
     if (!parse_body(req, res, &body)) return;
-    Json changes = body;
-    if (body.contains("path")) {
-      if (!body["path"].is_string() || !body.contains("value") || body.size() != 2)
-        return error_response(res, 400, "expected {\"path\": P, \"value\": V} or {P1: V1, ...}");
-      changes = {{body["path"].get<std::string>(), body["value"]}};
-    }
+    std::variant<Refusal, Json> shaped = params_changes(body);
+    if (const Refusal* why = std::get_if<Refusal>(&shaped)) return error_response(res, 400, why->message);
+    Json changes = std::move(std::get<Json>(shaped));
     const Json r = call([this, changes](Reply reply) { set_params(changes, reply); });
     if (!r.value("ok", false)) return error_response(res, 400, r.value("message", ""));
     json_response(res, 200, {{"applied", r["applied"]}, {"reset", r["reset"]}});

@@ -9,6 +9,7 @@
 #include "description/input_error.h"
 #include "description/json_input.h"
 #include "description/resources.h"
+#include "web/controller_name.h"
 #include "web/messages.h"
 
 // Last (it brings httplib).
@@ -45,7 +46,7 @@ void check_serve_options(const ServeOptions& o) {
     throw InputError("", "--time-scale", "expected a factor from 0.1 to 10");
   if (o.max_clients < 1 || o.max_clients > 10000)
     throw InputError("", "--max-clients", "expected a number from 1 to 10000");
-  if (!o.controller.empty() && o.controller != "basic" && o.controller != "extended")
+  if (!o.controller.empty() && !controller_from_name(o.controller))
     throw InputError("", "--controller", "expected basic or extended");
   for (const std::string& origin : o.allowed_origins)
     if (OriginPolicy::normalise_origin(origin).empty())
@@ -125,11 +126,7 @@ Server::Server(ServeOptions options) : impl_(std::make_unique<Impl>(std::move(op
     if (name == "run_over" && m.options.loop)
       m.run_on_worker([&m] { m.command("reset", Json::object(), [](const Json&) {}); });
   });
-  if (m.options.start_paused) {
-    SimCommand c;
-    c.kind = SimCommand::Kind::kPause;
-    m.runner->submit(std::move(c));
-  }
+  if (m.options.start_paused) m.runner->submit({SimCommand::Pause{}, nullptr});
 }
 
 Server::~Server() { stop(); }

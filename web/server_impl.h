@@ -46,8 +46,6 @@ using Json = nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
 inline constexpr std::size_t kMaxBodyBytes = 64 * 1024;
-inline constexpr const char* kCommandNames =
-    "pause, resume, step, reset, load_scenario, push, push_end, record_start, record_stop, compare";
 
 // The result of a set or command once applied: {"ok": true, ...} or
 // {"ok": false, "message": why}.
@@ -91,10 +89,10 @@ struct RateBucket {
   }
 };
 
+namespace fs = std::filesystem;
+
 // A file's bytes (empty when it cannot be read).
 std::string read_text(const std::filesystem::path& file);
-
-namespace fs = std::filesystem;
 
 struct Server::Impl {
   ServeOptions options;
@@ -221,9 +219,7 @@ struct Server::Impl {
   static void error_response(httplib::Response& res, int status, const std::string& message);
   // Waits for the worker and the simulation to answer.
   Json call(std::function<void(Reply)> job);
-  static bool changes_state(const std::string& method);
-  // "application/json" of "Application/JSON; charset=utf-8".
-  static std::string media_type(const std::string& header);
+  // false: refused, with the 400 answered (parse_request_body).
   bool parse_body(const httplib::Request& req, httplib::Response& res, Json* body);
   // Through a provider of known length: httplib compresses only plain bodies,
   // and its on-the-fly brotli took 2.5-3.5 s for three.js (a 9.5 s page load,

@@ -7,6 +7,8 @@
 
 #include "app/recorder.h"
 #include "app/safety_recorder.h"
+#include "web/controller_name.h"
+#include "web/overloaded.h"
 
 namespace seabed::web {
 namespace {
@@ -281,8 +283,7 @@ void SimRunner::replace(LiveWorlds worlds) {
       prepare(&f.compare, scene.dof, scene.obstacle_ids.size(), scene.phantoms.size());
       f.has_compare = worlds_.compare != nullptr;
       f.compare_controller =
-          worlds_.compare && worlds_.compare->scenario().controller.kind == ControllerKind::kBasic ? "basic"
-                                                                                                  : "extended";
+          controller_name(worlds_.compare ? worlds_.compare->scenario().controller.kind : ControllerKind::kExtended);
     }
   }
   compare_on_ = worlds_.compare != nullptr;
@@ -306,84 +307,82 @@ void SimRunner::replace(LiveWorlds worlds) {
 }
 
 void SimRunner::apply(SimCommand& c) {
-  using K = SimCommand::Kind;
+  using C = SimCommand;
   nlohmann::json result = {{"ok", true}};
-  switch (c.kind) {
-    case K::kPause:
-      if (!paused_) {
-        paused_ = true;
-        event("paused");
-      }
-      break;
-    case K::kResume:
-      if (paused_) {
-        paused_ = false;
-        steps_pending_ = 0;
-        event("resumed");
-      }
-      break;
-    case K::kStep:
-      if (!paused_) {
-        result = {{"ok", false}, {"message", "step: only while paused (send pause first)"}};
-      } else if (steps_pending_ > 0) {
-        result = {{"ok", false}, {"message", "step: the previous step has not finished"}};
-      } else if (diverged_) {
-        result = {{"ok", false}, {"message", "step: the run diverged; reset it"}};
-      } else {
-        steps_pending_ = c.periods;
-        step_done_ = std::move(c.done);  // acknowledged when the periods are done
-        return;
-      }
-      break;
-    case K::kReplace: {
-      replace(std::move(c.worlds));
-      // The real-time factor measures the new session from its start.
-      rtf_wall_ = Clock::now();
-      rtf_sim_ = worlds_.main->time_s();
-      event(c.event);
-      break;
-    }
-    case K::kLiveParams: {
-      std::string why = worlds_.main->apply_live_params(c.supervision, c.gains);
-      if (why.empty() && worlds_.compare) why = worlds_.compare->apply_live_params(c.supervision, c.gains);
-      if (!why.empty()) result = {{"ok", false}, {"message", why}};
-      break;
-    }
-    case K::kPush:
-      push_active_ = true;
-      push_body_ = c.body;
-      push_force_N_ = c.force_N;
-      push_until_ = push_now() + std::chrono::duration_cast<Clock::duration>(
-                                       std::chrono::duration<double>(config_.push_timeout_s));
-      worlds_.main->set_user_push(c.body, c.force_N, c.point_m);
-      if (worlds_.compare) worlds_.compare->set_user_push(c.body, c.force_N, c.point_m);
-      break;
-    case K::kPushEnd:
-      push_active_ = false;
-      worlds_.main->clear_user_push();
-      if (worlds_.compare) worlds_.compare->clear_user_push();
-      break;
-    case K::kRecordStart: {
-      std::lock_guard lock(record_mutex_);
-      recording_.clear();
-      recording_.reserve(recording_cap_);
-      recording_on_ = true;
-      recording_started_ = true;
-      result["cap_s"] = config_.record_cap_s;
-      break;
-    }
-    case K::kRecordStop: {
-      std::lock_guard lock(record_mutex_);
-      if (!recording_on_ && !recording_started_)
-        result = {{"ok", false}, {"message", "record_stop: no recording was started (record_start)"}};
-      recording_on_ = false;
-      result["samples"] = recording_.size();
-      break;
-    }
-    case K::kTimeScale:
-      time_scale_ = c.time_scale;
-      break;
-  }
+  bool answered_later = false;           // a step is acknowledged when its periods are done
+  std::visit(
+      Overloaded{
+          [&](C::Pause&) {
+            if (!paused_) {
+              paused_ = true;
+              event("paused");
+            }
+          },
+          [&](C::Resume&) {
+            if (paused_) {
+              paused_ = false;
+              steps_pending_ = 0;
+              event("resumed");
+            }
+          },
+          [&](C::Step& step) {
+            if (!paused_) {
+              result = {{"ok", false}, {"message", "step: only while paused (send pause first)"}};
+            } else if (steps_pending_ > 0) {
+              result = {{"ok", false}, {"message", "step: the previous step has not finished"}};
+            } else if (diverged_) {
+              result = {{"ok", false}, {"message", "step: the run diverged; reset it"}};
+            } else {
+              steps_pending_ = step.periods;
+              step_done_ = std::move(c.done);
+              answered_later = true;
+            }
+          },
+          [&](C::Replace& replace_with) {
+            replace(std::move(replace_with.worlds));
+            // The real-time factor measures the new session from its start.
+            rtf_wall_ = Clock::now();
+            rtf_sim_ = worlds_.main->time_s();
+            event(replace_with.event);
+          },
+          [&](C::LiveParams& live) {
+            std::string why = worlds_.main->apply_live_params(live.supervision, live.gains);
+            if (why.empty() && worlds_.compare) why = worlds_.compare->apply_live_params(live.supervision, live.gains);
+            if (!why.empty()) result = {{"ok", false}, {"message", why}};
+          },
+          [&](C::Push& push) {
+            push_active_ = true;
+            push_body_ = push.body;
+            push_force_N_ = push.force_N;
+            push_until_ = push_now() + std::chrono::duration_cast<Clock::duration>(
+                                             std::chrono::duration<double>(config_.push_timeout_s));
+            worlds_.main->set_user_push(push.body, push.force_N, push.point_m);
+            if (worlds_.compare) worlds_.compare->set_user_push(push.body, push.force_N, push.point_m);
+          },
+          [&](C::PushEnd&) {
+            push_active_ = false;
+            worlds_.main->clear_user_push();
+            if (worlds_.compare) worlds_.compare->clear_user_push();
+          },
+          [&](C::RecordStart&) {
+            std::lock_guard lock(record_mutex_);
+            recording_.clear();
+            recording_.reserve(recording_cap_);
+            recording_on_ = true;
+            recording_started_ = true;
+            result["cap_s"] = config_.record_cap_s;
+          },
+          [&](C::RecordStop&) {
+            std::lock_guard lock(record_mutex_);
+            if (!recording_on_ && !recording_started_)
+              result = {{"ok", false}, {"message", "record_stop: no recording was started (record_start)"}};
+            recording_on_ = false;
+            result["samples"] = recording_.size();
+          },
+          [&](C::TimeScale& scale) { time_scale_ = scale.time_scale; },
+      },
+      c.action);
+  if (answered_later) return;
   result["t"] = worlds_.main->time_s();
   if (c.done) c.done(result);
 }

@@ -21,6 +21,7 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <variant>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -192,20 +193,37 @@ std::unique_ptr<Session> make_live_session(const Scenario& scenario);
 std::shared_ptr<SceneInfo> describe_scene(Session& session, std::vector<std::string> overrides,
                                           long generation);
 
+// What the simulation thread applies at the start of a period: one struct
+// per kind of command, with the fields that kind needs.
 struct SimCommand {
-  enum class Kind {
-    kPause, kResume, kStep, kReplace, kLiveParams, kPush, kPushEnd,
-    kRecordStart, kRecordStop, kTimeScale,
+  struct Pause {};
+  struct Resume {};
+  struct Step {
+    int periods = 1;                     // acknowledged once they are done
   };
-  Kind kind = Kind::kPause;
-  int periods = 1;                       // kStep
-  LiveWorlds worlds;                     // kReplace
-  std::string event;                     // kReplace: "reset" | "scenario_loaded"
-  SupervisorParams supervision;          // kLiveParams
-  ControllerGains gains;                 // kLiveParams
-  int body = -1;                         // kPush
-  Eigen::Vector3d force_N = Eigen::Vector3d::Zero(), point_m = Eigen::Vector3d::Zero();
-  double time_scale = 1.0;               // kTimeScale
+  struct Replace {                       // hand over new sessions
+    LiveWorlds worlds;
+    std::string event;                   // "reset" | "scenario_loaded"
+  };
+  struct LiveParams {                    // applied to the running sessions
+    SupervisorParams supervision;
+    ControllerGains gains;
+  };
+  struct Push {
+    int body = -1;                       // BodyId
+    Eigen::Vector3d force_N = Eigen::Vector3d::Zero();  // world frame
+    Eigen::Vector3d point_m = Eigen::Vector3d::Zero();  // body frame
+  };
+  struct PushEnd {};
+  struct RecordStart {};
+  struct RecordStop {};
+  struct TimeScale {
+    double time_scale = 1.0;
+  };
+  using Action = std::variant<Pause, Resume, Step, Replace, LiveParams, Push, PushEnd, RecordStart, RecordStop,
+                              TimeScale>;
+
+  Action action;
   // Called on the simulation thread once applied: {"ok": true, ...extras}
   // or {"ok": false, "message": why}.
   std::function<void(const nlohmann::json&)> done;

@@ -3,6 +3,8 @@
 #define _WEBSOCKETPP_CPP11_STL_
 #include "web/ws_endpoint.h"
 
+#include "web/auth.h"
+
 #include <websocketpp/client.hpp>
 #include <websocketpp/config/asio_no_tls.hpp>
 #include <websocketpp/config/asio_no_tls_client.hpp>
@@ -29,28 +31,6 @@ namespace {
 using WsServer = websocketpp::server<websocketpp::config::asio>;
 using WsClientEndpoint = websocketpp::client<websocketpp::config::asio_client>;
 using Handle = websocketpp::connection_hdl;
-
-std::string query_token(const std::string& resource) {
-  const auto question = resource.find('?');
-  if (question == std::string::npos) return "";
-  httplib::Params params;
-  httplib::detail::parse_query_text(resource.substr(question + 1), params);
-  const auto it = params.find("token");
-  return it == params.end() ? "" : it->second;
-}
-
-// The seabed_token cookie the HTTP side sets (a browser sends it with the
-// handshake; cookies are per host, not per port).
-std::string cookie_token(const std::string& header) {
-  const std::string key = "seabed_token=";
-  for (std::size_t at = header.find(key); at != std::string::npos; at = header.find(key, at + 1)) {
-    if (at != 0 && header[at - 1] != ' ' && header[at - 1] != ';') continue;
-    const std::size_t start = at + key.size();
-    const std::size_t end = header.find(';', start);
-    return header.substr(start, end == std::string::npos ? std::string::npos : end - start);
-  }
-  return "";
-}
 
 // websocketpp's error log, a line at a time. A failed write
 // (handle_write_frame) means the client has gone, reset or dropped: no
@@ -119,8 +99,8 @@ struct WsEndpoint::Impl {
         return false;
       }
     }
-    if (!config.token.empty() && query_token(con->get_resource()) != config.token &&
-        cookie_token(con->get_request_header("Cookie")) != config.token) {
+    if (!config.token.empty() &&
+        !check_token(config.token, "", query_token(con->get_resource()), con->get_request_header("Cookie")).any()) {
       con->set_status(websocketpp::http::status_code::unauthorized);
       con->set_body(R"({"error": "missing or wrong token: connect to ws://HOST:PORT/?token=T"})");
       return false;
