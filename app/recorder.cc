@@ -7,6 +7,7 @@
 
 #include "app/output_file.h"
 #include "app/report.h"
+#include "description/resources.h"
 
 namespace seabed {
 namespace fs = std::filesystem;
@@ -80,6 +81,21 @@ nlohmann::json metrics_document(const Metrics& metrics) {
   nlohmann::json j = metrics.to_json();
   j["incomplete"] = !metrics.complete;
   return j;
+}
+
+nlohmann::json metrics_file_document(const Metrics& metrics, const Scenario& scenario) {
+  nlohmann::json j = metrics_document(metrics);
+  j["robot"] = recorded_robot(scenario.robot);
+  return j;
+}
+
+std::string recorded_robot(const fs::path& urdf) {
+  std::error_code data_error, file_error;
+  const fs::path data = fs::weakly_canonical(resource_root(), data_error);
+  const fs::path file = fs::weakly_canonical(urdf, file_error);
+  const fs::path relative = file.lexically_relative(data);
+  if (!data_error && !file_error && !relative.empty() && *relative.begin() != "..") return relative.generic_string();
+  return urdf.generic_string();
 }
 
 std::vector<std::string> timeseries_column_names(int dof, const SafetyRecorder* tracks) {
@@ -286,7 +302,7 @@ void write_run_files(const RunRecord& record, const fs::path& dir, int csv_every
     written.push_back(dir / name);
   };
   try {
-    write("metrics.json", metrics_document(*record.metrics).dump(2) + "\n");
+    write("metrics.json", metrics_file_document(*record.metrics, *record.scenario).dump(2) + "\n");
     // The joint count from the scenario, so that a run stopped before its first
     // period still gets the full header.
     const int dof = static_cast<int>(record.scenario->trajectory.start_q_rad.size());

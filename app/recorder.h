@@ -37,6 +37,16 @@ struct RunRecord {
 // (diverged or interrupted), false otherwise.
 nlohmann::json metrics_document(const Metrics& metrics);
 
+// metrics.json as seabed run writes it (and the Python Session returns it):
+// metrics_document() plus "robot" (recorded_robot of the scenario's URDF).
+nlohmann::json metrics_file_document(const Metrics& metrics, const Scenario& scenario);
+
+// metrics.json's "robot": the run's URDF relative to the data folder
+// (resource_root(), e.g. "assets/robots/biorob_x5/biorob_x5.urdf") when it
+// lies inside it, else its path as the scenario resolved it. `seabed serve
+// --replay` draws that robot.
+std::string recorded_robot(const std::filesystem::path& urdf);
+
 // timeseries.csv: the header (names with units, 1-based joint numbers), then
 // every `every`-th control period (the first, the (every+1)-th, ...). Numbers
 // in the shortest text that reads back to the same double; the supervisor's

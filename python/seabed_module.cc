@@ -206,7 +206,7 @@ class PySession {
 
   py::dict metrics() {
     const Metrics& m = session_->finish();
-    return to_python(metrics_document(m)).cast<py::dict>();
+    return to_python(metrics_file_document(m, session_->scenario())).cast<py::dict>();
   }
 
   py::dict state() const {

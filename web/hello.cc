@@ -3,7 +3,6 @@
 #include <system_error>
 
 #include "description/resources.h"
-#include "description/robot_description.h"
 #include "web/controller_name.h"
 
 // Last (it brings httplib).
@@ -42,38 +41,7 @@ Json Server::Impl::params_now() const {
 
 Json Server::Impl::hello(ClientId client) const {
   Json h = {{"type", "hello"}, {"protocol", 1}, {"client_id", client}, {"mode", replay ? "replay" : "live"}};
-  if (replay) {
-    h["robot_url"] = "/robots/biorob_x5/biorob_x5.urdf";
-    const RobotDescription robot = load_robot_description(root / "assets/robots/biorob_x5/biorob_x5.urdf");
-    Json joints = Json::array(), links = Json::array();
-    for (const auto& j : robot.joints) joints.push_back(j.name);
-    for (const auto& l : robot.links) links.push_back(l.name);
-    h["joints"] = joints;
-    h["links"] = links;
-    h["scenario"] = {{"name", replay_metrics.value("scenario", "")},
-                     {"file", fs::path(options.replay_dir).lexically_normal().filename().string()},
-                     {"duration_s", replay_metrics.value("sim_time_s", 0.0)},
-                     {"controller", replay_metrics.value("controller", "")}};
-    h["objects"] = replay_scene ? objects_for_clients(*replay_scene) : Json::array();
-    h["path"] = replay_scene ? replay_scene->path : Json{{"points", Json::array()}, {"stop_points", Json::array()}};
-    h["params"] = Json::object();
-    h["paused"] = true;
-    h["time_scale"] = 1.0;
-    h["stream_hz"] = stream_hz.load();
-    h["compare"] = nullptr;
-    h["replay"] = {{"timeseries_url", "/api/replay/timeseries.csv"},
-                   {"metrics_url", "/api/replay/metrics.json"},
-                   {"scene_file", replay_scene ? Json(replay_scene_file) : Json(nullptr)}};
-    if (replay_scene) {
-      const SupervisorParams& c = replay_scene->scenario.supervisor;
-      h["replay"]["threshold_N"] = c.contact_threshold_N;
-      h["replay"]["release_N"] = c.contact_threshold_N - c.hysteresis_N;
-    } else {
-      h["replay"]["scene_missing"] = "metrics.json names the scenario \"" + replay_metrics.value("scenario", "") +
-                                     "\", which is not among the server's scenarios: no objects, path or contact levels";
-    }
-    return h;
-  }
+  if (replay) return replay_hello(std::move(h));
   const std::shared_ptr<const SceneInfo> scene = runner->scene();
   h["robot_url"] = robot_url(scene->scenario.robot);
   h["joints"] = scene->joints;

@@ -106,6 +106,7 @@ Server::Server(ServeOptions options) : impl_(std::make_unique<Impl>(std::move(op
     } catch (const JsonInputError& e) {
       throw InputError((m.options.replay_dir / "metrics.json").string(), e.field(), "not JSON: " + e.problem());
     }
+    m.load_replay_robot();
     m.load_replay_scene();
     return;
   }

@@ -29,6 +29,7 @@
 
 #include "app/scenario.h"
 #include "description/resources.h"
+#include "description/robot_description.h"
 #include "web/browser_text.h"
 #include "web/origin_policy.h"
 #include "web/params.h"
@@ -94,6 +95,10 @@ namespace fs = std::filesystem;
 // A file's bytes (empty when it cannot be read).
 std::string read_text(const std::filesystem::path& file);
 
+// The robot a replay draws when metrics.json records none (the scenario
+// loader's default robot).
+inline constexpr const char* kDefaultReplayRobot = "assets/robots/biorob_x5/biorob_x5.urdf";
+
 struct Server::Impl {
   ServeOptions options;
   OriginPolicy origin_policy{options.bind_address, options.allowed_origins};
@@ -106,6 +111,11 @@ struct Server::Impl {
   // are not recorded), for the objects, the path and the contact levels.
   std::shared_ptr<const SceneInfo> replay_scene;
   std::string replay_scene_file;
+  // Replay: the robot metrics.json records (load_replay_robot), and why it
+  // is the default one when metrics.json records none (empty: it records one).
+  fs::path replay_robot_file;
+  RobotDescription replay_robot;
+  std::string replay_robot_missing;
   Json scenarios = Json::array();
   std::set<std::string> scenario_files;
 
@@ -180,6 +190,11 @@ struct Server::Impl {
   // The replay's scene: the one scenario of the server's list with the name
   // metrics.json records (none when no file or several files have it).
   void load_replay_scene();
+  // metrics.json's "robot" (relative: to the root), or the default robot
+  // when it has none, said on stderr; InputError when it cannot be loaded.
+  void load_replay_robot();
+  // hello's replay fields, on top of `h` (type, protocol, client_id, mode).
+  Json replay_hello(Json h) const;
   std::string replay_refusal() const;
 
   // ---- the control worker (web/control_worker.cc) ----

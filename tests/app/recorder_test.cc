@@ -15,6 +15,7 @@
 
 #include "app/report.h"
 #include "app/scenario_loader.h"
+#include "description/resources.h"
 
 namespace seabed {
 namespace {
@@ -179,6 +180,22 @@ TEST(TimeseriesCsv, StreamsWholeRowsInPiecesThatJoinToTheSameText) {
   const std::string every_7 = timeseries_csv(samples, 4, 7);
   EXPECT_EQ(static_cast<std::size_t>(std::count(every_7.begin(), every_7.end(), '\n')),
             (samples.size() + 6) / 7 + 1);
+}
+
+}  // namespace
+}  // namespace seabed
+
+namespace seabed {
+namespace {
+
+// metrics.json's "robot": relative to the data folder when inside it, else
+// the path as the scenario resolved it.
+TEST(RecordedRobot, RelativeToTheDataFolderElseAsGiven) {
+  EXPECT_EQ(recorded_robot(resource_root() / "assets/robots/biorob_x5/biorob_x5.urdf"),
+            "assets/robots/biorob_x5/biorob_x5.urdf");
+  EXPECT_EQ(recorded_robot(resource_root() / "tests/data/two_link/../two_link/two_link.urdf"),
+            "tests/data/two_link/two_link.urdf");
+  EXPECT_EQ(recorded_robot("/elsewhere/robot.urdf"), "/elsewhere/robot.urdf");
 }
 
 }  // namespace

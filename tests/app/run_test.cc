@@ -117,6 +117,7 @@ TEST_F(RunCommand, MetricsJsonHasEveryKeyOfTheDesignContract) {
   EXPECT_TRUE(m["failed_expectations"].is_array());
   EXPECT_EQ(m["scenario"], "pick_short");
   EXPECT_EQ(m["controller"], "extended");
+  EXPECT_EQ(m["robot"], "assets/robots/biorob_x5/biorob_x5.urdf");  // relative to the data folder
   EXPECT_EQ(m["verdict"], "pass");
   EXPECT_EQ(m["incomplete"], false);
   // The run's end is the last period's; ulps of 1000 sums of 1 ms.

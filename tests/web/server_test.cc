@@ -25,6 +25,7 @@
 #include "app/scenario_loader.h"
 #include "app/session.h"
 #include "description/input_error.h"
+#include "description/robot_description.h"
 #include "tests/web/web_test_support.h"
 
 namespace seabed::testing {
@@ -1256,6 +1257,54 @@ TEST(Server, ReplayDrawsTheSceneOfTheScenarioMetricsJsonNames) {
     EXPECT_TRUE(hello["replay"]["scene_file"].is_null());
     EXPECT_FALSE(hello["replay"].contains("threshold_N"));
     EXPECT_NE(hello["replay"]["scene_missing"].get<std::string>().find("no_such_scenario"), std::string::npos);
+  }
+}
+
+// A replay draws the robot its metrics.json records (seabed run writes
+// "robot"); a metrics.json from before that key draws the default robot and
+// says so; a recorded robot that cannot be loaded is bad input at start.
+TEST(Server, ReplayDrawsTheRobotMetricsJsonRecords) {
+  const std::filesystem::path dir = std::filesystem::path(SEABED_BINARY_ROOT) / "tests/web/replay_robot_fixture";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "timeseries.csv") << "t_s,q1_rad\n0,0\n";
+  const auto hello_of = [&](const std::string& metrics) {
+    std::ofstream(dir / "metrics.json") << metrics;
+    web::ServeOptions o = loopback_options();
+    o.replay_dir = dir;
+    LiveServer live(o);
+    Json hello;
+    auto client = connect(live, &hello);
+    EXPECT_TRUE(client);
+    return hello;
+  };
+  const RobotDescription two_link =
+      load_robot_description(std::filesystem::path(SEABED_SOURCE_ROOT) / "tests/data/two_link/two_link.urdf");
+  Json hello = hello_of(R"({"scenario": "x", "robot": "tests/data/two_link/two_link.urdf"})");
+  ASSERT_EQ(hello["joints"].size(), two_link.joints.size());
+  for (std::size_t j = 0; j < two_link.joints.size(); ++j) EXPECT_EQ(hello["joints"][j], two_link.joints[j].name);
+  EXPECT_EQ(hello["robot_url"], "");  // not under assets/robots: the viewer cannot fetch it
+  EXPECT_FALSE(hello["replay"].contains("robot_missing"));
+
+  hello = hello_of(R"({"scenario": "x", "robot": "assets/robots/biorob_x5/biorob_x5.urdf"})");
+  EXPECT_EQ(hello["robot_url"], "/robots/biorob_x5/biorob_x5.urdf");
+  EXPECT_FALSE(hello["replay"].contains("robot_missing"));
+
+  hello = hello_of(R"({"scenario": "x"})");
+  EXPECT_EQ(hello["robot_url"], "/robots/biorob_x5/biorob_x5.urdf");
+  EXPECT_NE(hello["replay"]["robot_missing"].get<std::string>().find("records no robot"), std::string::npos);
+  EXPECT_NE(hello["replay"]["robot_missing"].get<std::string>().find("assets/robots/biorob_x5/biorob_x5.urdf"),
+            std::string::npos);
+
+  for (const char* bad : {R"({"robot": "tests/data/no_such.urdf"})", R"({"robot": 3})", R"({"robot": ""})"}) {
+    std::ofstream(dir / "metrics.json") << bad;
+    web::ServeOptions o = loopback_options();
+    o.replay_dir = dir;
+    try {
+      web::Server server(o);
+      ADD_FAILURE() << bad << " was accepted";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.field(), "/robot") << bad << ": " << e.what();
+    }
   }
 }
 

@@ -514,8 +514,9 @@ function onHello(msg) {
   const sceneNote = !replaying || !msg.replay ? ''
     : msg.replay.scene_file ? ` · scene and contact levels from ${msg.replay.scene_file} as it is now`
       : ` · ${msg.replay.scene_missing || 'no scene objects'}`;
+  const robotNote = replaying && msg.replay && msg.replay.robot_missing ? ` · ${msg.replay.robot_missing}` : '';
   el('help').textContent = replaying
-    ? `replaying a recorded run: move the time slider below · drag to orbit · wheel to zoom${sceneNote}`
+    ? `replaying a recorded run: move the time slider below · drag to orbit · wheel to zoom${sceneNote}${robotNote}`
     : kHelpLive;
   if (replaying) startServerReplay();
 }
