@@ -8,6 +8,7 @@ set(seabed_fuzz_targets
   fuzz_sweep_loader      # app/sweep.h load_sweep_text
   fuzz_set_override      # one `--set path=value` on a valid scenario
   fuzz_ws_message        # a WebSocket text message: parse_json_input, param_kind, lookup_param, the set path
+  fuzz_requests          # web/requests.h: a WebSocket message, an HTTP body and header, classified
   fuzz_http_path)        # StaticFiles::resolve, mime_type, check_content_length, the echo clipping
 add_custom_target(fuzz_all)
 foreach(target IN LISTS seabed_fuzz_targets)

@@ -1,7 +1,6 @@
-// A WebSocket text message. The server's parsing of one (Server::Impl::
-// on_message and set_params, web/server.cc) is not separable from its
-// clients, worker and runner, so this target drives the pure layers it uses,
-// in its order: parse_json_input without comments (depth limit, duplicate
+// A WebSocket text message. The server classifies one with web/requests.h
+// (fuzz_requests drives that); this target drives the pure layers under a
+// set, in the server's order: parse_json_input without comments (depth limit, duplicate
 // keys, subnormals); the "id" echoed in an error message; for a "set", the
 // path's kind (param_kind), its value in the parameter document
 // (lookup_param) and, for a scenario path, the override the server validates

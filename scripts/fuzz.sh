@@ -15,7 +15,7 @@ set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 seconds="${1:-60}"
 build="${SEABED_FUZZ_BUILD_DIR:-$root/build-fuzz}"
-targets="${SEABED_FUZZ_TARGETS:-fuzz_scenario_loader fuzz_sweep_loader fuzz_set_override fuzz_ws_message fuzz_http_path}"
+targets="${SEABED_FUZZ_TARGETS:-fuzz_scenario_loader fuzz_sweep_loader fuzz_set_override fuzz_ws_message fuzz_requests fuzz_http_path}"
 corpus_root="$root/fuzz/corpus"
 artifact_root="$root/fuzz/artifacts"
 launcher=()
@@ -64,6 +64,12 @@ for s in '{"type": "set", "id": 1, "path": "control.contact_threshold_N", "value
          '[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]]' \
          '{"type": "set", "id": 1e-320, "path": "x", "value": 1e400}'; do
   seed fuzz_ws_message "$((n += 1))" "$s"
+  seed fuzz_requests "$n" "$s"
+done
+# fuzz_requests: also HTTP bodies (POST /api/params, /api/commands/NAME).
+for s in '{"path": "server.stream_hz", "value": 30}' '{"control.contact_threshold_N": 9, "server.time_scale": 0.5}' \
+         '{"on": true}' '{"periods": 10001}' '{"body": "link_2", "force": [30, 40, 0]}' ''; do
+  seed fuzz_requests "$((n += 1))" "$s"
 done
 n=0
 for s in /viewer/index.html /viewer/main.js /viewer/./main.js /viewer/ /robots/biorob_x5/biorob_x5.urdf \
