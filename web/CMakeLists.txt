@@ -53,11 +53,13 @@ add_library(seabed_server STATIC
   hello.cc
   http_guard.cc
   http_routes.cc
+  live_session.cc
   messages.cc
   origin_policy.cc
   params.cc
   replay.cc
   requests.cc
+  run_figures.cc
   serve_command.cc
   server.cc
   sim_runner.cc
