@@ -18,7 +18,7 @@ void Server::Impl::load_replay_robot() {
   if (replay_metrics.contains("robot")) {
     const Json& recorded = replay_metrics["robot"];
     if (!recorded.is_string() || recorded.get<std::string>().empty())
-      throw InputError(metrics_file.string(), "/robot", "expected the path of the run's URDF, got " + describe(recorded));
+      throw InputError(metrics_file.string(), "/robot", "expected the path of the run's URDF, got " + echo_value(recorded));
     const fs::path urdf = recorded.get<std::string>();
     replay_robot_file = urdf.is_absolute() ? urdf : root / urdf;
   } else {

@@ -14,10 +14,6 @@ namespace {
 
 using Json = nlohmann::json;
 
-// A client's value as an error text repeats it: at most 80 bytes (cut
-// between UTF-8 characters) and "...".
-std::string describe(const Json& value) { return clip_echo(value.dump(-1, ' ', false, Json::error_handler_t::replace)); }
-
 Refusal refuse(std::string field, std::string message) { return {std::move(field), std::move(message)}; }
 
 bool finite_vector3(const Json& v, Eigen::Vector3d* out) {
@@ -49,19 +45,19 @@ std::variant<Refusal, Command> parse_push(const Json& args, const SceneInfo& sce
     for (const std::string& l : scene.links) names += (names.empty() ? "" : ", ") + l;
     for (std::size_t k = 0; k < scene.obstacle_ids.size(); ++k)
       if (scene.scenario.obstacles[k].mass_kg > 0.0) names += ", " + scene.scenario.obstacles[k].name;
-    return refuse("body", "push: \"body\": " + describe(args["body"]) +
+    return refuse("body", "push: \"body\": " + echo_value(args["body"]) +
                               " is not a link or a dynamic obstacle: expected one of " + names);
   }
   c.body = id;
   if (!args.contains("force") || !finite_vector3(args["force"], &c.force_N))
     return refuse("force", "push: \"force\": expected [x, y, z] in N (world frame), got " +
-                               (args.contains("force") ? describe(args["force"]) : std::string("nothing")));
+                               (args.contains("force") ? echo_value(args["force"]) : std::string("nothing")));
   if (c.force_N.norm() > 50.0 * (1.0 + 1e-9))  // 50 N itself, as [30, 40, 0] gives it, is allowed
     return refuse("force", "push: \"force\": at most 50 N, got " + std::to_string(c.force_N.norm()) + " N");
   if (args.contains("point")) {
     if (!finite_vector3(args["point"], &c.point_m) || c.point_m.norm() > 2.0)
       return refuse("point", "push: \"point\": expected [x, y, z] in m in the body frame, within 2 m "
-                             "of its origin, got " + describe(args["point"]));
+                             "of its origin, got " + echo_value(args["point"]));
   }
   return Command(c);
 }
@@ -78,7 +74,7 @@ WsRequest classify_ws_message(const std::string& text) {
     return r;
   }
   if (!m.is_object()) {
-    r.body = refuse("", "expected a JSON object with a \"type\", got " + describe(m));
+    r.body = refuse("", "expected a JSON object with a \"type\", got " + echo_value(m));
     return r;
   }
   r.id = m.contains("id") ? m["id"] : Json(nullptr);
@@ -119,6 +115,10 @@ Json message_id(const std::string& text) {
   return nullptr;
 }
 
+std::string echo_value(const Json& value) {
+  return clip_echo(value.dump(-1, ' ', false, Json::error_handler_t::replace));
+}
+
 std::variant<Refusal, Json> parse_request_body(const std::string& body) {
   if (body.empty()) return Json::object();
   Json parsed;
@@ -127,7 +127,7 @@ std::variant<Refusal, Json> parse_request_body(const std::string& body) {
   } catch (const JsonInputError& e) {
     return refuse("", "malformed JSON body (" + e.message() + "): expected a JSON object");
   }
-  if (!parsed.is_object()) return refuse("", "expected a JSON object as the body, got " + describe(parsed));
+  if (!parsed.is_object()) return refuse("", "expected a JSON object as the body, got " + echo_value(parsed));
   return parsed;
 }
 
@@ -163,7 +163,7 @@ std::variant<Refusal, ParamChanges> classify_params(const Json& changes) {
       const double lo = scale ? kMinTimeScale : kMinStreamHz, hi = scale ? kMaxTimeScale : kMaxStreamHz;
       if (!value.is_number() || !(value.get<double>() >= lo && value.get<double>() <= hi)) {
         std::ostringstream why;
-        why << path << ": expected a number from " << lo << " to " << hi << ", got " << describe(value);
+        why << path << ": expected a number from " << lo << " to " << hi << ", got " << echo_value(value);
         return refuse(path, why.str());
       }
       (scale ? out.time_scale : out.stream_hz) = value.get<double>();
@@ -185,7 +185,7 @@ std::variant<Refusal, Command> parse_command(const std::string& name, const Json
     if (args.contains("periods")) {
       const Json& p = args["periods"];
       if (!p.is_number_integer() || p.get<long long>() < 1 || p.get<long long>() > 10000)
-        return refuse("periods", "step: \"periods\": expected an integer from 1 to 10000, got " + describe(p));
+        return refuse("periods", "step: \"periods\": expected an integer from 1 to 10000, got " + echo_value(p));
       c.periods = static_cast<int>(p.get<long long>());
     }
     return c;
@@ -197,13 +197,13 @@ std::variant<Refusal, Command> parse_command(const std::string& name, const Json
                             "\"assets/scenarios/pick.json\"");
     const std::string wanted = args["file"].get<std::string>();
     if (!scenario_files.contains(wanted))
-      return refuse("file", "load_scenario: \"file\": " + describe(args["file"]) + " is not one of /api/scenarios' files");
+      return refuse("file", "load_scenario: \"file\": " + echo_value(args["file"]) + " is not one of /api/scenarios' files");
     return LoadScenarioCommand{wanted};
   }
   if (name == "compare") {
     if (!args.contains("on") || !args["on"].is_boolean())
       return refuse("on", "compare: \"on\": expected true or false, got " +
-                              (args.contains("on") ? describe(args["on"]) : std::string("nothing")));
+                              (args.contains("on") ? echo_value(args["on"]) : std::string("nothing")));
     return CompareCommand{args["on"].get<bool>()};
   }
   if (name == "push") return parse_push(args, scene);

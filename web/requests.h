@@ -30,6 +30,11 @@ struct Refusal {
   std::string message;
 };
 
+// A client's value as a refusal repeats it: its JSON text (invalid UTF-8
+// replaced), at most 80 bytes cut between UTF-8 characters, and "..."
+// (clip_echo, web/browser_text.h).
+std::string echo_value(const nlohmann::json& value);
+
 // ---- WebSocket messages ----
 
 // {"type": "set", "path": P, "value": V}

@@ -33,6 +33,7 @@
 #include "web/browser_text.h"
 #include "web/origin_policy.h"
 #include "web/params.h"
+#include "web/requests.h"
 #include "web/server.h"
 #include "web/sim_runner.h"
 #include "web/static_files.h"
@@ -53,10 +54,6 @@ inline constexpr std::size_t kMaxBodyBytes = 64 * 1024;
 using Reply = std::function<void(const Json&)>;
 
 inline Json refused(const std::string& message) { return {{"ok", false}, {"message", message}}; }
-
-// A client's value as an error text repeats it: at most 80 bytes (cut
-// between UTF-8 characters) and "...".
-inline std::string describe(const Json& value) { return clip_echo(value.dump(-1, ' ', false, Json::error_handler_t::replace)); }
 
 // Every text a client gets: invalid UTF-8 (a URL's %FF, decoded) becomes
 // U+FFFD instead of an exception.
