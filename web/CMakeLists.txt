@@ -9,7 +9,7 @@ find_path(WEBSOCKETPP_INCLUDE_DIR websocketpp/version.hpp REQUIRED)
 # defines that the header must see too): take both from pkg-config.
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_path(ASIO_INCLUDE_DIR asio.hpp REQUIRED)
-add_library(seabed_ws STATIC ws_endpoint.cc)
+add_library(seabed_ws STATIC auth.cc ws_endpoint.cc)
 set_target_properties(seabed_ws PROPERTIES CXX_STANDARD 17)
 target_include_directories(seabed_ws PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(seabed_ws SYSTEM PRIVATE ${WEBSOCKETPP_INCLUDE_DIR} ${ASIO_INCLUDE_DIR})
@@ -17,14 +17,23 @@ target_link_libraries(seabed_ws PRIVATE PkgConfig::HTTPLIB Threads::Threads seab
 
 add_library(seabed_server STATIC
   browser_text.cc
+  control_worker.cc
+  hello.cc
   http_guard.cc
+  http_routes.cc
+  live_session.cc
   messages.cc
   origin_policy.cc
   params.cc
+  replay.cc
+  requests.cc
+  run_figures.cc
   serve_command.cc
   server.cc
   sim_runner.cc
-  static_files.cc)
+  static_files.cc
+  stream.cc
+  ws_sessions.cc)
 target_include_directories(seabed_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(seabed_server
   PUBLIC seabed_app seabed_ws CLI11::CLI11 nlohmann_json::nlohmann_json

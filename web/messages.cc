@@ -20,7 +20,7 @@ std::string body_name(const SceneInfo& scene, int id) {
 void world_fields(const WorldFrame& w, const SceneInfo& scene, nlohmann::json* j) {
   nlohmann::json& m = *j;
   m["q"] = joints(w.q_rad);
-  m["theta"] = joints(w.theta_rad);
+  m["theta"] = joints(w.theta_j_rad);
   m["q_d"] = joints(w.q_d_rad);
   m["tau_m"] = joints(w.tau_m_Nm);
   m["tau_el_hat"] = joints(w.tau_el_hat_Nm);

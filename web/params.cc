@@ -3,6 +3,7 @@
 #include <cctype>
 
 #include "app/live_params.h"
+#include "app/scenario.h"
 
 namespace seabed::web {
 namespace {
@@ -60,7 +61,7 @@ nlohmann::json params_document(const Scenario& s, const ServerParams& server) {
     d[gain.path] = gain.per_joint != nullptr ? per_joint(g.*gain.per_joint) : nlohmann::json(g.*gain.scalar);
   d["server.time_scale"] = server.time_scale;
   d["server.stream_hz"] = server.stream_hz;
-  d["control.controller"] = s.controller.kind == ControllerKind::kBasic ? "basic" : "extended";
+  d["control.controller"] = seabed::to_string(s.controller.kind);
   d["control.friction_compensation"] = to_string(s.controller.friction_compensation);
   d["control.bumpless_start"] = s.controller.bumpless_start;
   d["model_errors.motor_offset_deg"] =

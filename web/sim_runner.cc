@@ -7,16 +7,16 @@
 
 #include "app/recorder.h"
 #include "app/safety_recorder.h"
+#include "web/controller_name.h"
+#include "web/overloaded.h"
 
 namespace seabed::web {
 namespace {
 
 using Clock = std::chrono::steady_clock;
 
-nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-
 void prepare(WorldFrame* f, int dof, std::size_t objects, std::size_t phantoms) {
-  for (JointVector* v : {&f->q_rad, &f->theta_rad, &f->q_d_rad, &f->tau_m_Nm, &f->tau_el_hat_Nm,
+  for (JointVector* v : {&f->q_rad, &f->theta_j_rad, &f->q_d_rad, &f->tau_m_Nm, &f->tau_el_hat_Nm,
                          &f->tau_ext_hat_Nm})
     v->setZero(dof);
   f->contacts.clear();
@@ -31,183 +31,6 @@ void prepare(WorldFrame* f, int dof, std::size_t objects, std::size_t phantoms) 
 }
 
 }  // namespace
-
-void RunFigures::reset(std::size_t phantoms, bool supervisor_on) {
-  first_true_contact_s = contact_mode_entered_s = last_touching_s = last_entry_s = last_exit_s = -1.0;
-  last_entry_false = false;
-  entries = false_entries = 0;
-  contact_mode = false;
-  phantom_peak_N.assign(phantoms, 0.0);
-  phantom_peak_s.assign(phantoms, -1.0);
-  phantom_first_over_s.assign(phantoms, -1.0);
-  phantom_last_over_s.assign(phantoms, -1.0);
-  phantom_over_excursions.assign(phantoms, 0);
-  phantom_over.assign(phantoms, 0);
-  limit_exceeded_s = -1.0;
-  limit_exceeded_phantom = -1;
-  limit_excursions = 0;
-  supervisor_mode = supervisor_on ? SupervisorMode::kArmed : SupervisorMode::kDisarmed;
-  disarm_reason = supervisor_on ? DisarmReason::kNone : DisarmReason::kSwitchedOff;
-  mode_since_s = 0.0;
-  disarmed_total_s = 0.0;
-  contact_while_disarmed_s = -1.0;
-  contacts_while_disarmed = 0;
-  supervised_touch_s = -1.0;
-  contact_held = contact_counted = false;
-}
-
-void RunFigures::supervise(double t_s, double period_s, bool touching, SupervisorMode m, DisarmReason why) {
-  if (m != supervisor_mode) mode_since_s = t_s;
-  supervisor_mode = m;
-  disarm_reason = why;
-  if (m == SupervisorMode::kDisarmed) disarmed_total_s += period_s;
-  if (!touching) return;
-  // A new contact after the lookback without touch (tolerance as in add()).
-  if (supervised_touch_s < 0.0 || t_s - supervised_touch_s > kFalseTriggerLookback_s + 1e-6)
-    contact_held = contact_counted = false;
-  supervised_touch_s = t_s;
-  if (m == SupervisorMode::kContact) contact_held = true;
-  if (m != SupervisorMode::kDisarmed || why == DisarmReason::kSwitchedOff || contact_held) return;
-  if (contact_while_disarmed_s < 0.0) contact_while_disarmed_s = t_s;
-  if (!contact_counted) {
-    contact_counted = true;
-    ++contacts_while_disarmed;
-  }
-}
-
-void RunFigures::add(double t_s, bool touching, bool mode, const std::vector<double>& force_by_body_N,
-                     const std::vector<PhantomInfo>& phantoms) {
-  const bool entry = mode && !contact_mode;
-  if (!mode && contact_mode) last_exit_s = t_s;
-  contact_mode = mode;
-  if (touching && first_true_contact_s < 0.0) {
-    first_true_contact_s = t_s;
-    // Already holding when the contact comes: detected at once.
-    if (mode) contact_mode_entered_s = t_s;
-  }
-  if (touching) last_touching_s = t_s;
-  if (entry) {
-    ++entries;
-    // Within the lookback, as metrics.json counts periods (times are
-    // multiples of the period: the tolerance only absorbs rounding).
-    last_entry_s = t_s;
-    last_entry_false = last_touching_s < 0.0 || t_s - last_touching_s > kFalseTriggerLookback_s + 1e-6;
-    if (last_entry_false) ++false_entries;
-    if (first_true_contact_s >= 0.0 && contact_mode_entered_s < 0.0) contact_mode_entered_s = t_s;
-  }
-  for (std::size_t k = 0; k < phantoms.size() && k < phantom_peak_N.size(); ++k) {
-    const int id = phantoms[k].body;
-    const double f = id >= 0 && id < static_cast<int>(force_by_body_N.size()) ? force_by_body_N[id] : 0.0;
-    if (f > phantom_peak_N[k]) {
-      phantom_peak_N[k] = f;
-      phantom_peak_s[k] = t_s;
-    }
-    // The stream's over_limit, latched (messages.cc).
-    const bool over = f > phantoms[k].limit_N;
-    if (over) {
-      if (phantom_first_over_s[k] < 0.0) phantom_first_over_s[k] = t_s;
-      phantom_last_over_s[k] = t_s;
-      if (limit_exceeded_s < 0.0) {
-        limit_exceeded_s = t_s;
-        limit_exceeded_phantom = static_cast<int>(k);
-      }
-      if (!phantom_over[k]) {
-        ++phantom_over_excursions[k];
-        ++limit_excursions;
-      }
-    }
-    phantom_over[k] = over ? 1 : 0;
-  }
-}
-
-std::unique_ptr<Session> make_live_session(const Scenario& scenario) {
-  auto session = std::make_unique<Session>(scenario);
-  session->set_open_ended(true);
-  return session;
-}
-
-std::shared_ptr<SceneInfo> describe_scene(Session& session, std::vector<std::string> overrides,
-                                          long generation) {
-  auto scene = std::make_shared<SceneInfo>();
-  scene->scenario = session.scenario();
-  scene->overrides = std::move(overrides);
-  scene->generation = generation;
-  const RobotDescription robot = load_robot_description(scene->scenario.robot);
-  scene->dof = robot.dof();
-  for (const JointDescription& j : robot.joints) scene->joints.push_back(j.name);
-  for (const LinkDescription& l : robot.links) scene->links.push_back(l.name);
-  const World& world = session.plant().world();
-  for (const PhantomSpec& ph : scene->scenario.phantoms) {
-    PhantomInfo info;
-    info.name = ph.name;
-    info.region = ph.region.name;
-    info.kind = ph.clamped ? "quasi_static" : "transient";
-    info.body = world.find_body(ph.name);
-    info.limit_N = ph.clamped ? ph.region.quasi_static_force_N : ph.region.transient_force_N();
-    info.quasi_static_limit_N = ph.region.quasi_static_force_N;
-    info.transient_limit_N = ph.region.transient_force_N();
-    scene->phantoms.push_back(info);
-  }
-  for (const BodyInfo& b : world.bodies()) {
-    scene->body_names.push_back(b.name);
-    scene->body_is_link.push_back(b.kind == BodyInfo::Kind::kLink);
-  }
-  scene->objects = nlohmann::json::array();
-  const std::vector<Eigen::Isometry3d>& poses = session.plant().truth().body_poses;
-  for (const ObstacleSpec& o : scene->scenario.obstacles) {
-    const BodyId id = world.find_body(o.name);
-    scene->obstacle_ids.push_back(id);
-    nlohmann::json j;
-    j["name"] = o.name;
-    switch (o.shape) {
-      case ObstacleSpec::Shape::kBox:
-        j["shape"] = "box";
-        j["size"] = vec(o.box_size_m);
-        break;
-      case ObstacleSpec::Shape::kSphere:
-        j["shape"] = "sphere";
-        j["radius"] = o.radius_m;
-        break;
-      case ObstacleSpec::Shape::kCylinder:
-        j["shape"] = "cylinder";
-        j["radius"] = o.radius_m;
-        j["length"] = o.length_m;
-        break;
-      case ObstacleSpec::Shape::kMesh:
-        j["shape"] = "mesh";
-        j["mesh_file"] = o.mesh_path.string();
-        j["mesh_scale"] = vec(o.mesh_scale);
-        break;
-    }
-    j["dynamic"] = o.mass_kg > 0.0;
-    const Eigen::Isometry3d pose = id >= 0 && id < static_cast<int>(poses.size()) ? poses[id] : o.pose;
-    const Eigen::Quaterniond q(pose.rotation());
-    j["p"] = vec(pose.translation());
-    j["q"] = {q.x(), q.y(), q.z(), q.w()};
-    scene->objects.push_back(j);
-  }
-  // The planned tool path: the trajectory played in the controller's model,
-  // every stop gate opened at once (the tool is taken to be on the reference).
-  Trajectory planned(scene->scenario.trajectory, session.controller().model(), robot);
-  nlohmann::json points = nlohmann::json::array();
-  Eigen::Vector3d tool = session.controller().model().tool_pose(scene->scenario.trajectory.start_q_rad).translation();
-  const double end_s = planned.planned_duration_s();
-  for (double t = 0.0; t <= end_s + 1e-9; t += 0.02) {
-    const Reference& r = planned.update(t, tool);
-    tool = session.controller().model().tool_pose(r.q_d_rad).translation();
-    points.push_back(vec(tool));
-  }
-  nlohmann::json stops = nlohmann::json::array();
-  for (const Waypoint& w : scene->scenario.trajectory.waypoints) {
-    if (!w.stop) continue;
-    const Eigen::Vector3d p = w.kind == Waypoint::Kind::kCartesian
-                                  ? w.position_m
-                                  : Eigen::Vector3d(session.controller().model().tool_pose(w.q_rad).translation());
-    stops.push_back({{"name", w.name}, {"position", vec(p)}, {"tolerance_m", w.tolerance_m}});
-  }
-  scene->path = {{"points", points}, {"stop_points", stops}};
-  return scene;
-}
 
 SimRunner::SimRunner(SimRunnerConfig config, LiveWorlds initial) : config_(config) {
   time_scale_ = config_.time_scale;
@@ -281,8 +104,7 @@ void SimRunner::replace(LiveWorlds worlds) {
       prepare(&f.compare, scene.dof, scene.obstacle_ids.size(), scene.phantoms.size());
       f.has_compare = worlds_.compare != nullptr;
       f.compare_controller =
-          worlds_.compare && worlds_.compare->scenario().controller.kind == ControllerKind::kBasic ? "basic"
-                                                                                                  : "extended";
+          seabed::to_string(worlds_.compare ? worlds_.compare->scenario().controller.kind : ControllerKind::kExtended);
     }
   }
   compare_on_ = worlds_.compare != nullptr;
@@ -306,84 +128,82 @@ void SimRunner::replace(LiveWorlds worlds) {
 }
 
 void SimRunner::apply(SimCommand& c) {
-  using K = SimCommand::Kind;
+  using C = SimCommand;
   nlohmann::json result = {{"ok", true}};
-  switch (c.kind) {
-    case K::kPause:
-      if (!paused_) {
-        paused_ = true;
-        event("paused");
-      }
-      break;
-    case K::kResume:
-      if (paused_) {
-        paused_ = false;
-        steps_pending_ = 0;
-        event("resumed");
-      }
-      break;
-    case K::kStep:
-      if (!paused_) {
-        result = {{"ok", false}, {"message", "step: only while paused (send pause first)"}};
-      } else if (steps_pending_ > 0) {
-        result = {{"ok", false}, {"message", "step: the previous step has not finished"}};
-      } else if (diverged_) {
-        result = {{"ok", false}, {"message", "step: the run diverged; reset it"}};
-      } else {
-        steps_pending_ = c.periods;
-        step_done_ = std::move(c.done);  // acknowledged when the periods are done
-        return;
-      }
-      break;
-    case K::kReplace: {
-      replace(std::move(c.worlds));
-      // The real-time factor measures the new session from its start.
-      rtf_wall_ = Clock::now();
-      rtf_sim_ = worlds_.main->time_s();
-      event(c.event);
-      break;
-    }
-    case K::kLiveParams: {
-      std::string why = worlds_.main->apply_live_params(c.supervision, c.gains);
-      if (why.empty() && worlds_.compare) why = worlds_.compare->apply_live_params(c.supervision, c.gains);
-      if (!why.empty()) result = {{"ok", false}, {"message", why}};
-      break;
-    }
-    case K::kPush:
-      push_active_ = true;
-      push_body_ = c.body;
-      push_force_N_ = c.force_N;
-      push_until_ = push_now() + std::chrono::duration_cast<Clock::duration>(
-                                       std::chrono::duration<double>(config_.push_timeout_s));
-      worlds_.main->set_user_push(c.body, c.force_N, c.point_m);
-      if (worlds_.compare) worlds_.compare->set_user_push(c.body, c.force_N, c.point_m);
-      break;
-    case K::kPushEnd:
-      push_active_ = false;
-      worlds_.main->clear_user_push();
-      if (worlds_.compare) worlds_.compare->clear_user_push();
-      break;
-    case K::kRecordStart: {
-      std::lock_guard lock(record_mutex_);
-      recording_.clear();
-      recording_.reserve(recording_cap_);
-      recording_on_ = true;
-      recording_started_ = true;
-      result["cap_s"] = config_.record_cap_s;
-      break;
-    }
-    case K::kRecordStop: {
-      std::lock_guard lock(record_mutex_);
-      if (!recording_on_ && !recording_started_)
-        result = {{"ok", false}, {"message", "record_stop: no recording was started (record_start)"}};
-      recording_on_ = false;
-      result["samples"] = recording_.size();
-      break;
-    }
-    case K::kTimeScale:
-      time_scale_ = c.time_scale;
-      break;
-  }
+  bool answered_later = false;           // a step is acknowledged when its periods are done
+  std::visit(
+      Overloaded{
+          [&](C::Pause&) {
+            if (!paused_) {
+              paused_ = true;
+              event("paused");
+            }
+          },
+          [&](C::Resume&) {
+            if (paused_) {
+              paused_ = false;
+              steps_pending_ = 0;
+              event("resumed");
+            }
+          },
+          [&](C::Step& step) {
+            if (!paused_) {
+              result = {{"ok", false}, {"message", "step: only while paused (send pause first)"}};
+            } else if (steps_pending_ > 0) {
+              result = {{"ok", false}, {"message", "step: the previous step has not finished"}};
+            } else if (diverged_) {
+              result = {{"ok", false}, {"message", "step: the run diverged; reset it"}};
+            } else {
+              steps_pending_ = step.periods;
+              step_done_ = std::move(c.done);
+              answered_later = true;
+            }
+          },
+          [&](C::Replace& replace_with) {
+            replace(std::move(replace_with.worlds));
+            // The real-time factor measures the new session from its start.
+            rtf_wall_ = Clock::now();
+            rtf_sim_ = worlds_.main->time_s();
+            event(replace_with.event);
+          },
+          [&](C::LiveParams& live) {
+            std::string why = worlds_.main->apply_live_params(live.supervision, live.gains);
+            if (why.empty() && worlds_.compare) why = worlds_.compare->apply_live_params(live.supervision, live.gains);
+            if (!why.empty()) result = {{"ok", false}, {"message", why}};
+          },
+          [&](C::Push& push) {
+            push_active_ = true;
+            push_body_ = push.body;
+            push_force_N_ = push.force_N;
+            push_until_ = push_now() + std::chrono::duration_cast<Clock::duration>(
+                                             std::chrono::duration<double>(config_.push_timeout_s));
+            worlds_.main->set_user_push(push.body, push.force_N, push.point_m);
+            if (worlds_.compare) worlds_.compare->set_user_push(push.body, push.force_N, push.point_m);
+          },
+          [&](C::PushEnd&) {
+            push_active_ = false;
+            worlds_.main->clear_user_push();
+            if (worlds_.compare) worlds_.compare->clear_user_push();
+          },
+          [&](C::RecordStart&) {
+            std::lock_guard lock(record_mutex_);
+            recording_.clear();
+            recording_.reserve(recording_cap_);
+            recording_on_ = true;
+            recording_started_ = true;
+            result["cap_s"] = config_.record_cap_s;
+          },
+          [&](C::RecordStop&) {
+            std::lock_guard lock(record_mutex_);
+            if (!recording_on_ && !recording_started_)
+              result = {{"ok", false}, {"message", "record_stop: no recording was started (record_start)"}};
+            recording_on_ = false;
+            result["samples"] = recording_.size();
+          },
+          [&](C::TimeScale& scale) { time_scale_ = scale.time_scale; },
+      },
+      c.action);
+  if (answered_later) return;
   result["t"] = worlds_.main->time_s();
   if (c.done) c.done(result);
 }
@@ -444,7 +264,7 @@ void SimRunner::fill(Session& s, const SceneInfo& scene, const RunFigures& run, 
   const Sample& x = s.last_sample();
   const GroundTruth& truth = s.plant().truth();
   f->q_rad = x.q_rad;
-  f->theta_rad = x.theta_j_rad;
+  f->theta_j_rad = x.theta_j_rad;
   f->q_d_rad = x.q_d_rad;
   f->tau_m_Nm = x.tau_m_Nm;
   f->tau_el_hat_Nm = x.tau_el_hat_Nm;
