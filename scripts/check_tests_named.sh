@@ -1,14 +1,17 @@
 #!/bin/sh
 # Tests mirror the sources (docs/architecture.md, "Tests"): every .cc of the
-# C++ layers below the server (app/, control/, description/, engine/,
-# safety/) has a test file named after it, NAME.cc -> tests/*/NAME_test.cc,
-# which a tests/*/CMakeLists.txt compiles. Lists the sources that have none.
+# C++ layers (app/, control/, description/, engine/, safety/, web/) has a
+# test file named after it, NAME.cc -> tests/*/NAME_test.cc, which a
+# tests/*/CMakeLists.txt compiles; or, for the parts of one object tested
+# through it (the files of the server's Server::Impl through server_test.cc),
+# a compiled test file whose first line says "// Covers: DIR/NAME.cc ...".
+# Lists the sources that have neither.
 #   scripts/check_tests_named.sh [SOURCE_ROOT]
 # Exit 0: every source has its test file; 1: some have none.
 root=${1:-$(dirname "$0")/..}
 cd "$root" || exit 2
 missing=0
-for source in app/*.cc control/*.cc description/*.cc engine/*.cc safety/*.cc; do
+for source in app/*.cc control/*.cc description/*.cc engine/*.cc safety/*.cc web/*.cc; do
   name=$(basename "$source" .cc)
   found=""
   for test in tests/*/"${name}_test.cc"; do
@@ -17,9 +20,15 @@ for source in app/*.cc control/*.cc description/*.cc engine/*.cc safety/*.cc; do
     if grep -qw "${name}_test.cc" "$(dirname "$test")/CMakeLists.txt"; then found=$test; fi
   done
   if [ -z "$found" ]; then
+    for test in tests/*/*_test.cc; do
+      head -n 1 "$test" | grep -q "^// Covers:.* $source\( \|\$\)" || continue
+      if grep -qw "$(basename "$test")" "$(dirname "$test")/CMakeLists.txt"; then found=$test; fi
+    done
+  fi
+  if [ -z "$found" ]; then
     echo "$source: no tests/*/${name}_test.cc in a test executable"
     missing=1
   fi
 done
-[ "$missing" -eq 0 ] && echo "every source of app/, control/, description/, engine/ and safety/ has its test file"
+[ "$missing" -eq 0 ] && echo "every source of app/, control/, description/, engine/, safety/ and web/ has its test file"
 exit "$missing"

@@ -4,7 +4,7 @@
 pkg_check_modules(HTTPLIB_TEST REQUIRED IMPORTED_TARGET cpp-httplib)
 seabed_test(web_tests
   SOURCES auth_test.cc browser_text_test.cc http_limits_test.cc messages_test.cc params_test.cc requests_test.cc run_figures_test.cc
-          serve_command_test.cc server_test.cc sim_runner_test.cc static_files_test.cc ws_endpoint_test.cc
+          origin_policy_test.cc serve_command_test.cc server_test.cc sim_runner_test.cc static_files_test.cc ws_endpoint_test.cc
           ${PROJECT_SOURCE_DIR}/tests/app/cli_runner.cc
   LIBS seabed_server PkgConfig::HTTPLIB_TEST)
 add_dependencies(web_tests seabed)

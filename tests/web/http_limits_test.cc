@@ -1,3 +1,4 @@
+// Covers: web/http_guard.cc
 // The server's HTTP side against clients that misbehave on purpose (issue 19,
 // items 8 and 10): slowloris connections, oversized URLs and headers, a bad
 // Content-Length, invalid UTF-8 in a URL, long input echoed back, server

@@ -1,3 +1,4 @@
+// Covers: web/server.cc web/hello.cc web/replay.cc web/control_worker.cc web/ws_sessions.cc web/stream.cc web/http_routes.cc
 // The server of `seabed serve` on loopback with real clients: the protocol of
 // docs/protocol.md message by message, its refusals, its limits and the
 // simulation behind it.

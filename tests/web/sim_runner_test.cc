@@ -1,3 +1,4 @@
+// Covers: web/live_session.cc
 // web/sim_runner.cc driven directly: sessions built as the server builds them
 // (load_scenario, make_live_session, describe_scene), commands submitted,
 // their acknowledgements and the published frames checked. The runner starts
