@@ -34,6 +34,7 @@ add_library(seabed_app STATIC
   "${report_assets_cc}"
   bench_command.cc
   scenario_loader.cc
+  scenario_reader.cc
   session.cc
   safety_recorder.cc
   metrics.cc

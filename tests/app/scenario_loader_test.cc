@@ -1,3 +1,4 @@
+// Covers: app/scenario_reader.cc
 #include "app/scenario_loader.h"
 
 #include <gtest/gtest.h>

@@ -6,7 +6,7 @@ checks the other:
   1. the schema is a valid JSON Schema (draft 2020-12);
   2. every scenario in assets/scenarios/ and tests/data/scenarios/ (all of
      which the loader accepts, see scenario_loader_test.cc) validates;
-  3. the loader's own table of keys (kFormat in app/scenario_loader.cc, which
+  3. the loader's own table of keys (kFormat in app/scenario_reader.cc, which
      its unknown-key check and --set use) names the same keys as the schema,
      and tests/data/scenarios/full.json, which the loader accepts, sets each;
   4. each malformed scenario in tests/app/malformed/ that cases.tsv marks
@@ -122,10 +122,10 @@ def format_keys(node, prefix, out):
 
 
 def loader_format(root):
-    source = (root / "app/scenario_loader.cc").read_text()
+    source = (root / "app/scenario_reader.cc").read_text()
     match = re.search(r'kFormat = R"\((.*?)\)";', source, re.DOTALL)
     if not match:
-        raise ValueError("app/scenario_loader.cc: no kFormat table found")
+        raise ValueError("app/scenario_reader.cc: no kFormat table found")
     return json.loads(match.group(1))
 
 
