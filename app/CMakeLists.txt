@@ -57,6 +57,9 @@ target_link_libraries(seabed_app
 # Relative scenario paths fall back to the project root.
 target_compile_definitions(seabed_app PRIVATE SEABED_SOURCE_ROOT="${SEABED_SOURCE_ROOT}")
 
-add_executable(seabed main.cc)
+# The command line (cli/main.cc) sits on top of both app/ and web/ (it
+# dispatches `seabed serve` to the server); its target is declared here so
+# that the binary stays build/app/seabed.
+add_executable(seabed ${PROJECT_SOURCE_DIR}/cli/main.cc)
 target_link_libraries(seabed PRIVATE seabed_app seabed_server CLI11::CLI11 seabed_warnings)
 target_compile_definitions(seabed PRIVATE SEABED_SOURCE_ROOT="${SEABED_SOURCE_ROOT}")

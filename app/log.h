@@ -4,7 +4,7 @@
 // its stop) goes to stdout, where scripts and tests read it; warnings and
 // errors go to stderr. What a command reports as its result (the summaries of
 // `seabed run` and `seabed sweep`) and the texts of bad input (exit 2,
-// app/main.cc) are not log lines: they are printed as they are.
+// cli/main.cc) are not log lines: they are printed as they are.
 
 #include <string>
 

@@ -1,6 +1,6 @@
 #!/bin/sh
 # Tests mirror the sources (docs/architecture.md, "Tests"): every .cc of the
-# C++ layers (app/, control/, description/, engine/, safety/, web/) has a
+# C++ layers (app/, cli/, control/, description/, engine/, safety/, web/) has a
 # test file named after it, NAME.cc -> tests/*/NAME_test.cc, which a
 # tests/*/CMakeLists.txt compiles; or, for the parts of one object tested
 # through it (the files of the server's Server::Impl through server_test.cc),
@@ -11,7 +11,7 @@
 root=${1:-$(dirname "$0")/..}
 cd "$root" || exit 2
 missing=0
-for source in app/*.cc control/*.cc description/*.cc engine/*.cc safety/*.cc web/*.cc; do
+for source in app/*.cc cli/*.cc control/*.cc description/*.cc engine/*.cc safety/*.cc web/*.cc; do
   name=$(basename "$source" .cc)
   found=""
   for test in tests/*/"${name}_test.cc"; do
@@ -30,5 +30,5 @@ for source in app/*.cc control/*.cc description/*.cc engine/*.cc safety/*.cc web
     missing=1
   fi
 done
-[ "$missing" -eq 0 ] && echo "every source of app/, control/, description/, engine/, safety/ and web/ has its test file"
+[ "$missing" -eq 0 ] && echo "every source of app/, cli/, control/, description/, engine/, safety/ and web/ has its test file"
 exit "$missing"

@@ -1,4 +1,4 @@
-// The seabed command line (app/main.cc), run as the built binary: its
+// The seabed command line (cli/main.cc), run as the built binary: its
 // subcommands, the exit codes of good and bad input, what goes to stdout and
 // to stderr. The commands' own tests are run_command_test.cc, sweep_test.cc,
 // bench_command_test.cc and tests/web/serve_command_test.cc.

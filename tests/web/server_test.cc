@@ -1181,7 +1181,7 @@ TEST(Server, ServesStaticFilesWithTheirTypesAndNothingOutsideItsFolders) {
   EXPECT_EQ(module->get_header_value("Content-Type").rfind("text/javascript", 0), 0u);
   for (const char* path : {"/robots/../../etc/passwd", "/robots/..%2f..%2f..%2fetc/passwd",
                            "/robots/%2e%2e/%2e%2e/%2e%2e/etc/passwd", "/robots/%252e%252e/etc/passwd",
-                           "/vendor/uplot/../../../app/main.cc", "/vendor/notapackage/x.js",
+                           "/vendor/uplot/../../../app/session.cc", "/vendor/notapackage/x.js",
                            "/viewer/../../CMakeLists.txt", "/robots//etc/passwd"}) {
     auto res = http.Get(path);
     ASSERT_TRUE(res) << path;
