@@ -1,9 +1,12 @@
 #include "web/params.h"
 
 #include <cctype>
+#include <cstdint>
+#include <optional>
 
 #include "app/live_params.h"
 #include "app/scenario.h"
+#include "app/text_format.h"
 
 namespace seabed::web {
 namespace {
@@ -87,13 +90,10 @@ nlohmann::json lookup_param(const nlohmann::json& document, const std::string& p
   const std::string base = without_index(path);
   if (base == path || !document.contains(base)) return nullptr;
   const nlohmann::json& whole = document[base];
-  std::size_t index = 0;
-  try {
-    index = std::stoul(path.substr(base.size() + 1));
-  } catch (const std::exception&) {
-    return nullptr;  // an index too large for any array
-  }
-  if (whole.is_array() && index < whole.size()) return whole[index];
+  // An element index as `--set` reads one (below a million: app/text_format.h).
+  const std::optional<std::uint64_t> index = parse_unsigned(path.substr(base.size() + 1), 999999);
+  if (!index) return nullptr;  // an index too large for any array
+  if (whole.is_array() && *index < whole.size()) return whole[*index];
   if (whole.is_number()) return whole;  // a single value broadcast to every joint
   return nullptr;
 }

@@ -32,6 +32,10 @@ TEST(Params, ReadTheValuesAsTheLoaderAppliedThem) {
   EXPECT_DOUBLE_EQ(d["server.stream_hz"].get<double>(), 60.0);
   EXPECT_EQ(lookup_param(d, "control.gains.k_q_Nm_per_rad.3"), 12.0);
   EXPECT_TRUE(lookup_param(d, "trajectory.waypoints.1.duration_s").is_null());
+  // Indices past any array, or too long for a number: no value, no exception.
+  EXPECT_TRUE(lookup_param(d, "control.gains.k_q_Nm_per_rad.4").is_null());
+  EXPECT_TRUE(lookup_param(d, "control.gains.k_q_Nm_per_rad.1000000").is_null());
+  EXPECT_TRUE(lookup_param(d, "control.gains.k_q_Nm_per_rad.99999999999999999999999").is_null());
 }
 
 TEST(Params, WriteOverridesAsTheLoaderReadsThem) {
