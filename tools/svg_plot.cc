@@ -18,6 +18,19 @@ double tick_step(double span) {
   return 10.0 * power;
 }
 
+// Text as SVG character data: a label may hold <, > or & ("F <= 10 N").
+std::string escaped(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    if (c == '<') out += "&lt;";
+    else if (c == '>') out += "&gt;";
+    else if (c == '&') out += "&amp;";
+    else if (c == '"') out += "&quot;";
+    else out += c;
+  }
+  return out;
+}
+
 std::string format(double v) {
   char text[32];
   std::snprintf(text, sizeof text, "%g", std::abs(v) < 1e-12 ? 0.0 : v);
@@ -29,10 +42,16 @@ std::string format(double v) {
 std::string Plot::svg() const {
   double x_min = std::numeric_limits<double>::infinity(), x_max = -x_min;
   double y_min = x_min, y_max = -x_min;
-  for (const PlotSeries& s : series) {
-    for (double v : s.x) x_min = std::min(x_min, v), x_max = std::max(x_max, v);
-    for (double v : s.y) y_min = std::min(y_min, v), y_max = std::max(y_max, v);
-  }
+  // A point is drawn when both its coordinates are finite (a gap otherwise),
+  // and only up to the shorter of x and y.
+  const auto points = [](const PlotSeries& s) { return std::min(s.x.size(), s.y.size()); };
+  const auto drawn = [](const PlotSeries& s, std::size_t i) { return std::isfinite(s.x[i]) && std::isfinite(s.y[i]); };
+  for (const PlotSeries& s : series)
+    for (std::size_t i = 0; i < points(s); ++i) {
+      if (!drawn(s, i)) continue;
+      x_min = std::min(x_min, s.x[i]), x_max = std::max(x_max, s.x[i]);
+      y_min = std::min(y_min, s.y[i]), y_max = std::max(y_max, s.y[i]);
+    }
   if (!(x_max > x_min)) x_min = 0.0, x_max = 1.0;
   if (!(y_max > y_min)) y_min -= 1.0, y_max += 1.0;
   const double pad = 0.05 * (y_max - y_min);
@@ -47,7 +66,7 @@ std::string Plot::svg() const {
   out << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width << "\" height=\"" << height
       << "\" font-family=\"sans-serif\" font-size=\"11\">\n"
       << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-      << "<text x=\"" << left << "\" y=\"18\" font-size=\"13\">" << title << "</text>\n";
+      << "<text x=\"" << left << "\" y=\"18\" font-size=\"13\">" << escaped(title) << "</text>\n";
   for (const PlotBand& b : bands)
     out << "<rect x=\"" << px(b.x0) << "\" y=\"" << top << "\" width=\"" << px(b.x1) - px(b.x0)
         << "\" height=\"" << h << "\" fill=\"" << b.color << "\"/>\n";
@@ -63,20 +82,31 @@ std::string Plot::svg() const {
   out << "<rect x=\"" << left << "\" y=\"" << top << "\" width=\"" << w << "\" height=\"" << h
       << "\" fill=\"none\" stroke=\"#888\"/>\n"
       << "<text x=\"" << left + w / 2 << "\" y=\"" << height - 8 << "\" text-anchor=\"middle\">"
-      << x_label << "</text>\n"
+      << escaped(x_label) << "</text>\n"
       << "<text transform=\"translate(14," << top + h / 2 << ") rotate(-90)\" text-anchor=\"middle\">"
-      << y_label << "</text>\n";
+      << escaped(y_label) << "</text>\n";
   for (std::size_t k = 0; k < series.size(); ++k) {
     const PlotSeries& s = series[k];
-    out << "<polyline fill=\"none\" stroke-width=\"1.3\" stroke=\"" << s.color << "\" points=\"";
-    // At most ~2000 points per series: every n-th sample.
-    const std::size_t stride = std::max<std::size_t>(1, s.x.size() / 2000);
-    for (std::size_t i = 0; i < s.x.size(); i += stride) out << px(s.x[i]) << ',' << py(s.y[i]) << ' ';
-    out << "\"/>\n";
+    // At most ~2000 points per series: every n-th sample; a non-finite one
+    // ends a polyline and the next finite one starts another.
+    const std::size_t stride = std::max<std::size_t>(1, points(s) / 2000);
+    bool open = false;
+    for (std::size_t i = 0; i < points(s); i += stride) {
+      if (!drawn(s, i)) {
+        if (open) out << "\"/>\n";
+        open = false;
+        continue;
+      }
+      if (!open)
+        out << "<polyline fill=\"none\" stroke-width=\"1.3\" stroke=\"" << escaped(s.color) << "\" points=\"";
+      open = true;
+      out << px(s.x[i]) << ',' << py(s.y[i]) << ' ';
+    }
+    if (open) out << "\"/>\n";
     const double ly = top + 12 + 16 * static_cast<double>(k);
     out << "<line x1=\"" << left + w + 10 << "\" y1=\"" << ly << "\" x2=\"" << left + w + 28
         << "\" y2=\"" << ly << "\" stroke=\"" << s.color << "\" stroke-width=\"2\"/><text x=\""
-        << left + w + 32 << "\" y=\"" << ly + 4 << "\">" << s.label << "</text>\n";
+        << left + w + 32 << "\" y=\"" << ly + 4 << "\">" << escaped(s.label) << "</text>\n";
   }
   out << "</svg>\n";
   return out.str();
