@@ -297,15 +297,11 @@ void ContactSupervisor::enter(double time_s, const ControlOutput& control, const
     if (f.norm() > 1e-9) into_contact_ = -f.normalized();
   }
   if (state_.reaction == ReactionKind::kRetreat) {
-    // Away from the contact: along the estimated force, which points from
-    // the obstacle into the arm; in joint space through the Jacobian's damped
-    // least squares (the same damping as the force estimate). Without a
-    // valid Cartesian estimate there is no direction: the arm stops instead.
-    const Eigen::Vector3d f =
-        d.cartesian ? d.force_N
-                    : estimate_tool_force(control.tool_jacobian, residual_).force_N;
-    if (control.f_ext_valid && f.norm() > 1e-9) {
-      retreat_dir_ = f.normalized();
+    // Away from the contact: along the estimated force; in joint space
+    // through the Jacobian's damped least squares (the same damping as the
+    // force estimate). Without a direction the arm stops instead.
+    if (!into_contact_.isZero(0.0)) {
+      retreat_dir_ = -into_contact_;
       retreat_dq_rad_ =
           joint_motion_for(control.tool_jacobian, params_.retreat_distance_m * retreat_dir_);
     } else {
