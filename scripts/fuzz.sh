@@ -1,35 +1,57 @@
 #!/usr/bin/env bash
-# The fuzz targets of fuzz/ (docs/fuzzing.md): configures and builds
-# build-fuzz (clang-14, -DSEABED_FUZZ=ON), makes each target's seed corpus
+# The fuzz targets of fuzz/ (docs/fuzzing.md): builds them (in build-fuzz,
+# configured here with clang-14 and -DSEABED_FUZZ=ON, or in a folder already
+# configured so, as CI's sanitizer build is), makes each target's seed corpus
 # in fuzz/corpus/TARGET/ from the repository's own files, and runs every
-# target for SECONDS each, one after the other. Exits 1 when a target
-# crashes, leaks, times out or runs out of memory, naming the reproducer
-# (fuzz/artifacts/TARGET/...). What a run finds stays in the corpus folder
-# for the next run (both folders are ignored by git).
+# target for SECONDS each, SEABED_FUZZ_PARALLEL at a time. Exits 1 when a
+# target crashes, leaks, times out or runs out of memory, naming the
+# reproducer (fuzz/artifacts/TARGET/...), and 2 on a bad argument. What a run
+# finds stays in the corpus folder for the next run (both folders are ignored
+# by git).
 #
 # Usage: scripts/fuzz.sh [SECONDS_PER_TARGET]   (default 60)
 # Environment: SEABED_FUZZ_BUILD_DIR (default build-fuzz), SEABED_FUZZ_TARGETS
-# (a space-separated subset, e.g. "fuzz_http_path"), SEABED_FUZZ_JOBS (build
-# jobs, default 2), CC/CXX (default clang-14/clang++-14).
+# (a space-separated subset, e.g. "fuzz_http_path"), SEABED_FUZZ_PARALLEL
+# (targets run at once, default 1), SEABED_FUZZ_JOBS (build jobs, default 2),
+# CC/CXX (default clang-14/clang++-14).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 seconds="${1:-60}"
 build="${SEABED_FUZZ_BUILD_DIR:-$root/build-fuzz}"
-targets="${SEABED_FUZZ_TARGETS:-fuzz_scenario_loader fuzz_sweep_loader fuzz_set_override fuzz_ws_message fuzz_requests fuzz_http_path}"
+all_targets="fuzz_scenario_loader fuzz_sweep_loader fuzz_set_override fuzz_ws_message fuzz_requests fuzz_http_path"
+targets="${SEABED_FUZZ_TARGETS:-$all_targets}"
+for t in $targets; do
+  case " $all_targets " in
+    *" $t "*) ;;
+    *) echo "fuzz.sh: SEABED_FUZZ_TARGETS: unknown target \"$t\" (expected some of: $all_targets)" >&2; exit 2 ;;
+  esac
+done
+case "$seconds" in
+  ''|*[!0-9]*|0|0*) echo "fuzz.sh: SECONDS_PER_TARGET: expected a whole number of seconds from 1 up, got \"$seconds\"" >&2; exit 2 ;;
+esac
 corpus_root="$root/fuzz/corpus"
 artifact_root="$root/fuzz/artifacts"
 launcher=()
 command -v ccache > /dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 
-CC="${CC:-clang-14}" CXX="${CXX:-clang++-14}" nice cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DSEABED_FUZZ=ON -DSEABED_BUILD_TESTS=OFF -DSEABED_BUILD_BENCH=OFF -DSEABED_PYTHON=OFF "${launcher[@]}" > /dev/null
+# A build folder configured with -DSEABED_FUZZ=ON already (CI's sanitizer
+# build, which also holds the tests) keeps its configuration; any other is
+# configured here as a fuzz-only build.
+if ! grep -qs '^SEABED_FUZZ:BOOL=ON$' "$build/CMakeCache.txt"; then
+  CC="${CC:-clang-14}" CXX="${CXX:-clang++-14}" nice cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DSEABED_FUZZ=ON -DSEABED_BUILD_TESTS=OFF -DSEABED_BUILD_BENCH=OFF -DSEABED_PYTHON=OFF "${launcher[@]}" > /dev/null
+fi
 nice cmake --build "$build" -j "${SEABED_FUZZ_JOBS:-2}" --target fuzz_all
 
 # ---- seed corpora, from the repository's files ----
 seed() {  # seed TARGET NAME TEXT: one seed file
   printf '%s' "$3" > "$corpus_root/$1/seed-$2"
 }
-for t in $targets; do mkdir -p "$corpus_root/$t" "$artifact_root/$t"; done
+# Every target's seed folder is made, also for targets not run this time (the
+# seeds below are written for all of them).
+for t in $all_targets; do
+  mkdir -p "$corpus_root/$t" "$artifact_root/$t"
+done
 for f in "$root"/assets/scenarios/*.json "$root"/tests/data/scenarios/*.json "$root"/tests/app/malformed/*.json; do
   [ "$(basename "$f")" = scenario.schema.json ] && continue
   cp "$f" "$corpus_root/fuzz_scenario_loader/seed-$(basename "$(dirname "$f")")-$(basename "$f")"
@@ -109,20 +131,36 @@ for token in ["{", "}", "[", "]", ":", ",", "true", "false", "null", "-0", "1e30
 PY
 
 # ---- the runs ----
+# SEABED_FUZZ_PARALLEL targets at once (default 1; CI runs one per core).
+# Each target's exit status goes to its own file, read once all have ended.
+parallel="${SEABED_FUZZ_PARALLEL:-1}"
+case "$parallel" in
+  ''|*[!0-9]*|0|0*) echo "fuzz.sh: SEABED_FUZZ_PARALLEL: expected a whole number from 1 up, got \"$parallel\"" >&2; exit 2 ;;
+esac
+run_target() {  # run_target TARGET: one libFuzzer run; its exit status into $build/fuzz/TARGET.status
+  local t="$1" log="$build/fuzz/$1.log" status=0
+  local options=(-max_total_time="$seconds" -max_len=65536 -rss_limit_mb=2048 -timeout=10 -print_final_stats=1
+                 -artifact_prefix="$artifact_root/$t/")
+  [ "$t" != fuzz_http_path ] && options+=(-dict="$dict")
+  (cd "$build/fuzz" && nice "./$t" "${options[@]}" "$corpus_root/$t") > "$log" 2>&1 || status=$?
+  echo "$status" > "$build/fuzz/$t.status"
+}
+for t in $targets; do
+  while [ "$(jobs -rp | wc -l)" -ge "$parallel" ]; do wait -n || true; done
+  echo "== $t: $seconds s"
+  rm -f "$build/fuzz/$t.status"
+  run_target "$t" &
+done
+wait
 failed=()
 summary=()
 for t in $targets; do
   log="$build/fuzz/$t.log"
-  options=(-max_total_time="$seconds" -max_len=65536 -rss_limit_mb=2048 -timeout=10 -print_final_stats=1
-           -artifact_prefix="$artifact_root/$t/")
-  [ "$t" != fuzz_http_path ] && options+=(-dict="$dict")
-  echo "== $t: $seconds s"
-  status=0
-  (cd "$build/fuzz" && nice "./$t" "${options[@]}" "$corpus_root/$t") > "$log" 2>&1 || status=$?
+  status="$(cat "$build/fuzz/$t.status" 2>/dev/null || echo "no status")"
   final="$(grep -E '^#[0-9]+' "$log" | tail -1 || true)"
   execs="$(grep -E '^stat::average_exec_per_sec' "$log" | awk '{print $2}' || true)"
   summary+=("$t: $final (average exec/s ${execs:-?})")
-  if [ "$status" -ne 0 ]; then
+  if [ "$status" != 0 ]; then
     failed+=("$t")
     echo "!! $t failed (exit $status); log $log"
     grep -E 'ERROR: |SUMMARY: |Test unit written to|==[0-9]+==' "$log" | head -20 || true
