@@ -46,29 +46,32 @@ if(SEABED_PYTHON)
   set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 endif()
 
-if(SEABED_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  # -O1, as AddressSanitizer's documentation advises: at -O0 the Eigen code
-  # runs 8x slower under the sanitizers (the suite's physics tests dominate
-  # CI). GCC's -Wmaybe-uninitialized gives false positives inside libstdc++
-  # (std::regex, std::function) with the sanitizers at -O1; the release
-  # build keeps the warning.
-  add_compile_options(-O1)
-  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-    add_compile_options(-Wno-maybe-uninitialized)
-  endif()
-  add_link_options(-fsanitize=address,undefined)
-endif()
-
-# The fuzz build (docs/fuzzing.md): all of our code with libFuzzer's coverage
-# instrumentation and ASan/UBSan (UB aborts, so libFuzzer reports it as a
-# crash); only the executables of fuzz/ link libFuzzer's main.
+# The sanitizer build: AddressSanitizer and UndefinedBehaviorSanitizer (UB
+# aborts: -fno-sanitize-recover), with either compiler. CI builds it with
+# clang-14 and -DSEABED_FUZZ=ON, so that the same build runs the test suite
+# and the fuzz targets (.ci/run, docs/fuzzing.md).
+# -O1, as AddressSanitizer's documentation advises: at -O0 the Eigen code runs
+# 8x slower under the sanitizers (the suite's physics tests dominate CI).
+# -g1: line tables only, which is what the sanitizers' stack traces print; full
+# debug information made a third of this build's compile time.
+# GCC's -Wmaybe-uninitialized gives false positives inside libstdc++
+# (std::regex, std::function) with the sanitizers at -O1; the release build
+# keeps the warning.
+# The fuzz build (docs/fuzzing.md) adds libFuzzer's coverage instrumentation
+# to the layers that take user input (below, after the subdirectories); only
+# the executables of fuzz/ link libFuzzer's main.
+# A fuzz build is a sanitizer build (SEABED_SANITIZE below and in tests/).
 if(SEABED_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "SEABED_FUZZ needs clang (libFuzzer): CC=clang-14 CXX=clang++-14 cmake ...")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
-                      -fno-sanitize-recover=undefined)
+  set(SEABED_SANITIZE ON)
+endif()
+if(SEABED_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -O1 -g1)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -110,6 +113,15 @@ if(SEABED_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 if(SEABED_FUZZ)
+  # Coverage guides libFuzzer through the code that reads user input: the
+  # robot description, the scenario, sweep and --set loaders (app/), the
+  # server's request layers (web/). The physics and the controllers
+  # (engine/, control/, safety/) stay uninstrumented: no fuzz target steps a
+  # simulation, and instrumenting them made two physics tests of this build
+  # take 19.4 s instead of 15.1 s.
+  foreach(target IN ITEMS seabed_description seabed_app seabed_server seabed_ws)
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link)
+  endforeach()
   add_subdirectory(fuzz)
 endif()
 

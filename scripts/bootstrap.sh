@@ -15,6 +15,7 @@ packages=(
   libtinyxml-dev python3-jsonschema chromium
   slurm-wlm munge  # the real batch test (scripts/slurm_local.sh)
   python3-dev pybind11-dev python3-numpy python3-pytest  # the Python module and its tests
+  clang-14 libfuzzer-14-dev  # the sanitizer build and the fuzz targets (docs/fuzzing.md)
 )
 
 # Node.js and npm only if there is no npm yet (a machine may have a newer

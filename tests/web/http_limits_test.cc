@@ -257,7 +257,7 @@ TEST(HttpLimits, RefusesA1MBUrlWith414AndA1MBHeaderWith431AtOnceKeepingNothing) 
   // AddressSanitizer the freed memory stays in its quarantine, among it the
   // 40 request strings of 1 MB this test's own client threads built, so there
   // the bound allows those too (the release build checks the 8 MiB).
-#if defined(__SANITIZE_ADDRESS__)
+#if SEABED_UNDER_ASAN
   constexpr long kClientQuarantineKiB = 40 * 1024;
 #else
   constexpr long kClientQuarantineKiB = 0;

@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tests/support/sanitizers.h"
 #include "web/server.h"
 #include "web/ws_endpoint.h"
 
@@ -24,7 +25,7 @@ namespace seabed::testing {
 
 using Json = nlohmann::json;
 
-#if defined(__SANITIZE_ADDRESS__)
+#if SEABED_UNDER_ASAN
 constexpr int kWaitScale = 5;
 #else
 constexpr int kWaitScale = 1;
