@@ -34,15 +34,6 @@ constexpr Setup kSetups[] = {{"basic, paper", "basic", false},
                              {"basic, breakaway", "basic", true},
                              {"extended, breakaway", "extended", true}};
 
-struct Outcome {
-  double rms_ratio = 0.0;
-  double final_m = 0.0;
-  double pp_m = 0.0;
-  bool finished = false;
-  bool diverged = false;
-  bool pass = false;
-};
-
 std::vector<std::string> setup_overrides(const Scene& scene, const Setup& setup) {
   std::vector<std::string> o = {scene.duration, std::string("control.controller=\"") + setup.controller + "\"",
                                 "control.contact_mode=false"};
@@ -60,7 +51,44 @@ Metrics run(const Scene& scene, std::vector<std::string> overrides) {
   return session.run();
 }
 
-std::string sample_text(const SweepSpec& spec, std::size_t k) {
+}  // namespace
+
+RobustnessOutcome robustness_outcome(const Metrics& m, double nominal_rms_rad) {
+  RobustnessOutcome r;
+  r.rms_ratio = joint_norm(m.joint_error_rms_rad) / nominal_rms_rad;
+  r.final_m = m.cartesian_error_final_m;
+  r.pp_m = m.steady_state.cartesian_error_pp_m;
+  r.finished = m.steady_state.trajectory_finished;
+  r.diverged = !m.diverged.empty();
+  r.pass = robustness_pass(r);
+  return r;
+}
+
+bool rms_ratio_in_band(double ratio) { return ratio > 0.8 && ratio < 1.5; }
+
+bool robustness_pass(const RobustnessOutcome& r) {
+  // Claim 4's criteria (RMS within 0.8x..1.5x nominal, final < 5 mm),
+  // no limit cycle (< 1 mm peak-to-peak over the last second), and the
+  // trajectory done before that second.
+  return !r.diverged && r.finished && rms_ratio_in_band(r.rms_ratio) && r.final_m < 0.005 && r.pp_m < 0.001;
+}
+
+RobustnessTally tally_outcomes(const std::vector<RobustnessOutcome>& runs) {
+  RobustnessTally t;
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    const RobustnessOutcome& r = runs[k];
+    t.pass += r.pass;
+    t.rms += !rms_ratio_in_band(r.rms_ratio);
+    t.final += !(r.final_m < 0.005);
+    t.swing += !(r.pp_m < 0.001);
+    t.unfinished += !r.finished || r.diverged;
+    if (r.pp_m > runs[t.worst_swing].pp_m) t.worst_swing = k;
+    if (std::abs(std::log(r.rms_ratio)) > std::abs(std::log(runs[t.worst_rms].rms_ratio))) t.worst_rms = k;
+  }
+  return t;
+}
+
+std::string robustness_sample_text(const SweepSpec& spec, std::size_t k) {
   std::string s;
   for (std::size_t p = 0; p < spec.parameters.size(); ++p) {
     std::string name = spec.parameters[p];
@@ -70,7 +98,19 @@ std::string sample_text(const SweepSpec& spec, std::size_t k) {
   return s;
 }
 
-}  // namespace
+std::string robustness_table_row(const std::string& scene, const std::string& setup,
+                                 const std::vector<RobustnessOutcome>& runs, const SweepSpec& spec) {
+  const RobustnessTally t = tally_outcomes(runs);
+  const RobustnessOutcome& ws = runs.at(t.worst_swing);
+  const RobustnessOutcome& wr = runs.at(t.worst_rms);
+  std::ostringstream row;
+  row << "| " << scene << " | " << setup << " | **"
+      << printf_string("%.1f %%", 100.0 * t.pass / static_cast<double>(runs.size())) << "** | " << t.rms << " | "
+      << t.final << " | " << t.swing << " | " << t.unfinished << " | " << printf_string("%.2f mm", 1e3 * ws.pp_m)
+      << " (" << robustness_sample_text(spec, t.worst_swing) << ") | " << printf_string("%.2fx", wr.rms_ratio)
+      << " (" << robustness_sample_text(spec, t.worst_rms) << ") |\n";
+  return row.str();
+}
 
 std::string robustness_study(const std::filesystem::path& sweep_file, const std::filesystem::path& figure) {
   const SweepSpec spec = load_sweep(sweep_file);
@@ -86,7 +126,7 @@ std::string robustness_study(const std::filesystem::path& sweep_file, const std:
       nominal_rms[s][u] = joint_norm(run(kScenes[s], o).joint_error_rms_rad);
     }
   // Every sample on every scene and setup, over the machine's cores.
-  std::vector<Outcome> outcomes(count * kScenes_n * kSetups_n);
+  std::vector<RobustnessOutcome> outcomes(count * kScenes_n * kSetups_n);
   std::atomic<std::size_t> next{0};
   std::mutex error_mutex;
   std::string error;
@@ -98,18 +138,7 @@ std::string robustness_study(const std::filesystem::path& sweep_file, const std:
         std::vector<std::string> o = sweep_run_overrides(spec, k);
         const std::vector<std::string> more = setup_overrides(kScenes[s], kSetups[u]);
         o.insert(o.end(), more.begin(), more.end());
-        const Metrics m = run(kScenes[s], o);
-        Outcome& r = outcomes[job];
-        r.rms_ratio = joint_norm(m.joint_error_rms_rad) / nominal_rms[s][u];
-        r.final_m = m.cartesian_error_final_m;
-        r.pp_m = m.steady_state.cartesian_error_pp_m;
-        r.finished = m.steady_state.trajectory_finished;
-        r.diverged = !m.diverged.empty();
-        // Claim 4's criteria (RMS within 0.8x..1.5x nominal, final < 5 mm),
-        // no limit cycle (< 1 mm peak-to-peak over the last second), and the
-        // trajectory done before that second.
-        r.pass = !r.diverged && r.finished && r.rms_ratio > 0.8 && r.rms_ratio < 1.5 && r.final_m < 0.005 &&
-                 r.pp_m < 0.001;
+        outcomes[job] = robustness_outcome(run(kScenes[s], o), nominal_rms[s][u]);
       } catch (const std::exception& e) {
         const std::lock_guard<std::mutex> lock(error_mutex);
         error = e.what();
@@ -144,29 +173,13 @@ std::string robustness_study(const std::filesystem::path& sweep_file, const std:
   const char* colors[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e"};
   for (std::size_t s = 0; s < kScenes_n; ++s)
     for (std::size_t u = 0; u < kSetups_n; ++u) {
-      int pass = 0, rms = 0, final = 0, swing = 0, unfinished = 0;
-      std::size_t worst_swing = 0, worst_rms = 0;
+      std::vector<RobustnessOutcome> runs;  // of this scene and setup, one per sample
       std::vector<double> swings;
       for (std::size_t k = 0; k < count; ++k) {
-        const Outcome& r = outcomes[(k * kScenes_n + s) * kSetups_n + u];
-        const Outcome& ws = outcomes[(worst_swing * kScenes_n + s) * kSetups_n + u];
-        const Outcome& wr = outcomes[(worst_rms * kScenes_n + s) * kSetups_n + u];
-        pass += r.pass;
-        rms += !(r.rms_ratio > 0.8 && r.rms_ratio < 1.5);
-        final += !(r.final_m < 0.005);
-        swing += !(r.pp_m < 0.001);
-        unfinished += !r.finished || r.diverged;
-        if (r.pp_m > ws.pp_m) worst_swing = k;
-        if (std::abs(std::log(r.rms_ratio)) > std::abs(std::log(wr.rms_ratio))) worst_rms = k;
-        swings.push_back(1e3 * r.pp_m);
+        runs.push_back(outcomes[(k * kScenes_n + s) * kSetups_n + u]);
+        swings.push_back(1e3 * runs.back().pp_m);
       }
-      const Outcome& ws = outcomes[(worst_swing * kScenes_n + s) * kSetups_n + u];
-      const Outcome& wr = outcomes[(worst_rms * kScenes_n + s) * kSetups_n + u];
-      md << "| " << kScenes[s].name << " | " << kSetups[u].label << " | **"
-         << printf_string("%.1f %%", 100.0 * pass / static_cast<double>(count)) << "** | " << rms << " | " << final
-         << " | " << swing << " | " << unfinished << " | "
-         << printf_string("%.2f mm", 1e3 * ws.pp_m) << " (" << sample_text(spec, worst_swing) << ") | "
-         << printf_string("%.2fx", wr.rms_ratio) << " (" << sample_text(spec, worst_rms) << ") |\n";
+      md << robustness_table_row(kScenes[s].name, kSetups[u].label, runs, spec);
       std::sort(swings.begin(), swings.end());
       PlotSeries series{kSetups[u].label, colors[u], {}, {}};
       for (std::size_t k = 0; k < swings.size(); ++k) {
