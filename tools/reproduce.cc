@@ -17,11 +17,15 @@
 #include "app/text_format.h"
 #include "app/scenario_loader.h"
 #include "app/session.h"
+#include "reproduce.h"
 #include "robustness.h"
 #include "svg_plot.h"
 
 namespace seabed {
 namespace {
+
+using reproduction::Claim;
+using reproduction::StopGate;
 
 struct Result {
   Metrics metrics;
@@ -51,12 +55,6 @@ std::vector<std::string> with(const std::string& controller, bool contact_mode,
 }
 
 double rms_norm(const Metrics& m) { return joint_norm(m.joint_error_rms_rad); }
-
-struct Claim {
-  std::string claim;
-  std::string measured;
-  bool pass = false;
-};
 
 PlotSeries joint_error(const Result& r, int joint, const std::string& label, const std::string& color) {
   PlotSeries s{label, color, {}, {}};
@@ -178,48 +176,23 @@ int reproduce(const std::filesystem::path& docs) {
   const Result lift_basic = run("payload_lift", with("basic", false));
   const Result lift_extended = run("payload_lift", with("extended", false));
   {
-    struct Gate {
-      double reached_s = -1.0, due_s = -1.0, planned_s = 0.0;
-    };
     const auto gate = [](const Result& r, const std::string& name) {
-      double start_s = 0.0;  // of the segment, as it ran; -1: never began
-      std::size_t stop = 0;
-      for (const Waypoint& w : r.waypoints) {
-        const double end_s = start_s < 0.0 ? -1.0 : start_s + w.duration_s;
-        if (!w.stop) {
-          start_s = end_s < 0.0 ? -1.0 : end_s + w.dwell_s;
-          continue;
-        }
-        const StopPointRecord& record = r.metrics.stop_points.at(stop++);
-        if (w.name == name) return Gate{record.reached_s, end_s, record.planned_s};
-        start_s = end_s < 0.0 || record.reached_s < 0.0 ? -1.0 : std::max(end_s, record.reached_s) + w.dwell_s;
-      }
-      return Gate{};
+      return reproduction::stop_gate(r.waypoints, r.metrics.stop_points, name);
     };
-    const auto at = [](double t_s) { return t_s < 0.0 ? std::string("never") : printf_string("%.2f s", t_s); };
     const auto lift = [&](const Result& r) {
       std::string text;
-      for (const char* name : {"grasp", "top", "release"}) {
-        const Gate g = gate(r, name);
-        text += printf_string("%s %s (planned %.2f", name, at(g.reached_s).c_str(), g.planned_s) +
-                (g.due_s < 0.0                                 ? std::string(", never due")
-                 : std::abs(g.due_s - g.planned_s) > 1e-9 ? printf_string(", due %.2f", g.due_s)
-                                                              : std::string()) +
-                "); ";
-      }
+      for (const char* name : {"grasp", "top", "release"}) text += reproduction::stop_gate_text(name, gate(r, name));
       return text;
     };
-    const Gate top = gate(lift_extended, "top");
-    const Gate release = gate(lift_extended, "release");
-    const Gate basic_top = gate(lift_basic, "top");
+    const StopGate top = gate(lift_extended, "top");
+    const StopGate release = gate(lift_extended, "release");
+    const StopGate basic_top = gate(lift_basic, "top");
     claims.push_back({"Payload lift (500 g, unknown to the model; grasp and release when the gates of their "
                       "stop points open): extended reaches the top within 1 mm by its due time + 0.5 s (due: "
                       "its 2 s after the grasp point's gate and dwell) and the release point within 3 mm; "
                       "basic takes longer",
                       "extended: " + lift(lift_extended) + "basic: " + lift(lift_basic),
-                      top.reached_s >= 0 && top.reached_s <= top.due_s + 0.5 && release.reached_s >= 0 &&
-                          (basic_top.reached_s < 0 ||
-                           basic_top.reached_s - basic_top.due_s > top.reached_s - top.due_s)});
+                      reproduction::lift_claim_holds(top, release, basic_top)});
   }
   const Metrics ifi_basic = run("inch_foot_inch", with("basic", false)).metrics;
   const Metrics ifi_extended = run("inch_foot_inch", with("extended", false)).metrics;
@@ -290,9 +263,7 @@ int reproduce(const std::filesystem::path& docs) {
          "about it. The same criteria are asserted in `tests/scenarios/` where the claim "
          "reproduces.\n\n"
          "| # | claim | measured | reproduced |\n|---|---|---|---|\n";
-  for (std::size_t k = 0; k < claims.size(); ++k)
-    doc << "| " << k + 1 << " | " << claims[k].claim << " | " << claims[k].measured << " | "
-        << (claims[k].pass ? "yes" : "**no**") << " |\n";
+  doc << reproduction::claim_rows(claims);
   doc << "\n"
       << robustness_study(std::filesystem::path(SEABED_SOURCE_ROOT) / "assets/sweeps/robustness.json",
                           docs / "figures" / "robustness_pick.svg");
@@ -301,7 +272,7 @@ int reproduce(const std::filesystem::path& docs) {
          "offset, n_t): a model error looks like an external force although nothing touches the "
          "arm. Largest |F_ext_hat| during the free pick, extended controller:\n\n"
          "| model error | largest force estimate [N] |\n|---|---|\n";
-  for (const auto& [name, force] : false_forces) doc << "| " << name << " | " << printf_string("%.1f", force) << " |\n";
+  doc << reproduction::false_force_rows(false_forces);
   doc << "\nA threshold must lie above these for the errors a setup may have: the 10 N default "
          "copes with the nominal model; gravity x2, stiffness x2 and a 20 % transmission error "
          "need about 30 N; offsets of 20 deg about 70 N, which is no longer a safety threshold. "
