@@ -25,12 +25,17 @@
 #include "description/input_error.h"
 #include "safety/body_regions.h"
 #include "safety/collision_metrics.h"
+#include "safety_figures.h"
 #include "svg_plot.h"
 
 namespace seabed {
 namespace {
 
 namespace fs = std::filesystem;
+using safety_figures::clamp_cells;
+using safety_figures::error_label;
+using safety_figures::event_cells;
+using safety_figures::ms_or_never;
 
 const fs::path kRoot = SEABED_SOURCE_ROOT;
 
@@ -62,8 +67,6 @@ std::vector<Result> run_sweep(const fs::path& file) {
   }
   return results;
 }
-
-std::string ms_or_never(double s) { return s < 0.0 ? "never" : printf_string("%.0f ms", 1e3 * s); }
 
 std::vector<std::string> controller(const std::string& kind) {
   if (kind == "basic") return {"control.controller=basic", "control.contact_mode=false"};
@@ -118,11 +121,7 @@ void threshold_window(const fs::path& docs) {
     const DetectionMetrics& p = payload[k].metrics.detection;
     const DetectionMetrics& h = hand[k].metrics.detection;
     const PhantomContact& c = hand[k].metrics.safety.at(0);
-    // Feasible: never triggers without contact in the lift; on the hand it
-    // engages at the impact (within 20 ms), the verdict passes, and the held
-    // clamp stays below the one without contact mode.
-    const bool ok = p.false_triggers == 0 && h.detection_delay_s >= 0.0 &&
-                    h.detection_delay_s <= 0.02 && c.pass && c.quasi_static_force_N < unheld_clamp_N;
+    const bool ok = safety_figures::threshold_feasible(p, h, c, unheld_clamp_N);
     if (ok) feasible.push_back(threshold);
     std::printf("| %.0f N | %d | %s | %.1f N | %.1f N | %.1f N | %s | %s |\n", threshold,
                 p.false_triggers, ms_or_never(h.detection_delay_s).c_str(),
@@ -138,17 +137,7 @@ void threshold_window(const fs::path& docs) {
     peak.y.push_back(0.1 * c.peak_force_N);
   }
   plot.series = {triggers, delay, held, peak};
-  // Neighbouring feasible grid values shade as one window.
-  std::vector<double> grid = triggers.x;
-  for (std::size_t i = 0; i < grid.size(); ++i) {
-    if (std::find(feasible.begin(), feasible.end(), grid[i]) == feasible.end()) continue;
-    std::size_t j = i;
-    while (j + 1 < grid.size() &&
-           std::find(feasible.begin(), feasible.end(), grid[j + 1]) != feasible.end())
-      ++j;
-    plot.bands.push_back({grid[i] - 0.4, grid[j] + 0.4, "rgba(44,160,44,0.25)"});
-    i = j;
-  }
+  plot.bands = safety_figures::feasible_bands(triggers.x, feasible);
   fs::create_directories(docs / "figures");
   std::ofstream(docs / "figures" / "threshold_window.svg") << plot.svg();
   std::printf("\n(false triggers capped at 50 and delays at 100 ms in the plot.)\n");
@@ -228,12 +217,6 @@ std::vector<Result> run_all(const std::vector<std::pair<fs::path, std::vector<st
 
 fs::path scenario_file(const std::string& name) { return kRoot / "assets/scenarios" / (name + ".json"); }
 
-std::string event_cells(const ContactEvent& e) {
-  if (e.arm_effective_mass_kg <= 0.0) return printf_string("%.3f s | - | - | - | %.1f N | - |", e.start_s, e.peak_force_N);
-  return printf_string("%.3f s | %.3f m/s | %.3f kg | %.1f N | %.1f N | %+.1f %% |", e.start_s, e.normal_speed_m_per_s,
-                       e.arm_effective_mass_kg, e.predicted_force_N, e.peak_force_N, 100.0 * e.prediction_error);
-}
-
 // Power and force limiting (ISO/TS 15066 Annex A): each contact against the
 // energy model, the arm's effective mass against what the peaks imply, the
 // permissible speeds, and the speed limit.
@@ -280,13 +263,6 @@ const std::vector<std::string>& chain_errors() {
   return errors;
 }
 
-std::string error_label(const std::string& e) {
-  if (e.empty()) return "none";
-  std::string s = e.substr(e.find('.') + 1);
-  const auto eq = s.find('=');
-  return s.substr(0, eq) + " " + s.substr(eq + 1);
-}
-
 // The common settings of every chain run: the extended controller with its
 // supervisor on, the clamps' threshold and hysteresis.
 std::vector<std::string> chain_overrides(const std::vector<std::string>& extra, const std::string& error) {
@@ -295,16 +271,6 @@ std::vector<std::string> chain_overrides(const std::vector<std::string>& extra, 
   o.insert(o.end(), extra.begin(), extra.end());
   if (!error.empty()) o.push_back(error);
   return o;
-}
-
-std::string clamp_cells(const Metrics& m, bool* ok) {
-  const DetectionMetrics& d = m.detection;
-  const PhantomContact& c = m.safety.at(0);
-  const double share = c.quasi_static_force_N / c.quasi_static_limit_N;
-  const bool good = d.detection_delay_s >= 0.0 && d.detection_delay_s <= 0.02 && share < 0.3 && c.pass;
-  *ok = *ok && good;
-  return printf_string("%s | %.1f N | %.1f N (%.0f %%)", ms_or_never(d.detection_delay_s).c_str(),
-                       d.peak_force_before_detection_N, c.quasi_static_force_N, 100.0 * share);
 }
 
 void chain_window() {
