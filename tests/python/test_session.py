@@ -1,3 +1,4 @@
+# Covers: python/seabed_module.cc
 # The Python module against the CLI it wraps: the same run gives the same
 # metrics and, bit for bit, the same time series as `seabed run`; errors are
 # the loader's; live parameters, pushes, threads and sweeps behave as on the
