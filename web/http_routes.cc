@@ -8,6 +8,8 @@
 #include <optional>
 #include <variant>
 
+#include "description/input_error.h"
+#include "description/user_file.h"
 #include "web/auth.h"
 #include "web/requests.h"
 
@@ -55,7 +57,13 @@ bool Server::Impl::parse_body(const httplib::Request& req, httplib::Response& re
 }
 
 void Server::Impl::serve_file(const fs::path& f, httplib::Response& res) {
-  auto content = std::make_shared<std::string>(read_text(f));
+  std::shared_ptr<std::string> content;
+  try {
+    content = std::make_shared<std::string>(read_user_text_file(f, "", kMaxServedFileBytes));
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "seabed serve: cannot serve %s: %s\n", f.string().c_str(), e.problem().c_str());
+    return error_response(res, 404, "cannot read the file: " + e.problem());
+  }
   res.status = 200;
   res.set_header("Cache-Control", "no-cache");
   res.set_content_provider(content->size(), mime_type(f),

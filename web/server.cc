@@ -2,13 +2,12 @@
 
 #include <algorithm>
 #include <cstdlib>
-#include <fstream>
-#include <sstream>
 
 #include "app/scenario_loader.h"
 #include "description/input_error.h"
 #include "description/json_input.h"
 #include "description/resources.h"
+#include "description/user_file.h"
 #include "web/controller_name.h"
 #include "web/messages.h"
 
@@ -16,13 +15,6 @@
 #include "web/server_impl.h"
 
 namespace seabed::web {
-
-std::string read_text(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 bool is_loopback_address(const std::string& address) {
   return address == "localhost" || address == "::1" || address.rfind("127.", 0) == 0;
@@ -103,7 +95,7 @@ Server::Server(ServeOptions options) : impl_(std::make_unique<Impl>(std::move(op
   if (!m.options.replay_dir.empty()) {
     m.replay = true;
     try {
-      m.replay_metrics = parse_json_input<Json>(read_text(m.options.replay_dir / "metrics.json"), false);
+      m.replay_metrics = parse_json_input<Json>(read_user_text_file(m.options.replay_dir / "metrics.json"), false);
     } catch (const JsonInputError& e) {
       throw InputError((m.options.replay_dir / "metrics.json").string(), e.field(), "not JSON: " + e.problem());
     }

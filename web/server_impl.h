@@ -14,6 +14,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <cstddef>
 #include <deque>
 #include <filesystem>
 #include <functional>
@@ -89,8 +90,10 @@ struct RateBucket {
 
 namespace fs = std::filesystem;
 
-// A file's bytes (empty when it cannot be read).
-std::string read_text(const std::filesystem::path& file);
+// The most of one file that an answer holds in memory (serve_file): the
+// viewer's files are a few MB at most, a replay's timeseries.csv of a long run
+// some hundred.
+inline constexpr std::size_t kMaxServedFileBytes = std::size_t{1} << 30;
 
 struct Server::Impl {
   ServeOptions options;
@@ -232,6 +235,9 @@ struct Server::Impl {
   // Through a provider of known length: httplib compresses only plain bodies,
   // and its on-the-fly brotli took 2.5-3.5 s for three.js (a 9.5 s page load,
   // against 2 s uncompressed on loopback).
+  // A file that cannot be read (gone since it was resolved, not readable,
+  // larger than kMaxServedFileBytes) is a 404 with the reason alone: the
+  // log names the file, the answer no path.
   void serve_file(const fs::path& f, httplib::Response& res);
   void setup_http();
 
