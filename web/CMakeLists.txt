@@ -2,14 +2,14 @@
 
 # The server of `seabed serve` (docs/protocol.md). Only this library links
 # cpp-httplib and websocketpp. websocketpp 0.8.2 does not compile as C++20,
-# so its one translation unit (ws_endpoint.cc, behind a plain header) is a
-# C++17 library of its own.
+# so its translation units (ws_endpoint.cc, and ws_client.cc, the client of
+# the tests, each behind a plain header) are a C++17 library of their own.
 find_path(WEBSOCKETPP_INCLUDE_DIR websocketpp/version.hpp REQUIRED)
 # Debian builds cpp-httplib as a library (with OpenSSL, zlib and brotli support
 # defines that the header must see too): take both from pkg-config.
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_path(ASIO_INCLUDE_DIR asio.hpp REQUIRED)
-add_library(seabed_ws STATIC auth.cc ws_endpoint.cc)
+add_library(seabed_ws STATIC auth.cc ws_client.cc ws_endpoint.cc)
 set_target_properties(seabed_ws PROPERTIES CXX_STANDARD 17)
 target_include_directories(seabed_ws PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(seabed_ws SYSTEM PRIVATE ${WEBSOCKETPP_INCLUDE_DIR} ${ASIO_INCLUDE_DIR})

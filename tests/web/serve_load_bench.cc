@@ -25,7 +25,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "web/ws_endpoint.h"
+#include "web/ws_client.h"
 
 // Last: <resolv.h>, which httplib brings, defines a macro _res that breaks Eigen.
 #include <httplib.h>

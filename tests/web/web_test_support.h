@@ -1,6 +1,6 @@
 #pragma once
 // A live server on loopback (any free ports) and helpers to talk to it with
-// real clients: a websocketpp client (web/ws_endpoint.h) and cpp-httplib's
+// real clients: a websocketpp client (web/ws_client.h) and cpp-httplib's
 // client. Every wait has a timeout and waits for a condition, never for time.
 // The timeouts only end a hang: the sanitizer build, several times slower,
 // stretches each by kWaitScale, so that a loaded machine makes a test slow,
@@ -15,7 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "web/server.h"
-#include "web/ws_endpoint.h"
+#include "web/ws_client.h"
 
 // Last: <resolv.h>, which httplib brings, defines a macro _res that breaks Eigen.
 #include <httplib.h>

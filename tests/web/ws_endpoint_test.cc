@@ -1,9 +1,13 @@
+// Covers: web/ws_client.cc
 // web/ws_endpoint.cc on its own, without the server: a WsEndpoint on
-// loopback and real WsClients. The handshake (token, the check_handshake
-// hook, the client limit), the handlers, the size limit, and sends to a
-// client that is gone.
+// loopback and real WsClients (web/ws_client.cc, whose handshake status,
+// close codes and reasons, paused reading and queue every test here reads).
+// The handshake (token, the check_handshake hook, the client limit), the
+// handlers, the size limit, and sends to a client that is gone.
 
 #include "web/ws_endpoint.h"
+
+#include "web/ws_client.h"
 
 #include <atomic>
 #include <chrono>
