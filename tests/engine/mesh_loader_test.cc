@@ -8,7 +8,6 @@
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
-#include <map>
 #include <numbers>
 #include <sstream>
 #include <string>
@@ -16,6 +15,7 @@
 #include <vector>
 
 #include "description/input_error.h"
+#include "tests/support/closed_shell.h"
 #include "tests/support/test_folder.h"
 
 namespace seabed {
@@ -114,16 +114,7 @@ TEST_F(MeshLoaderTest, ShippedMeshesAreClosedShellsWoundOutwards) {
   for (const ShippedMesh& expected : shipped_meshes()) {
     SCOPED_TRACE(expected.file);
     const TriangleMesh mesh = load_triangle_mesh(kMeshDir / expected.file);
-    std::map<std::pair<int, int>, int> directed_edges;
-    for (const auto& t : mesh.triangles)
-      for (int k = 0; k < 3; ++k) ++directed_edges[{t[k], t[(k + 1) % 3]}];
-    int open_or_misoriented = 0;
-    for (const auto& [edge, count] : directed_edges) {
-      const auto reverse = directed_edges.find({edge.second, edge.first});
-      if (count != 1 || reverse == directed_edges.end() || reverse->second != 1)
-        ++open_or_misoriented;
-    }
-    EXPECT_EQ(open_or_misoriented, 0);
+    EXPECT_EQ(testing::open_or_misoriented_edges(mesh.triangles), 0);
     EXPECT_NEAR(mesh.volume_m3(), expected.parts_volume_m3, kVolumeTolerance_m3);
   }
 }

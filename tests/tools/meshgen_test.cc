@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "description/user_file.h"
+#include "tests/support/closed_shell.h"
 #include "tests/support/test_folder.h"
 
 namespace seabed {
@@ -83,20 +84,6 @@ std::vector<int> used_vertices(const Part& part) {
   std::vector<int> out;
   for (const auto& [i, _] : used) out.push_back(i);
   return out;
-}
-
-// Directed edges met other than once in each direction: 0 for a closed,
-// consistently wound shell.
-int open_or_misoriented_edges(const Part& part) {
-  std::map<std::pair<int, int>, int> edges;
-  for (const auto& t : part.triangles)
-    for (int k = 0; k < 3; ++k) ++edges[{t[k], t[(k + 1) % 3]}];
-  int bad = 0;
-  for (const auto& [edge, count] : edges) {
-    const auto reverse = edges.find({edge.second, edge.first});
-    if (count != 1 || reverse == edges.end() || reverse->second != 1) ++bad;
-  }
-  return bad;
 }
 
 // The signed volume (divergence theorem): positive when wound outwards.
@@ -165,7 +152,7 @@ TEST_F(MeshgenTest, WritesFiveFilesOfClosedOutwardShellsOnePerNamedPart) {
       EXPECT_EQ(used.front(), static_cast<int>(vertices));
       EXPECT_EQ(used.back(), static_cast<int>(vertices + used.size() - 1));
       vertices += used.size();
-      EXPECT_EQ(open_or_misoriented_edges(part), 0);
+      EXPECT_EQ(testing::open_or_misoriented_edges(part.triangles), 0);
       EXPECT_GT(signed_volume_m3(obj, part), 0.0);
     }
     EXPECT_EQ(vertices, obj.vertices_m.size());
