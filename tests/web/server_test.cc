@@ -1218,6 +1218,29 @@ TEST(Server, ReplayModeServesTheRecordedRunAndRefusesCommands) {
   EXPECT_EQ(http.Post("/api/commands/pause", "{}", "application/json")->status, 400);
 }
 
+// A served file that cannot be read when it is asked for (here the replay's
+// time series, removed after the start) is not found, with the reason and no
+// path; it used to be an empty 200.
+TEST(Server, AServedFileGoneSinceTheStartIsNotFoundWithoutItsPath) {
+  const std::filesystem::path dir = std::filesystem::path(SEABED_BINARY_ROOT) / "tests/web/replay_gone_fixture";
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream(dir / "timeseries.csv") << "t_s,q1_rad\n0,0\n";
+    std::ofstream(dir / "metrics.json") << R"({"scenario": "pick", "controller": "basic", "sim_time_s": 6})";
+  }
+  web::ServeOptions o = loopback_options();
+  o.replay_dir = dir;
+  LiveServer live(o);
+  std::filesystem::remove(dir / "timeseries.csv");
+  auto http = live.http();
+  auto csv = http.Get("/api/replay/timeseries.csv");
+  ASSERT_TRUE(csv);
+  EXPECT_EQ(csv->status, 404);
+  EXPECT_EQ(Json::parse(csv->body)["error"], "cannot read the file: no such file");
+  EXPECT_EQ(csv->body.find(dir.filename().string()), std::string::npos) << csv->body;
+  EXPECT_EQ(http.Get("/api/replay/metrics.json")->status, 200);
+}
+
 // A replay draws the scene of the scenario its metrics.json names: the
 // objects, the path and the contact levels of that file, read here by the
 // loader itself; an unknown name gives none of them, and says so.
