@@ -1190,16 +1190,20 @@ TEST(Server, ServesStaticFilesWithTheirTypesAndNothingOutsideItsFolders) {
   }
 }
 
-TEST(Server, ReplayModeServesTheRecordedRunAndRefusesCommands) {
-  const std::filesystem::path dir = std::filesystem::path(SEABED_BINARY_ROOT) / "tests/web/replay_fixture";
+// The options that replay BUILD/tests/web/FOLDER, written afresh: a two-row
+// time series and the metrics of a basic pick.
+web::ServeOptions pick_replay_options(const std::string& folder) {
+  const std::filesystem::path dir = std::filesystem::path(SEABED_BINARY_ROOT) / "tests/web" / folder;
   std::filesystem::create_directories(dir);
-  {
-    std::ofstream(dir / "timeseries.csv") << "t_s,q1_rad\n0,0\n";
-    std::ofstream(dir / "metrics.json") << R"({"scenario": "pick", "controller": "basic", "sim_time_s": 6})";
-  }
+  std::ofstream(dir / "timeseries.csv") << "t_s,q1_rad\n0,0\n";
+  std::ofstream(dir / "metrics.json") << R"({"scenario": "pick", "controller": "basic", "sim_time_s": 6})";
   web::ServeOptions o = loopback_options();
   o.replay_dir = dir;
-  LiveServer live(o);
+  return o;
+}
+
+TEST(Server, ReplayModeServesTheRecordedRunAndRefusesCommands) {
+  LiveServer live(pick_replay_options("replay_fixture"));
   Json hello;
   auto client = connect(live, &hello);
   ASSERT_TRUE(client);
@@ -1222,15 +1226,9 @@ TEST(Server, ReplayModeServesTheRecordedRunAndRefusesCommands) {
 // time series, removed after the start) is not found, with the reason and no
 // path; it used to be an empty 200.
 TEST(Server, AServedFileGoneSinceTheStartIsNotFoundWithoutItsPath) {
-  const std::filesystem::path dir = std::filesystem::path(SEABED_BINARY_ROOT) / "tests/web/replay_gone_fixture";
-  std::filesystem::create_directories(dir);
-  {
-    std::ofstream(dir / "timeseries.csv") << "t_s,q1_rad\n0,0\n";
-    std::ofstream(dir / "metrics.json") << R"({"scenario": "pick", "controller": "basic", "sim_time_s": 6})";
-  }
-  web::ServeOptions o = loopback_options();
-  o.replay_dir = dir;
+  const web::ServeOptions o = pick_replay_options("replay_gone_fixture");
   LiveServer live(o);
+  const std::filesystem::path dir = o.replay_dir;
   std::filesystem::remove(dir / "timeseries.csv");
   auto http = live.http();
   auto csv = http.Get("/api/replay/timeseries.csv");
