@@ -17,6 +17,10 @@
 #include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
+#include <LinearMath/btAabbUtil2.h>
+
+#include <algorithm>
+#include <cmath>
 #include <map>
 
 #include "description/check.h"
@@ -56,6 +60,17 @@ void apply_material(btCollisionObject* object, const ContactMaterial& material) 
     object->setContactStiffnessAndDamping(material.stiffness_N_per_m, material.damping_Ns_per_m);
 }
 
+// Records whether a closest-point query found a pair nearer than the margin.
+struct NearerThan : btCollisionWorld::ContactResultCallback {
+  explicit NearerThan(double margin_m) { m_closestDistanceThreshold = margin_m; }
+  bool found = false;
+  btScalar addSingleResult(btManifoldPoint& point, const btCollisionObjectWrapper*, int, int,
+                           const btCollisionObjectWrapper*, int, int) override {
+    if (point.getDistance() < m_closestDistanceThreshold) found = true;
+    return 0;
+  }
+};
+
 }  // namespace
 
 // Bullet's default pools hold 4096 manifolds and 4096 collision algorithms,
@@ -85,6 +100,7 @@ struct World::Impl {
   std::vector<Eigen::Vector3d> com_in_link;  // per link: COM in its URDF frame
   btAlignedObjectArray<btQuaternion> scratch_q;
   btAlignedObjectArray<btVector3> scratch_m;
+  std::vector<btCollisionObject*> near_candidates;  // scratch of any_pair_within
 
   // Bullet's frame of link i (at its COM, with the link's axes), from the
   // current joint positions.
@@ -349,6 +365,86 @@ void World::step(double dt_s) {
       if (contacts_.size() < contacts_.capacity()) contacts_.push_back(c);
     }
   }
+}
+
+bool World::any_pair_within(double margin_m) {
+  std::vector<btCollisionObject*>& objects = impl_->near_candidates;
+  objects.clear();
+  for (const auto& collider : impl_->colliders)
+    if (collider) objects.push_back(collider.get());
+  for (const auto& body : impl_->rigid) objects.push_back(body.get());
+  const btVector3 grow(margin_m, margin_m, margin_m);
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    btCollisionObject* a = objects[i];
+    const btBroadphaseProxy* pa = a->getBroadphaseHandle();
+    btVector3 a_min, a_max;
+    a->getCollisionShape()->getAabb(a->getWorldTransform(), a_min, a_max);
+    a_min -= grow;
+    a_max += grow;
+    for (std::size_t j = i + 1; j < objects.size(); ++j) {
+      btCollisionObject* b = objects[j];
+      const btBroadphaseProxy* pb = b->getBroadphaseHandle();
+      if ((pa->m_collisionFilterGroup & pb->m_collisionFilterMask) == 0 ||
+          (pb->m_collisionFilterGroup & pa->m_collisionFilterMask) == 0)
+        continue;
+      if (a->isStaticOrKinematicObject() && b->isStaticOrKinematicObject()) continue;
+      if (!impl_->dispatcher.needsCollision(a, b)) continue;
+      btVector3 b_min, b_max;
+      b->getCollisionShape()->getAabb(b->getWorldTransform(), b_min, b_max);
+      if (!TestAabbAgainstAabb2(a_min, a_max, b_min, b_max)) continue;
+      NearerThan nearer(margin_m);
+      impl_->world.contactPairTest(a, b, nearer);
+      if (nearer.found) return true;
+    }
+  }
+  return false;
+}
+
+double World::arm_point_speed_bound() const {
+  const btMultiBody& arm = *impl_->arm;
+  // Bounding spheres (world centre, radius) of the bodies the arm moves, by link.
+  const auto sphere = [](const btCollisionObject& object, btVector3* centre, btScalar* radius) {
+    btVector3 local;
+    object.getCollisionShape()->getBoundingSphere(local, *radius);
+    *centre = object.getWorldTransform() * local;
+  };
+  double bound = 0.0;
+  for (int i = 0; i < dof(); ++i) {
+    const double speed = std::abs(arm.getJointVel(i));
+    if (speed == 0.0) continue;
+    const btVector3 axis_point = bt(link_pose(i).translation());
+    double reach = 0.0;
+    for (int j = i; j < dof(); ++j) {
+      const btMultiBodyLinkCollider* collider = impl_->colliders[1 + j].get();
+      if (collider == nullptr) continue;
+      btVector3 centre;
+      btScalar radius;
+      sphere(*collider, &centre, &radius);
+      reach = std::max(reach, static_cast<double>((centre - axis_point).length() + radius));
+    }
+    for (const auto& [body, constraint] : impl_->grasps) {
+      btVector3 centre;
+      btScalar radius;
+      sphere(*impl_->rigid[body - 1 - dof()], &centre, &radius);
+      reach = std::max(reach, static_cast<double>((centre - axis_point).length() + radius));
+    }
+    bound += speed * reach;
+  }
+  return bound;
+}
+
+double World::obstacle_point_speed_bound() const {
+  double bound = 0.0;
+  for (const auto& body : impl_->rigid) {
+    if (body->getInvMass() == 0.0) continue;
+    btVector3 centre;
+    btScalar radius;
+    body->getCollisionShape()->getBoundingSphere(centre, radius);
+    bound = std::max(bound, static_cast<double>(body->getLinearVelocity().length() +
+                                                body->getAngularVelocity().length() *
+                                                    (centre.length() + radius)));
+  }
+  return bound;
 }
 
 bool World::grasp(BodyId body) {

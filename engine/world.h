@@ -112,6 +112,24 @@ class World {
   void step(double dt_s);
   const std::vector<ContactPoint>& contacts() const { return contacts_; }
 
+  // Whether some pair of bodies that can collide is nearer than margin_m now
+  // (touching or overlapping included): the pairs Bullet's own filters would
+  // collide (broadphase group and mask, the dispatcher's needsCollision: no
+  // link against its own arm, no grasped body against the hand, no fixed body
+  // against a fixed one) whose bounding boxes grown by the margin overlap, then
+  // Bullet's closest-point query (btCollisionWorld::contactPairTest with
+  // margin_m as its distance threshold). The adaptive substeps' test
+  // (PlantConfig::adaptive_substeps). No allocation after the first call.
+  bool any_pair_within(double margin_m);
+  // An upper bound on the speed of any material point of the arm (grasped
+  // bodies included) from the joint velocities now [m/s]: sum over the joints
+  // of |q_dot_i| times the distance from joint i's axis point to the farthest
+  // point of the bodies it moves (their bounding spheres).
+  double arm_point_speed_bound() const;
+  // The same for the dynamic obstacles: the largest |v| + |omega| r over them,
+  // r their bounding sphere's radius [m/s]; 0 with none.
+  double obstacle_point_speed_bound() const;
+
   // Grasp: fixes a dynamic body to the last link where it is now. Returns false
   // when the body is not dynamic or already grasped.
   bool grasp(BodyId body);

@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
+#include <cstdio>
 #include <fstream>
 
 #include "control/robot_model.h"
@@ -127,6 +130,82 @@ TEST_F(WorldTest, BulletArmMatchesTheKdlModelsKinematicsAndGravity) {
     model.gravity(q, &g_model);
     EXPECT_LT((g_world - g_model).cwiseAbs().maxCoeff(), 1e-10 * (1.0 + g_model.norm()));
   }
+}
+
+// The adaptive substeps' nearness test: a free ball at known gaps above the
+// table (sphere on box), the arm's tool point inside a fixed ball (arm link on
+// an obstacle), and two fixed bodies touching, which never count (Bullet does
+// not collide them either).
+TEST_F(WorldTest, AnyPairWithinTheMarginIsFoundAtTheDistanceBulletsClosestPointsGive) {
+  World world(robot_, config_);
+  world.add_obstacle(table_spec());  // top at z = 0.2 m, far below the arm at q = 0
+  ObstacleSpec ball;
+  ball.name = "ball";
+  ball.shape = ObstacleSpec::Shape::kSphere;
+  ball.radius_m = 0.03;
+  ball.mass_kg = 0.5;
+  ball.pose.translation() = Eigen::Vector3d(0.8, 0.4, 0.2 + 0.03 + 0.005);  // 5 mm above the top
+  world.add_obstacle(ball);
+  EXPECT_TRUE(world.any_pair_within(0.01));
+  EXPECT_TRUE(world.any_pair_within(0.0051));
+  EXPECT_FALSE(world.any_pair_within(0.0049));
+  EXPECT_FALSE(world.any_pair_within(0.003));
+  for (int k = 0; k < 4000; ++k) world.step(2.5e-4);  // falls 5 mm and comes to rest on the top in 1 s
+  ASSERT_FALSE(world.contacts().empty());
+  EXPECT_TRUE(world.any_pair_within(1e-4));
+
+  World arm_world(robot_, config_);
+  EXPECT_FALSE(arm_world.any_pair_within(0.05)) << "the arm alone: its links never collide with each other";
+  ObstacleSpec marker;
+  marker.name = "marker";
+  marker.shape = ObstacleSpec::Shape::kSphere;
+  marker.radius_m = 0.01;
+  marker.pose.translation() = arm_world.tool_pose().translation() + Eigen::Vector3d(0.3, 0.0, 0.0);
+  arm_world.add_obstacle(marker);
+  EXPECT_FALSE(arm_world.any_pair_within(0.05));
+  ObstacleSpec at_tool = marker;
+  at_tool.name = "at_tool";
+  at_tool.pose.translation() = arm_world.tool_pose().translation();
+  arm_world.add_obstacle(at_tool);
+  EXPECT_TRUE(arm_world.any_pair_within(1e-4)) << "a fixed ball around the tool point touches the gripper";
+
+  World fixed_world(robot_, config_);
+  ObstacleSpec a = table_spec(), b = table_spec();
+  b.name = "second_table";
+  b.pose.translation().z() += 0.05;  // resting on the first, both fixed
+  fixed_world.add_obstacle(a);
+  fixed_world.add_obstacle(b);
+  EXPECT_FALSE(fixed_world.any_pair_within(0.01));
+}
+
+// The speed bound of the adaptive substeps: at or above the speed of the tool
+// and of every link origin, and for the BioRob at its 3 rad/s joint limits
+// (each joint at once) at most the 7.65 m/s PlantConfig::adaptive_margin_m is
+// argued from (the tool itself moves at most 2.5 m/s in these poses).
+TEST_F(WorldTest, ArmPointSpeedBoundIsAtLeastTheSpeedOfTheToolAndOfEveryLinkOrigin) {
+  World world(robot_, config_);
+  double largest = 0.0, tool_fastest = 0.0;
+  for (const auto& values : {std::array{0.0, 0.0, 0.0, 0.0}, std::array{0.3, 0.8, -0.6, 1.1},
+                             std::array{-1.2, -0.4, 1.5, -0.7}, std::array{0.0, 1.2, 0.3, 0.2}}) {
+    const JointVector q = Eigen::Map<const Eigen::Vector4d>(values.data());
+    for (const auto& rates : {std::array{3.0, 3.0, 3.0, 3.0}, std::array{3.0, -3.0, 3.0, -3.0},
+                              std::array{0.0, 0.5, -1.0, 0.0}}) {
+      const JointVector q_dot = Eigen::Map<const Eigen::Vector4d>(rates.data());
+      world.set_arm_state(q, q_dot);
+      const double bound = world.arm_point_speed_bound();
+      const double tool = world.point_velocity(world.link_body(3), world.tool_pose().translation()).norm();
+      EXPECT_GE(bound, tool);
+      tool_fastest = std::max(tool_fastest, tool);
+      for (int i = 0; i < 4; ++i)
+        EXPECT_GE(bound, world.body_linear_velocity(world.link_body(i)).norm());
+      largest = std::max(largest, bound);
+    }
+  }
+  std::printf("largest bound at the 3 rad/s limits: %.2f m/s (the tool: %.2f m/s)\n", largest, tool_fastest);
+  EXPECT_LT(largest, 7.7) << "PlantConfig::adaptive_margin_m's 1 cm is argued from 7.65 m/s";
+  world.set_arm_state(JointVector::Zero(4), JointVector::Zero(4));
+  EXPECT_EQ(world.arm_point_speed_bound(), 0.0);
+  EXPECT_EQ(world.obstacle_point_speed_bound(), 0.0);
 }
 
 TEST_F(WorldTest, DuplicateObstacleNameIsRefused) {
