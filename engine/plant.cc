@@ -19,6 +19,7 @@ Plant::Plant(const RobotDescription& description, const PlantConfig& config, Dri
       drives_(std::move(drives)),
       sensors_(description, config.sensors) {
   SEABED_CHECK(config_.substeps >= 1 && config_.control_period_s > 0.0);
+  SEABED_CHECK(!config_.adaptive_substeps || (config_.free_substeps >= 1 && config_.adaptive_margin_m > 0.0));
   divergence_limits_.resize(description.dof());
   for (int i = 0; i < description.dof(); ++i)
     divergence_limits_(i) = description.joints[i].velocity_limit_rad_per_s * config_.divergence_velocity_margin;
@@ -57,9 +58,12 @@ bool Plant::step(const MotorCommand& command) {
   SEABED_CHECK(command.motor_torque_Nm.size() == n);
   const JointVector& reduction = drives_.params().reduction;
   for (int i = 0; i < n; ++i) tau_m_reflected_(i) = command.motor_torque_Nm(i) * reduction(i);
-  const double dt = config_.control_period_s / config_.substeps;
+  const int substeps = period_substeps();
+  const double dt = config_.control_period_s / substeps;
+  const double full_dt = config_.control_period_s / config_.substeps;
+  const long period_start = physics_steps_;
   std::fill(truth_.peak_normal_force_N.begin(), truth_.peak_normal_force_N.end(), 0.0);
-  for (int s = 0; s < config_.substeps; ++s) {
+  for (int s = 0; s < substeps; ++s) {
     world_.arm_state(&q_, &q_dot_);
     world_.add_joint_torques(drives_.update_springs(q_, q_dot_));
     for (int k = 0; k < push_count_; ++k)
@@ -74,16 +78,41 @@ bool Plant::step(const MotorCommand& command) {
       world_.step(dt);
     }
     track_peak_forces();
-    ++physics_steps_;
-    time_s_ = static_cast<double>(physics_steps_) * dt;
+    if (substeps == config_.substeps) {
+      ++physics_steps_;
+      time_s_ = static_cast<double>(physics_steps_) * dt;
+    } else {
+      time_s_ = static_cast<double>(period_start) * full_dt + static_cast<double>(s + 1) * dt;
+    }
     check_state();
     if (status_.diverged) break;
   }
+  if (substeps != config_.substeps && !status_.diverged) {
+    physics_steps_ = period_start + config_.substeps;
+    time_s_ = static_cast<double>(physics_steps_) * full_dt;
+  }
+  last_period_substeps_ = substeps;
+  ++periods_;
+  if (substeps != config_.substeps) ++free_periods_;
   world_.arm_state(&q_, &q_dot_);
   drives_.update_springs(q_, q_dot_);
   publish();
   if (timed) times_->step_s += std::chrono::duration<double>(Clock::now() - step_start).count();
   return !status_.diverged;
+}
+
+int Plant::period_substeps() {
+  if (!config_.adaptive_substeps || config_.free_substeps >= config_.substeps) return config_.substeps;
+  // No contact can begin within the period: no pair is nearer than the margin
+  // now, and the margin is at least twice what any relative motion of two
+  // bodies covers in the period (the arm's bound, and a free obstacle's both
+  // ways: against the arm and against another free one). The speed grows the
+  // margin instead of forcing the full count, so that a fast swing far from
+  // everything does not switch the step (a state-dependent switch of the step
+  // breaks symplectic Euler's energy bound: docs/performance.md).
+  const double speed = world_.arm_point_speed_bound() + 2.0 * world_.obstacle_point_speed_bound();
+  const double margin = std::max(config_.adaptive_margin_m, 2.0 * speed * config_.control_period_s);
+  return world_.any_pair_within(margin) ? config_.substeps : config_.free_substeps;
 }
 
 void Plant::check_state() {

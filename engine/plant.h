@@ -34,6 +34,21 @@ struct PlantConfig {
   // impact on a phantom is within 5 % of its converged value (4.6 % low on the
   // head), at 4 it is not (8.7 %).
   int substeps = 8;
+  // Adaptive substeps (docs/performance.md, "Adaptive substeps"): a control
+  // period that starts with no pair of bodies that can collide nearer than
+  // the margin (World::any_pair_within) runs free_substeps physics steps (at
+  // most substeps); every other period runs `substeps`. The margin is the
+  // larger of adaptive_margin_m and twice what the fastest point can cover in
+  // the period (World::arm_point_speed_bound, obstacle_point_speed_bound, at
+  // the period's start): a period that starts farther than it from every
+  // contact cannot reach one before it ends, so a contact's first physics
+  // step, and all its steps, run at `substeps`. 1 cm: above the 7.7 mm that
+  // the BioRob's speed bound at its 3 rad/s joint limits (all four at once,
+  // 7.65 m/s) covers in a 1 ms period; the fixed part covers what the speed
+  // at the period's start does not: accelerations within it. Off by default.
+  bool adaptive_substeps = false;
+  int free_substeps = 2;
+  double adaptive_margin_m = 0.01;
   WorldConfig world;
   SensorConfig sensors;
   std::vector<ObstacleSpec> obstacles;
@@ -109,6 +124,12 @@ class Plant {
   const PlantStatus& status() const { return status_; }
   double time_s() const { return time_s_; }
   const PlantConfig& config() const { return config_; }
+  // Physics steps of the last control period (config().substeps, or
+  // free_substeps when adaptive and no contact was near), and the control
+  // periods run so far at free_substeps and in all.
+  int last_period_substeps() const { return last_period_substeps_; }
+  long free_periods() const { return free_periods_; }
+  long periods() const { return periods_; }
   // Per joint: the velocity beyond which the plant diverges [rad/s], the URDF
   // limit times config().divergence_velocity_margin.
   const JointVector& divergence_velocity_limits() const { return divergence_limits_; }
@@ -137,6 +158,7 @@ class Plant {
 
  private:
   void initialise();
+  int period_substeps();
   void check_state();
   void publish();
   void track_peak_forces();
@@ -150,7 +172,11 @@ class Plant {
   GroundTruth truth_;
   PlantStatus status_;
   double time_s_ = 0.0;
-  long physics_steps_ = 0;            // time is steps x dt, not a running sum
+  long physics_steps_ = 0;            // time is steps x dt, not a running sum (in steps of
+                                      // period / substeps, also at free_substeps)
+  int last_period_substeps_ = 0;
+  long free_periods_ = 0;
+  long periods_ = 0;
   JointVector q_, q_dot_, tau_m_reflected_, motor_torque_;
   std::vector<double> summed_force_;  // scratch of track_peak_forces, per body
   struct Push {

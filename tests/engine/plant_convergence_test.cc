@@ -43,23 +43,34 @@ struct Target {
   double k_N_per_m;
 };
 
+// One throw of the gripper onto a target: the peak, and how the adaptive
+// substeps (PlantConfig::adaptive_substeps) went.
+struct Impact {
+  double peak_N = 0.0;
+  long free_periods = 0;         // periods run at free_substeps
+  int first_contact_period = -1;  // the first period with a contact on the target
+  bool contact_at_full_steps = true;  // every period with a contact, and the one before the first, at `substeps`
+};
+
 // Peak summed normal force on the target at `substeps` physics steps per
 // 1 ms period: the braked rotors stepped to hold the arm 0.06 rad lower in the
 // shoulder and the elbow (about 4 cm at the tool), so that the springs throw
-// the gripper from 1 cm above onto the target; 120 periods cover the impact.
-double impact_peak_force_N(const RobotDescription& robot, int substeps, const Target& target) {
+// the gripper from `gap_m` (1 cm) above onto the target; 120 periods cover the impact.
+Impact impact(const RobotDescription& robot, int substeps, const Target& target, bool adaptive = false,
+              double gap_m = 0.01) {
   const JointVector above = (JointVector(4) << 0.0, 0.9, 1.2, 0.9).finished();
   RobotModel model(robot);
   const Eigen::Vector3d tool = model.tool_pose(above).translation();
   PlantConfig config;
   config.substeps = substeps;
+  config.adaptive_substeps = adaptive;
   config.initial_q_rad = above;
   config.drive_mode = DriveMode::kLocked;
   ObstacleSpec o;
   o.name = "target";
   if (target.mass_kg == 0.0) {
     o.box_size_m = Eigen::Vector3d(0.6, 0.8, 0.04);
-    o.pose.translation() = Eigen::Vector3d(0.55, 0.0, tool.z() - 0.01 - 0.02);
+    o.pose.translation() = Eigen::Vector3d(0.55, 0.0, tool.z() - gap_m - 0.02);
   } else {
     // As the scenario loader builds a free phantom: no gravity, the region's
     // spring as the contact's stiffness, undamped, frictionless.
@@ -70,7 +81,7 @@ double impact_peak_force_N(const RobotDescription& robot, int substeps, const Ta
     o.material.friction = 0.0;
     o.material.stiffness_N_per_m = target.k_N_per_m;
     o.material.damping_Ns_per_m = 0.0;
-    o.pose.translation() = tool - Eigen::Vector3d(0.0, 0.0, 0.01 + o.radius_m);
+    o.pose.translation() = tool - Eigen::Vector3d(0.0, 0.0, gap_m + o.radius_m);
   }
   config.obstacles.push_back(o);
   Plant plant(robot, config);
@@ -82,12 +93,28 @@ double impact_peak_force_N(const RobotDescription& robot, int substeps, const Ta
   plant.drives().reset(plant.drives().equilibrium_rotor_positions(below, g));
   const MotorCommand none{JointVector::Zero(4)};
   const BodyId id = plant.world().find_body("target");
-  double peak = 0.0;
+  Impact result;
+  int previous_substeps = substeps;
   for (int k = 0; k < 120; ++k) {
     EXPECT_TRUE(plant.step(none));
-    peak = std::max(peak, plant.truth().peak_normal_force_N[id]);
+    const double force = plant.truth().peak_normal_force_N[id];
+    result.peak_N = std::max(result.peak_N, force);
+    const bool full = plant.last_period_substeps() == substeps;
+    if (force > 0.0) {
+      if (result.first_contact_period < 0) {
+        result.first_contact_period = k;
+        if (previous_substeps != substeps) result.contact_at_full_steps = false;
+      }
+      if (!full) result.contact_at_full_steps = false;
+    }
+    previous_substeps = plant.last_period_substeps();
   }
-  return peak;
+  result.free_periods = plant.free_periods();
+  return result;
+}
+
+double impact_peak_force_N(const RobotDescription& robot, int substeps, const Target& target) {
+  return impact(robot, substeps, target).peak_N;
 }
 
 TEST(PlantConvergence, TheDefaultSubstepsKeepEveryImpactPeakWithinFivePercentAndHalfOfThemDoNot) {
@@ -136,6 +163,52 @@ TEST(PlantConvergence, TheDefaultSubstepsKeepEveryImpactPeakWithinFivePercentAnd
   }
   EXPECT_GE(worst_at_half, kBound) << n_default / 2 << " substeps would keep every peak within "
                                    << 100.0 * kBound << " %: lower the default (engine/plant.h)";
+}
+
+}  // namespace
+}  // namespace seabed
+
+namespace seabed {
+namespace {
+
+// Adaptive substeps (free_substeps at its default) on the same throws, from
+// 1 cm and from 3 cm above (where the first periods are free: farther than
+// the 1 cm margin): each impact's peak is the fixed step's within
+// kSameAsFixed, and within the 5 % of the judge against the 16-substep
+// answer; the impact's first period with a contact and the period before it
+// ran the full substeps, and so did every period with a contact. From 1 cm the
+// peaks are the fixed step's to the bit (free periods come only after the
+// phantom flew off); from 3 cm the free periods of the spring-driven throw
+// change the impact speed a little: -0.30 % (head), -0.26 % (hand), -0.30 %
+// (forearm), +0.64 % (table) at 2 free substeps. kSameAsFixed: 1 %.
+TEST(PlantConvergence, AdaptiveSubstepsLeaveEveryImpactPeakAsTheFixedStepHasIt) {
+  constexpr double kSameAsFixed = 0.01;
+  const RobotDescription robot = load_robot_description(testing::biorob_urdf());
+  const int n = PlantConfig{}.substeps;
+  const std::vector<Target> targets = {
+      {"head", 4.4, 150e3}, {"hand", 0.6, 75e3}, {"forearm", 2.0, 40e3}, {"table", 0.0, 0.0}};
+  long free_periods_from_3_cm = 0;
+  for (const Target& target : targets) {
+    for (const double gap_m : {0.01, 0.03}) {
+      SCOPED_TRACE(target.name + " from " + std::to_string(gap_m) + " m");
+      const Impact fixed = impact(robot, n, target, false, gap_m);
+      const Impact adaptive = impact(robot, n, target, true, gap_m);
+      const Impact fine = impact(robot, 2 * n, target, false, gap_m);
+      ASSERT_GT(fixed.peak_N, 20.0) << "no impact happened: the test would prove nothing";
+      std::printf("%s from %.0f cm: fixed %.3f N, adaptive %.3f N (%+.4f %%), %d substeps %.3f N (adaptive %+.2f %%); "
+                  "%ld free periods, first contact in period %d\n",
+                  target.name.c_str(), 100.0 * gap_m, fixed.peak_N, adaptive.peak_N,
+                  100.0 * (adaptive.peak_N - fixed.peak_N) / fixed.peak_N, 2 * n, fine.peak_N,
+                  100.0 * (adaptive.peak_N - fine.peak_N) / fine.peak_N, adaptive.free_periods,
+                  adaptive.first_contact_period);
+      EXPECT_NEAR(adaptive.peak_N, fixed.peak_N, kSameAsFixed * fixed.peak_N);
+      EXPECT_LT(std::abs(adaptive.peak_N - fine.peak_N), kBound * fine.peak_N);
+      EXPECT_TRUE(adaptive.contact_at_full_steps);
+      EXPECT_EQ(fixed.free_periods, 0);
+      if (gap_m > 0.02) free_periods_from_3_cm += adaptive.free_periods;
+    }
+  }
+  EXPECT_GT(free_periods_from_3_cm, 0) << "no period ran free: the test would prove nothing";
 }
 
 }  // namespace

@@ -138,6 +138,109 @@ TEST_F(PlantTest, EnergyOfLinksRotorsAndSpringsIsConservedWithFreeMotors) {
   EXPECT_LT(run.max_deviation_J, 0.02 * run.max_kinetic_J) << "max kinetic " << run.max_kinetic_J;
 }
 
+// The adaptive substeps' free step (PlantConfig::free_substeps): with nothing
+// to touch, every period runs free_substeps physics steps, however fast the
+// arm swings (the speed grows the margin, it does not switch the step), and
+// the springs' symplectic Euler at that step (1 ms at 1 substep: omega_max dt
+// = 0.16, far inside its stability bound of 2) is stable and conserves the
+// energy: braked rotors with gravity within the energy tests' bounds above;
+// free rotors without gravity (rotor against link through the spring, the
+// stiffer case) within 2 % drift and 5 % excursion of the largest kinetic
+// energy, where the energy error is first order in the step (measured at a
+// fixed 8, 4, 2, 1 substeps: drift 0.33, 0.59, 0.96, 1.30 %, excursion 0.75,
+// 1.46, 2.5, 4.2 %).
+TEST_F(PlantTest, AdaptiveSubstepsRunFreeMotionAtTheFreeCountAndKeepItsEnergy) {
+  RobotDescription unlimited = robot_;
+  for (JointDescription& joint : unlimited.joints) {
+    joint.lower_rad = -100.0;
+    joint.upper_rad = 100.0;
+  }
+  for (const int free_substeps : {1, 2}) {
+    SCOPED_TRACE(free_substeps);
+    DriveParams drives = DriveParams::from(robot_);
+    drives.disable_damping_and_friction();
+    PlantConfig config;
+    config.adaptive_substeps = true;
+    config.free_substeps = free_substeps;
+    config.initial_q_rad = pose(0.3, 0.4, 0.5, 0.3);
+    config.start_in_equilibrium = false;
+    config.drive_mode = DriveMode::kLocked;
+    Plant braked(robot_, config, drives);
+    braked.world().set_arm_state(config.initial_q_rad, pose(0.5, 0.0, 0.0, 0.0));
+    const EnergyRun run = run_conserving(&braked, 10000);
+    EXPECT_EQ(braked.periods(), 10000);
+    EXPECT_EQ(braked.free_periods(), 10000);
+    EXPECT_EQ(braked.last_period_substeps(), free_substeps);
+    EXPECT_DOUBLE_EQ(braked.time_s(), 10.0);
+    ASSERT_GT(run.max_kinetic_J, 0.05);
+    EXPECT_LT(run.drift_J, 0.005 * run.max_kinetic_J) << "max kinetic " << run.max_kinetic_J;
+    EXPECT_LT(run.max_deviation_J, 0.02 * run.max_kinetic_J) << "max kinetic " << run.max_kinetic_J;
+
+    DriveParams free_drives = DriveParams::from(unlimited);
+    free_drives.disable_damping_and_friction();
+    PlantConfig free_config;
+    free_config.adaptive_substeps = true;
+    free_config.free_substeps = free_substeps;
+    free_config.world.gravity_m_per_s2.setZero();
+    free_config.initial_q_rad = pose(0.3, 0.4, 0.5, 0.3);
+    Plant free_rotors(unlimited, free_config, free_drives);
+    free_rotors.drives().reset(free_rotors.drives().state().phi_rad + pose(0.2, -0.2, 0.2, -0.2));
+    const EnergyRun swing = run_conserving(&free_rotors, 10000);
+    EXPECT_EQ(free_rotors.free_periods(), 10000);
+    ASSERT_GT(swing.max_kinetic_J, 0.05);
+    EXPECT_LT(swing.drift_J, 0.02 * swing.max_kinetic_J) << "max kinetic " << swing.max_kinetic_J;
+    EXPECT_LT(swing.max_deviation_J, 0.05 * swing.max_kinetic_J) << "max kinetic " << swing.max_kinetic_J;
+  }
+}
+
+// The margin grows with the speed: a fixed ball 1-2 cm from the gripper is
+// beyond the 1 cm margin of an arm at rest (a free period), within the margin
+// of an arm whose points may cover more than 1 cm in a period (full substeps).
+TEST_F(PlantTest, AdaptiveSubstepsRunTheFullCountWhenTheArmCouldReachAnObstacleWithinThePeriod) {
+  PlantConfig config;
+  config.adaptive_substeps = true;
+  config.initial_q_rad = pose(0.0, 0.9, 1.2, 0.9);
+  config.drive_mode = DriveMode::kLocked;
+  const Eigen::Vector3d tool = model_.tool_pose(config.initial_q_rad).translation();
+  // The ball moved up towards the gripper from below in millimetre steps
+  // until it is within 2 cm (Bullet's closest points), beyond 1 cm.
+  ObstacleSpec ball;
+  ball.name = "ball";
+  ball.shape = ObstacleSpec::Shape::kSphere;
+  ball.radius_m = 0.02;
+  double gap = 0.1;
+  for (; gap > 0.0; gap -= 0.001) {
+    World world(robot_, config.world);
+    world.set_arm_state(config.initial_q_rad, JointVector::Zero(4));
+    ball.pose.translation() = tool - Eigen::Vector3d(0.0, 0.0, gap + ball.radius_m);
+    world.add_obstacle(ball);
+    if (world.any_pair_within(0.02)) break;
+  }
+  ASSERT_GT(gap, 0.0);
+  config.obstacles.push_back(ball);
+  Plant plant(robot_, config);
+  ASSERT_FALSE(plant.world().any_pair_within(0.01));
+  ASSERT_TRUE(plant.step(kNoTorque));
+  EXPECT_EQ(plant.last_period_substeps(), config.free_substeps) << "at rest, 1-2 cm away";
+  // 12 rad/s in the shoulder and elbow: the bound is above 10 m/s, 2 cm in two periods.
+  plant.world().set_arm_state(plant.truth().q_rad, pose(0.0, 12.0, 12.0, 0.0));
+  ASSERT_GT(plant.world().arm_point_speed_bound(), 10.0);
+  ASSERT_TRUE(plant.step(kNoTorque));
+  EXPECT_EQ(plant.last_period_substeps(), config.substeps) << "fast, 1-2 cm away";
+  EXPECT_EQ(plant.free_periods(), 1);
+}
+
+// Off (the default), every period runs the configured substeps.
+TEST_F(PlantTest, WithoutAdaptiveSubstepsEveryPeriodRunsTheConfiguredCount) {
+  PlantConfig config;
+  config.initial_q_rad = pose(0.3, 0.4, 0.5, 0.3);
+  Plant plant(robot_, config);
+  for (int k = 0; k < 50; ++k) ASSERT_TRUE(plant.step(kNoTorque));
+  EXPECT_EQ(plant.periods(), 50);
+  EXPECT_EQ(plant.free_periods(), 0);
+  EXPECT_EQ(plant.last_period_substeps(), config.substeps);
+}
+
 TEST_F(PlantTest, ArmPressingOnTheTableFeelsTheForceItsJointTorquesImply) {
   // Rotors braked where they would hold the tool 2 cm below the table top: the
   // arm presses on the table. At rest, J_c^T F = g(q) - tau_joint: the force
