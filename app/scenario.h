@@ -92,6 +92,11 @@ struct Scenario {
   // below which it stops early (WorldConfig; 0: never early).
   int solver_iterations = WorldConfig{}.solver_iterations;
   double solver_residual_threshold_N2s2 = WorldConfig{}.solver_residual_threshold_N2s2;
+  // Adaptive substeps (PlantConfig): free_substeps in control periods that
+  // start with no contact within adaptive_margin_m.
+  bool adaptive_substeps = PlantConfig{}.adaptive_substeps;
+  int free_substeps = PlantConfig{}.free_substeps;
+  double adaptive_margin_m = PlantConfig{}.adaptive_margin_m;
   // Scales the robot's pulley springs (k1, k2, so k_e) in the plant and in the
   // controller's model alike: another robot, not a model error.
   double spring_stiffness_scale = 1.0;

@@ -685,6 +685,11 @@ Scenario convert(const Context& context, const Json& document) {
   // 0: no early exit; else a stated floor far above rounding of the impulses.
   s.solver_residual_threshold_N2s2 = physics["solver_residual_threshold_N2s2"].number_or(
       s.solver_residual_threshold_N2s2, zero_or(1e-20, 1.0, "a squared impulse", "(N s)^2"));
+  s.adaptive_substeps = physics["adaptive_substeps"].boolean_or(s.adaptive_substeps);
+  s.free_substeps =
+      static_cast<int>(physics["free_substeps"].integer_or(s.free_substeps, 1, 64, "an integer in [1, 64]"));
+  s.adaptive_margin_m =
+      physics["adaptive_margin_m"].number_or(s.adaptive_margin_m, closed(1e-4, 1.0, "a distance", "m"));
   // A run shorter than one period runs none and would report on nothing.
   if (s.duration_s < s.control_period_s)
     root["duration_s"].fail("expected a run of at least one control period (" + format_number(s.control_period_s) +

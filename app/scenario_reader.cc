@@ -18,7 +18,8 @@ constexpr const char* kFormat = R"({
   "name": "string", "description": "string", "robot": "string", "duration_s": "number",
   "physics": {"control_period_s": "number", "substeps": "integer", "gravity_m_per_s2": "vector3",
               "spring_stiffness_scale": "number", "solver_iterations": "integer",
-              "solver_residual_threshold_N2s2": "number"},
+              "solver_residual_threshold_N2s2": "number", "adaptive_substeps": "boolean",
+              "free_substeps": "integer", "adaptive_margin_m": "number"},
   "world": {
     "obstacles": [{
       "name": "string", "shape": "string", "size_m": "vector3", "radius_m": "number",

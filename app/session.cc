@@ -49,6 +49,9 @@ Session::Session(const Scenario& scenario)
   PlantConfig plant_config;
   plant_config.control_period_s = scenario_.control_period_s;
   plant_config.substeps = scenario_.substeps;
+  plant_config.adaptive_substeps = scenario_.adaptive_substeps;
+  plant_config.free_substeps = scenario_.free_substeps;
+  plant_config.adaptive_margin_m = scenario_.adaptive_margin_m;
   plant_config.world.gravity_m_per_s2 = scenario_.gravity_m_per_s2;
   plant_config.world.solver_iterations = scenario_.solver_iterations;
   plant_config.world.solver_residual_threshold_N2s2 = scenario_.solver_residual_threshold_N2s2;

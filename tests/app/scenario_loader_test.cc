@@ -89,6 +89,9 @@ TEST(ScenarioLoader, ConvertsEverySectionOfTheFullFixture) {
   EXPECT_EQ(s.spring_stiffness_scale, 2.0);
   EXPECT_EQ(s.solver_iterations, 40);
   EXPECT_EQ(s.solver_residual_threshold_N2s2, 1e-12);
+  EXPECT_TRUE(s.adaptive_substeps);
+  EXPECT_EQ(s.free_substeps, 1);
+  EXPECT_EQ(s.adaptive_margin_m, 0.02);
 
   ASSERT_EQ(s.obstacles.size(), 6u);  // 4 obstacles, then the 2 phantoms
   const ObstacleSpec& table = s.obstacles[0];
@@ -300,6 +303,9 @@ TEST(ScenarioLoader, GivesEveryAbsentKeyItsStructDefault) {
   EXPECT_EQ(s.gravity_m_per_s2, d.gravity_m_per_s2);
   EXPECT_EQ(s.solver_iterations, 50);
   EXPECT_EQ(s.solver_residual_threshold_N2s2, 0.0);
+  EXPECT_EQ(s.adaptive_substeps, PlantConfig{}.adaptive_substeps);
+  EXPECT_EQ(s.free_substeps, PlantConfig{}.free_substeps);
+  EXPECT_EQ(s.adaptive_margin_m, PlantConfig{}.adaptive_margin_m);
   EXPECT_TRUE(s.obstacles.empty());
   EXPECT_TRUE(s.grasps.empty());
   ASSERT_EQ(s.trajectory.waypoints.size(), 1u);
