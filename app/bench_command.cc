@@ -40,11 +40,14 @@ struct LoopRun {
   double setup_s = 0.0, loop_s = 0.0, metrics_s = 0.0, output_s = 0.0;
   StepTimes times;
   int periods = 0;
+  long free_periods = 0;  // at free_substeps (physics.adaptive_substeps)
 };
 
-LoopRun time_loop(const Scenario& scenario, std::vector<JointVector>* torques) {
+// `substeps` gets each period's physics steps (they vary with adaptive substeps).
+LoopRun time_loop(const Scenario& scenario, std::vector<JointVector>* torques, std::vector<int>* substeps) {
   LoopRun run;
   torques->clear();
+  substeps->clear();
   torques->reserve(static_cast<std::size_t>(scenario.duration_s / scenario.control_period_s) + 2);
   Clock::time_point start = Clock::now();
   Session session(scenario);
@@ -54,10 +57,12 @@ LoopRun time_loop(const Scenario& scenario, std::vector<JointVector>* torques) {
   while (!session.over()) {
     session.step();
     torques->push_back(session.plant().truth().tau_joint_Nm);
+    substeps->push_back(session.plant().last_period_substeps());
   }
   run.loop_s = seconds_since(start);
   session.set_times(nullptr);
   run.periods = static_cast<int>(torques->size());
+  run.free_periods = session.plant().free_periods();
   start = Clock::now();
   const Metrics& metrics = session.finish();
   run.metrics_s = seconds_since(start);
@@ -77,15 +82,16 @@ LoopRun time_loop(const Scenario& scenario, std::vector<JointVector>* torques) {
 }
 
 // Bullet alone on a fresh copy of the same world, each period's torques held
-// over its substeps.
-double time_bare(const Scenario& scenario, const std::vector<JointVector>& torques) {
+// over as many substeps as the loop ran in that period.
+double time_bare(const Scenario& scenario, const std::vector<JointVector>& torques,
+                 const std::vector<int>& substeps) {
   Session session(scenario);
   World& world = session.plant().world();
-  const int substeps = session.plant().config().substeps;
-  const double dt = session.plant().config().control_period_s / substeps;
   const Clock::time_point start = Clock::now();
-  for (const JointVector& tau : torques) {
-    for (int s = 0; s < substeps; ++s) {
+  for (std::size_t k = 0; k < torques.size(); ++k) {
+    const JointVector& tau = torques[k];
+    const double dt = session.plant().config().control_period_s / substeps[k];
+    for (int s = 0; s < substeps[k]; ++s) {
       world.add_joint_torques(tau);
       world.step(dt);
     }
@@ -120,6 +126,8 @@ nlohmann::json BenchFigures::to_json() const {
   return {{"scenario", scenario},
           {"periods", periods},
           {"substeps", substeps},
+          {"adaptive_substeps", adaptive_substeps},
+          {"free_periods", free_periods},
           {"control_period_s", control_period_s},
           {"loop_us_per_period", loop_us_per_period},
           {"parts_us_per_period",
@@ -151,6 +159,8 @@ nlohmann::json BenchFigures::to_json() const {
 std::string BenchFigures::to_text() const {
   std::string t = printf_string("seabed bench: %s, %d control periods of %.3g ms, %d substeps, %u hardware threads\n",
                                 scenario.c_str(), periods, control_period_s * 1e3, substeps, hardware_threads);
+  if (adaptive_substeps)
+    t += printf_string("  adaptive substeps: %ld of the %d periods at the free count\n", free_periods, periods);
   t += printf_string("  %-34s %10.1f us\n", "full loop per period", loop_us_per_period);
   const std::pair<const char*, double> parts[] = {{"Bullet (World::step)", bullet_us_per_period},
                                                   {"drives, sensors, checks", drives_us_per_period},
@@ -198,11 +208,14 @@ BenchFigures measure_bench(const BenchOptions& options) {
   std::vector<LoopRun> runs;
   std::vector<double> bare_s;
   std::vector<JointVector> torques;
+  std::vector<int> substeps;
   for (int r = 0; r < options.repeats; ++r) {
-    runs.push_back(time_loop(scenario, &torques));
-    bare_s.push_back(time_bare(scenario, torques));
+    runs.push_back(time_loop(scenario, &torques, &substeps));
+    bare_s.push_back(time_bare(scenario, torques, substeps));
   }
   f.periods = runs.front().periods;
+  f.adaptive_substeps = scenario.adaptive_substeps;
+  f.free_periods = runs.front().free_periods;
   if (f.periods == 0) throw InputError(file.string(), "/duration_s", "expected at least one control period");
   // The repeat of median loop time, all its parts from that one run.
   std::sort(runs.begin(), runs.end(), [](const LoopRun& a, const LoopRun& b) { return a.loop_s < b.loop_s; });

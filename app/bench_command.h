@@ -12,7 +12,7 @@
 //                       same run (target >= 0.8); plant_share likewise for
 //                       the whole Plant::step;
 //   bare_us_per_period  Bullet alone stepping a fresh copy of the world with
-//                       the same substeps, replaying the joint torques the
+//                       the same substeps per period, replaying the joint torques the
 //                       loop's plant produced open-loop: it follows another
 //                       trajectory and contact state, so bare_over_loop is
 //                       only a comparison, not the efficiency;
@@ -50,6 +50,8 @@ struct BenchFigures {
   std::string scenario;
   int periods = 0;                       // control periods per run
   int substeps = 0;
+  bool adaptive_substeps = false;         // physics.adaptive_substeps
+  long free_periods = 0;                  // periods run at free_substeps (first repeat)
   double control_period_s = 0.0;
   double loop_us_per_period = 0.0;
   // The loop's parts, from timers in the same run (they add up to the loop).

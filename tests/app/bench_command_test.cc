@@ -31,6 +31,8 @@ TEST(BenchCommand, ReportsConsistentFiguresAsJson) {
   EXPECT_EQ(f.at("scenario"), "table_contact");
   EXPECT_EQ(f.at("periods"), 200);
   EXPECT_EQ(f.at("substeps"), 8);
+  EXPECT_EQ(f.at("adaptive_substeps"), false);
+  EXPECT_EQ(f.at("free_periods"), 0);
   const double bare = f.at("bare_us_per_period"), loop = f.at("loop_us_per_period");
   EXPECT_GT(bare, 0.0);
   EXPECT_GT(loop, 0.0);
@@ -75,6 +77,21 @@ TEST(BenchCommand, RefusesABadOverrideNamingTheField) {
   EXPECT_EQ(result.exit_code, 2);
   EXPECT_NE(result.err.find("/duration_s"), std::string::npos) << result.err;
   EXPECT_NE(result.err.find("--set duration_s=-1"), std::string::npos) << result.err;
+}
+
+// With adaptive substeps, pick's first 0.3 s (the arm in free motion, 15 cm
+// above the table and more) all run at the free count, and the figure says so.
+TEST(BenchCommand, CountsThePeriodsAtTheFreeSubstepsWithAdaptiveSubsteps) {
+  const fs::path pick = fs::path(SEABED_SOURCE_ROOT) / "assets/scenarios/pick.json";
+  const testing::CliResult result =
+      run_bench({"--json", "--repeats", "1", "--sweep-runs", "0", "--scenario", pick.string(), "--set",
+                 "duration_s=0.3", "--set", "physics.adaptive_substeps=true"},
+                "adaptive");
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  const nlohmann::json f = nlohmann::json::parse(result.out);
+  EXPECT_EQ(f.at("adaptive_substeps"), true);
+  EXPECT_EQ(f.at("periods"), 300);
+  EXPECT_EQ(f.at("free_periods"), 300);
 }
 
 }  // namespace
