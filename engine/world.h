@@ -119,7 +119,8 @@ class World {
   // against a fixed one) whose bounding boxes grown by the margin overlap, then
   // Bullet's closest-point query (btCollisionWorld::contactPairTest with
   // margin_m as its distance threshold). The adaptive substeps' test
-  // (PlantConfig::adaptive_substeps). No allocation after the first call.
+  // (PlantConfig::adaptive_substeps). The list of candidates is reused; the
+  // query's collision algorithm and manifold come from Bullet's pools.
   bool any_pair_within(double margin_m);
   // An upper bound on the speed of any material point of the arm (grasped
   // bodies included) from the joint velocities now [m/s]: sum over the joints
