@@ -70,7 +70,7 @@ WsRequest classify_ws_message(const std::string& text) {
   try {
     m = parse_json_input<Json>(text, /*comments=*/false);
   } catch (const JsonInputError& e) {
-    r.body = refuse("", "malformed JSON (" + e.message() + "): expected one JSON object with a \"type\"");
+    r.body = refuse("", "malformed JSON (" + bound_echoes(e.message()) + "): expected one JSON object with a \"type\"");
     return r;
   }
   if (!m.is_object()) {
@@ -125,7 +125,7 @@ std::variant<Refusal, Json> parse_request_body(const std::string& body) {
   try {
     parsed = parse_json_input<Json>(body, /*comments=*/false);
   } catch (const JsonInputError& e) {
-    return refuse("", "malformed JSON body (" + e.message() + "): expected a JSON object");
+    return refuse("", "malformed JSON body (" + bound_echoes(e.message()) + "): expected a JSON object");
   }
   if (!parsed.is_object()) return refuse("", "expected a JSON object as the body, got " + echo_value(parsed));
   return parsed;

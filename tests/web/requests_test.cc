@@ -95,6 +95,20 @@ TEST(Requests, MalformedJsonIsRefusedAsAWhole) {
   EXPECT_NE(why.message.find("expected one JSON object with a \"type\""), std::string::npos);
 }
 
+// Found by fuzz_requests in a 10-minute run: the JSON parser's message
+// repeats what it last read, here a 2 KB unterminated string, which the
+// refusal then carried whole. The parser's text is bounded like any echo.
+TEST(Requests, MalformedJsonRepeatsABoundedPartOfWhatTheParserLastRead) {
+  const std::string text = "\"" + std::string(2027, 'O');
+  const Refusal ws = holds<Refusal>(classify_ws_message(text).body);
+  EXPECT_EQ(ws.message.rfind("malformed JSON (", 0), 0u) << ws.message;
+  EXPECT_LT(ws.message.size(), 300u) << ws.message;
+  EXPECT_NE(ws.message.find("OOOO..."), std::string::npos) << ws.message;
+  const Refusal body = holds<Refusal>(parse_request_body(text));
+  EXPECT_EQ(body.message.rfind("malformed JSON body (", 0), 0u) << body.message;
+  EXPECT_LT(body.message.size(), 300u) << body.message;
+}
+
 TEST(Requests, NotAnObjectIsRefusedWithTheValueRepeated) {
   const Refusal why = ws_refused("[1, 2]");
   EXPECT_EQ(why.field, "");
