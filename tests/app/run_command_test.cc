@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "app/scenario_reader.h"
 #include "tests/app/cli_runner.h"
 #include "tests/support/test_folder.h"
 
@@ -39,16 +40,8 @@ constexpr int kVerdictRules = 4;
 
 std::string read(const fs::path& path) { return testing::read_file(path); }
 
-std::vector<std::string> split(const std::string& text, char separator) {
-  std::vector<std::string> parts(1);
-  for (const char c : text) {
-    if (c == separator)
-      parts.emplace_back();
-    else
-      parts.back() += c;
-  }
-  return parts;
-}
+// The CSV cells and lines are split as the loader splits a --set path.
+using scenario_reader::split;
 
 std::vector<std::string> lines(const std::string& text) {
   std::vector<std::string> out = split(text, '\n');
