@@ -1,4 +1,5 @@
 #include "support/allocation_counter.h"
+#include "support/sanitizers.h"
 
 #include <atomic>
 #include <cstddef>
@@ -7,18 +8,9 @@
 // allocates with malloc, not operator new, so replacing operator new would miss
 // it). The interposers forward to glibc's own allocator, so the heap stays one.
 // Sanitizers interpose malloc themselves: there the allocation test is skipped.
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define SEABED_COUNT_ALLOCATIONS 0
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || \
-    __has_feature(memory_sanitizer)
-#define SEABED_COUNT_ALLOCATIONS 0
-#endif
-#endif
-#if !defined(SEABED_COUNT_ALLOCATIONS) && defined(__GLIBC__)
+#if !SEABED_UNDER_MALLOC_SANITIZER && defined(__GLIBC__)
 #define SEABED_COUNT_ALLOCATIONS 1
-#endif
-#if !defined(SEABED_COUNT_ALLOCATIONS)
+#else
 #define SEABED_COUNT_ALLOCATIONS 0
 #endif
 
