@@ -1,7 +1,9 @@
 #include "app/recorder.h"
 
 #include <charconv>
+#include <exception>
 #include <functional>
+#include <future>
 #include <string_view>
 #include <sstream>
 
@@ -306,15 +308,31 @@ void write_run_files(const RunRecord& record, const fs::path& dir, int csv_every
     // The joint count from the scenario, so that a run stopped before its first
     // period still gets the full header.
     const int dof = static_cast<int>(record.scenario->trajectory.start_q_rad.size());
-    {
+    // timeseries.csv, the largest file, is formatted and written on a second
+    // thread while this one writes junit.xml and report.html: both only read
+    // the record. Each side's failure is kept until both are done, so that
+    // the clean-up below sees every file written; when both failed (a full
+    // disk), the time series' is the one reported, as when the files were
+    // written one after the other.
+    // Where no thread can be started, libstdc++ runs the deferred task in
+    // get() instead (launch::deferred in the policy).
+    const auto write_csv = [&record, &dir, dof, csv_every] {
       DurableWriter csv(dir / "timeseries.csv");
       stream_timeseries_csv(*record.samples, dof, csv_every, record.tracks,
                             [&](std::string_view piece) { csv.write(piece); });
       csv.commit();
-      written.push_back(dir / "timeseries.csv");
+    };
+    std::future<void> csv_done = std::async(std::launch::async | std::launch::deferred, write_csv);
+    std::exception_ptr later_failure;
+    try {
+      write("junit.xml", junit_xml(record));
+      write("report.html", report_html(record));
+    } catch (...) {
+      later_failure = std::current_exception();
     }
-    write("junit.xml", junit_xml(record));
-    write("report.html", report_html(record));
+    csv_done.get();  // rethrows the time series' failure, before a later file's
+    written.push_back(dir / "timeseries.csv");
+    if (later_failure) std::rethrow_exception(later_failure);
   } catch (const OutputError&) {
     std::error_code ignored;
     for (const fs::path& file : written) fs::remove(file, ignored);
