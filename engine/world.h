@@ -55,7 +55,11 @@ struct WorldConfig {
   // the solver stops before solver_iterations once the sum of the squared
   // impulse changes of an iteration is at most this [(N s)^2]. 0: never early
   // (Bullet's default; every iteration runs unless the residual is exactly 0).
-  double solver_residual_threshold_N2s2 = 0.0;
+  // 1e-18: an impulse change of 1e-9 N s, 8 uN over a 1/8000 s substep. A held
+  // contact costs half the time, and every impact peak is the one of all 50
+  // iterations (docs/performance.md, "Bullet's solver", has the scan it was
+  // chosen from).
+  double solver_residual_threshold_N2s2 = 1e-18;
 };
 
 using BodyId = int;

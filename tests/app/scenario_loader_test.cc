@@ -302,7 +302,7 @@ TEST(ScenarioLoader, GivesEveryAbsentKeyItsStructDefault) {
   EXPECT_EQ(s.substeps, PlantConfig{}.substeps);
   EXPECT_EQ(s.gravity_m_per_s2, d.gravity_m_per_s2);
   EXPECT_EQ(s.solver_iterations, 50);
-  EXPECT_EQ(s.solver_residual_threshold_N2s2, 0.0);
+  EXPECT_EQ(s.solver_residual_threshold_N2s2, 1e-18);
   EXPECT_EQ(s.adaptive_substeps, PlantConfig{}.adaptive_substeps);
   EXPECT_EQ(s.free_substeps, PlantConfig{}.free_substeps);
   EXPECT_EQ(s.adaptive_margin_m, PlantConfig{}.adaptive_margin_m);

@@ -217,8 +217,15 @@ TEST(SafetyChain, AHoldInFreeAirGivesWayBeforeItsReleaseCanWhipTheArmIntoTheTabl
     EXPECT_EQ(touching, 0) << bumpless;
     EXPECT_FALSE(m.warnings.empty());
     // Without the check the same run drifts the hold far and (bumpless)
-    // whips into the table on the release.
+    // whips into the table on the release. Whether that release strikes is a
+    // bifurcation of the numerics, not of the check: with bumpless start it
+    // struck at 430-478 N with 50, 100, 400 and 1000 solver iterations run to
+    // the end, and at 62-83 N with 200 iterations, 16 substeps or the default
+    // early exit (docs/performance.md, "Bullet's solver"). The counterfactual
+    // is therefore run with all 50 iterations, where the strike happens; the
+    // checked run above stays at the defaults.
     overrides.push_back("control.reaction.hold_give_way_m=1");
+    overrides.push_back("physics.solver_residual_threshold_N2s2=0");
     const testing::Run unchecked = run_scenario("table_contact", overrides);
     double worst_drift_m = 0.0;
     for (const Sample& x : unchecked.session->samples())
@@ -228,8 +235,9 @@ TEST(SafetyChain, AHoldInFreeAirGivesWayBeforeItsReleaseCanWhipTheArmIntoTheTabl
       EXPECT_LE(m.detection.peak_force_after_detection_N, m.detection.peak_force_before_detection_N + 1.0);
     } else {
       // The stop's pose rings on the springs (the link mode, lightly damped
-      // under this stiffness error) and touches the table once: 117 N
-      // against the approach's 81 N, where the release struck at 446 N.
+      // under this stiffness error) and touches the table once: 110 N
+      // against the approach's 81 N (96-128 N over the numerics above),
+      // where the release struck at 446 N.
       EXPECT_GT(unchecked.metrics.detection.peak_force_after_detection_N,
                 3.0 * unchecked.metrics.detection.peak_force_before_detection_N);
       EXPECT_LT(m.detection.peak_force_after_detection_N, 0.5 * unchecked.metrics.detection.peak_force_after_detection_N);
