@@ -355,8 +355,20 @@ here the same structure cannot, at a stable tuning of this plant.
 }  // namespace seabed
 
 int main(int argc, char** argv) {
+  // One optional argument, the folder to write into; anything that looks like
+  // an option is refused rather than taken for a folder name.
+  const std::string first = argc > 1 ? argv[1] : "";
+  if (argc > 2 || first.starts_with("-")) {
+    const bool help = first == "-h" || first == "--help";
+    std::fprintf(help ? stdout : stderr,
+                 "%susage: seabed_reproduce [DOCS_DIR]\n"
+                 "  runs the paper's experiments and the robustness study and writes\n"
+                 "  DOCS_DIR/paper-reproduction.md and DOCS_DIR/figures/ (default: the source tree's docs/)\n",
+                 help ? "" : "seabed_reproduce: expected at most one argument, a folder\n");
+    return help ? 0 : 2;
+  }
   const std::filesystem::path docs =
-      argc > 1 ? std::filesystem::path(argv[1]) : std::filesystem::path(SEABED_SOURCE_ROOT) / "docs";
+      argc > 1 ? std::filesystem::path(first) : std::filesystem::path(SEABED_SOURCE_ROOT) / "docs";
   try {
     return seabed::reproduce(docs);
   } catch (const std::exception& error) {
