@@ -4,8 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <vector>
 
+#include "engine/world.h"
 #include "scenario_support.h"
 
 namespace seabed {
@@ -101,6 +104,34 @@ TEST(TableContactReproduction, ObserverForceEstimateFollowsTheTrueContactForce) 
               estimate / n, force / n, deviation / n);
   EXPECT_LT(std::abs(estimate - force), 0.10 * force);
   EXPECT_LT(deviation, 0.25 * force);
+}
+
+// Bullet's early exit (physics.solver_residual_threshold_N2s2, default 1e-18
+// (N s)^2; docs/performance.md, "Bullet's solver") against all 50 iterations
+// (threshold 0) over the pick, the impact and the held contact, up to just
+// before the lift. The bounds are the solver's own scatter over the same
+// hold: 50 and 400 iterations run to the end differ by 1.1e-4 rad. A looser
+// threshold fails them (1e-6: 1.1e-3 rad and 0.27 N).
+TEST(SolverEarlyExit, TheDefaultMovesTheHeldContactLessThanTheIterationCountItselfDoes) {
+  ASSERT_GT(WorldConfig{}.solver_residual_threshold_N2s2, 0.0) << "no early exit by default: nothing to compare";
+  const testing::Run early = run_scenario("table_contact", {"duration_s=5.9"});
+  const testing::Run all =
+      run_scenario("table_contact", {"duration_s=5.9", "physics.solver_residual_threshold_N2s2=0"});
+  const std::vector<Sample>& a = early.session->samples();
+  const std::vector<Sample>& b = all.session->samples();
+  ASSERT_EQ(a.size(), b.size());
+  double worst_q_rad = 0.0, worst_force_N = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    worst_q_rad = std::max(worst_q_rad, (a[k].q_rad - b[k].q_rad).cwiseAbs().maxCoeff());
+    worst_force_N = std::max(worst_force_N, (a[k].f_contact_true_N - b[k].f_contact_true_N).norm());
+  }
+  std::printf("early exit against all 50 iterations: |dq| <= %.2e rad, |dF| <= %.3f N\n", worst_q_rad, worst_force_N);
+  EXPECT_LT(worst_q_rad, 1.1e-4);
+  EXPECT_LT(worst_force_N, 0.1);  // the mean held force is 7.8 N
+  // The impact peak is the same to rounding, and so is contact mode.
+  EXPECT_NEAR(early.metrics.contact.max_true_force_N, all.metrics.contact.max_true_force_N,
+              1e-6 * all.metrics.contact.max_true_force_N);
+  EXPECT_EQ(early.metrics.contact.mode_entered_s, all.metrics.contact.mode_entered_s);
 }
 
 }  // namespace
