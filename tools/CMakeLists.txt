@@ -13,7 +13,7 @@ target_compile_definitions(seabed_tools PRIVATE SEABED_SOURCE_ROOT="${SEABED_SOU
 
 # Regenerates docs/paper-reproduction.md and its figures (paper section V).
 add_executable(seabed_reproduce reproduce.cc)
-target_link_libraries(seabed_reproduce PRIVATE seabed_tools seabed_warnings)
+target_link_libraries(seabed_reproduce PRIVATE seabed_tools CLI11::CLI11 seabed_warnings)
 target_compile_definitions(seabed_reproduce PRIVATE SEABED_SOURCE_ROOT="${SEABED_SOURCE_ROOT}")
 
 # Runs the ISO/TS 15066 scenarios and sweeps, prints the tables of docs/safety.md

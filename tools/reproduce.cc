@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
 #include "app/text_format.h"
 #include "app/scenario_loader.h"
 #include "app/session.h"
@@ -355,20 +357,17 @@ here the same structure cannot, at a stable tuning of this plant.
 }  // namespace seabed
 
 int main(int argc, char** argv) {
-  // One optional argument, the folder to write into; anything that looks like
-  // an option is refused rather than taken for a folder name.
-  const std::string first = argc > 1 ? argv[1] : "";
-  if (argc > 2 || first.starts_with("-")) {
-    const bool help = first == "-h" || first == "--help";
-    std::fprintf(help ? stdout : stderr,
-                 "%susage: seabed_reproduce [DOCS_DIR]\n"
-                 "  runs the paper's experiments and the robustness study and writes\n"
-                 "  DOCS_DIR/paper-reproduction.md and DOCS_DIR/figures/ (default: the source tree's docs/)\n",
-                 help ? "" : "seabed_reproduce: expected at most one argument, a folder\n");
-    return help ? 0 : 2;
+  std::filesystem::path docs = std::filesystem::path(SEABED_SOURCE_ROOT) / "docs";
+  CLI::App app{"Runs the paper's experiments and the robustness study and writes DOCS_DIR/paper-reproduction.md "
+               "and DOCS_DIR/figures/",
+               "seabed_reproduce"};
+  app.add_option("DOCS_DIR", docs, "The folder to write into [default: the source tree's docs/]");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& error) {
+    const int code = app.exit(error);  // prints the help or what was wrong
+    return code == 0 ? 0 : 2;
   }
-  const std::filesystem::path docs =
-      argc > 1 ? std::filesystem::path(first) : std::filesystem::path(SEABED_SOURCE_ROOT) / "docs";
   try {
     return seabed::reproduce(docs);
   } catch (const std::exception& error) {

@@ -7,8 +7,11 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <string>
 #include <vector>
+
+#include "tests/tools/tool_runner.h"
 
 namespace seabed::reproduction {
 namespace {
@@ -93,6 +96,24 @@ TEST(ReproduceLiftClaim, HoldsWhenTheExtendedControllerIsOnTimeAndTheBasicOneLat
 TEST(ReproduceObserverTable, OneRowPerModelErrorWithTheForceToATenthOfANewton) {
   EXPECT_EQ(false_force_rows({{"nominal", 3.14159}, {"gravity x2", 27.96}}),
             "| nominal | 3.1 |\n| gravity x2 | 28.0 |\n");
+}
+
+// The generator's command line: one optional folder. An option or a second
+// folder is refused with exit 2 before the study starts (it used to take
+// --help for the folder to write into and run the whole study there).
+TEST(ReproduceCommandLine, RefusesAnOptionOrASecondFolderBeforeRunningAnything) {
+  const std::filesystem::path tool = std::filesystem::path(SEABED_BINARY_ROOT) / "tools/seabed_reproduce";
+  ASSERT_TRUE(std::filesystem::exists(tool)) << tool << " not found: build seabed_reproduce";
+  testing::ToolExit e = testing::run_tool(tool, "--colour");
+  EXPECT_EQ(e.status, 2) << e.out;
+  EXPECT_NE(e.out.find("--colour"), std::string::npos) << e.out;
+  e = testing::run_tool(tool, "first second");
+  EXPECT_EQ(e.status, 2) << e.out;
+  EXPECT_NE(e.out.find("second"), std::string::npos) << e.out;
+  e = testing::run_tool(tool, "--help");
+  EXPECT_EQ(e.status, 0) << e.out;
+  EXPECT_NE(e.out.find("DOCS_DIR"), std::string::npos) << e.out;
+  EXPECT_EQ(e.out.find("wrote"), std::string::npos) << e.out;
 }
 
 }  // namespace

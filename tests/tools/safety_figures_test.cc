@@ -5,12 +5,12 @@
 #include "tools/safety_figures.h"
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <cstdio>
 #include <filesystem>
 #include <string>
 #include <vector>
+
+#include "tests/tools/tool_runner.h"
 
 namespace seabed::safety_figures {
 namespace {
@@ -128,28 +128,13 @@ TEST(SafetyFiguresChain, AClampMeetsTheGoalWhenDetectedInTimeAndHeldUnderThirtyP
   EXPECT_FALSE(never_ok);
 }
 
-// The generator's exit status and what it printed to stderr (stdout stays
-// empty: no table is begun before the arguments are checked).
-struct Exit {
-  int status = -1;
-  std::string out;
-};
-
-Exit run_safety_figures(const std::string& args) {
-  const std::string command = "'" + kSafetyFigures.string() + "' " + args + " 2>&1";
-  Exit e;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  if (pipe == nullptr) return e;
-  char buffer[512];
-  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) e.out += buffer;
-  const int status = ::pclose(pipe);
-  e.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return e;
-}
+// The generator's exit status and what it printed (stdout stays empty: no
+// table is begun before the arguments are checked).
+testing::ToolExit run_safety_figures(const std::string& args) { return testing::run_tool(kSafetyFigures, args); }
 
 TEST(SafetyFiguresCommandLine, RefusesUnknownArgumentsBeforeRunningAnything) {
   ASSERT_TRUE(std::filesystem::exists(kSafetyFigures)) << kSafetyFigures << " not found: build seabed_safety_figures";
-  Exit e = run_safety_figures("--colour");
+  testing::ToolExit e = run_safety_figures("--colour");
   EXPECT_EQ(e.status, 2);
   EXPECT_EQ(e.out,
             "seabed_safety_figures: unknown argument '--colour'; expected --docs DIR or --only chain|iso\n");
@@ -161,7 +146,7 @@ TEST(SafetyFiguresCommandLine, RefusesUnknownArgumentsBeforeRunningAnything) {
 
 TEST(SafetyFiguresCommandLine, OnlyTakesChainOrIso) {
   ASSERT_TRUE(std::filesystem::exists(kSafetyFigures)) << kSafetyFigures << " not found: build seabed_safety_figures";
-  const Exit e = run_safety_figures("--only tables");
+  const testing::ToolExit e = run_safety_figures("--only tables");
   EXPECT_EQ(e.status, 2);
   EXPECT_EQ(e.out, "seabed_safety_figures: --only takes chain or iso, got 'tables'\n");
 }
